@@ -108,9 +108,17 @@ class _Kinematics:
         self.values = values
         self.index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
         self.input_index = {i.name: k for k, i in enumerate(model.inputs)}
+        self._cache: dict[str, object] = {}
 
     def offset(self, text: str):
-        return self.model.evaluate(text, self.values)
+        """An expression of the model evaluated with the backend's values (cached)."""
+        if text not in self._cache:
+            self._cache[text] = self.model.evaluate(text, self.values)
+        return self._cache[text]
+
+    def coordinates_of(self, body_name: str) -> list[int]:
+        """Indices of the coordinates that move a body (heave, and pitch if rigid)."""
+        return [j for (b, _motion), j in self.index.items() if b == body_name]
 
     def point_motion(self, point_name: str, state: UnitState, field: str, input_field: str):
         """Vertical displacement (or its rate or acceleration) of a point in a unit state."""
@@ -132,7 +140,7 @@ class _Kinematics:
 
 
 def fixation_forces(model: Model, state: UnitState, values: Mapping[str, object],
-                    tally: Tally = _ignore) -> list:
+                    tally: Tally = _ignore, kinematics: _Kinematics | None = None) -> list:
     """The generalised forces at the fixations of every free coordinate in a unit state.
 
     Element deformations, element forces, then the forces on the fixed masses: from the
@@ -153,7 +161,7 @@ def fixation_forces(model: Model, state: UnitState, values: Mapping[str, object]
     list, length n
         Force [N] or moment [N m] at the fixation of each coordinate, in coordinate order.
     """
-    kin = _Kinematics(model, values)
+    kin = kinematics or _Kinematics(model, values)
     n = len(model.coordinates)
     forces = [0] * n
     for element in model.elements:
@@ -161,11 +169,13 @@ def fixation_forces(model: Model, state: UnitState, values: Mapping[str, object]
                        - kin.point_motion(element.a, state, "q", "u"))
         rate = (kin.point_motion(element.b, state, "qd", "ud")
                 - kin.point_motion(element.a, state, "qd", "ud"))
+        if deformation == 0 and rate == 0:
+            continue  # only the elements attached to the released mass deform
         tension = 0
         if element.stiffness is not None:
-            tension += model.evaluate(element.stiffness, values) * deformation
+            tension += kin.offset(element.stiffness) * deformation
         if element.damping is not None:
-            tension += model.evaluate(element.damping, values) * rate
+            tension += kin.offset(element.damping) * rate
         tally(deformation)
         tally(rate)
         tally(tension)
@@ -186,12 +196,7 @@ def _distribute(kin: _Kinematics, point_name: str, force, forces: list, tally: T
     point = kin.model.point(point_name)
     if point.body is None:
         return  # an input point is held by the road, not by a fixation of ours
-    x = kin.offset(point.x)
-    for j in range(len(forces)):
-        share = kin.coordinate_share(point.body, x, j)
-        if share != 0:
-            forces[j] += share * force
-            tally(share * force)
+    _distribute_body(kin, point.body, kin.offset(point.x), force, forces, tally)
 
 
 def _kinetic_load(kin: _Kinematics, body, state: UnitState, values, forces: list,
@@ -199,7 +204,7 @@ def _kinetic_load(kin: _Kinematics, body, state: UnitState, values, forces: list
     """Add the d'Alembert inertia force (and moment) of an accelerated body."""
     if not state.qdd:
         return
-    mass = kin.model.evaluate(body.mass, values)
+    mass = kin.offset(body.mass)
     cg = kin.offset(body.cg)
     acceleration = kin.body_motion(body.name, cg, state.qdd)
     if acceleration != 0:
@@ -208,13 +213,14 @@ def _kinetic_load(kin: _Kinematics, body, state: UnitState, values, forces: list
         j_pitch = kin.index[(body.name, Motion.PITCH)]
         alpha = state.qdd.get(j_pitch, 0)
         if alpha != 0:
-            moment = -kin.model.evaluate(body.inertia, values) * alpha
+            moment = -kin.offset(body.inertia) * alpha
             forces[j_pitch] += moment
             tally(moment)
 
 
 def _distribute_body(kin: _Kinematics, body_name: str, x, force, forces, tally) -> None:
-    for j in range(len(forces)):
+    """Add a vertical force at offset ``x`` [m] of a body to its coordinates' fixations."""
+    for j in kin.coordinates_of(body_name):
         share = kin.coordinate_share(body_name, x, j)
         if share != 0:
             forces[j] += share * force
@@ -232,7 +238,8 @@ def _columns(model: Model, values, tally: Tally) -> dict[str, list[list]]:
         "G": [UnitState(ud={k: +1}) for k in range(m)],
         "F": [UnitState(load={k: +1}) for k in range(nl)],
     }
-    return {name: [fixation_forces(model, s, values, tally) for s in states]
+    kin = _Kinematics(model, values)
+    return {name: [fixation_forces(model, s, values, tally, kin) for s in states]
             for name, states in unit_states.items()}
 
 

@@ -52,7 +52,8 @@ class Matrices:
             object.__setattr__(self, name, value)
             want = (n, n) if name in "MKS" else (n, m)
             if value.shape != want:
-                raise ValueError(f"matrix {name} of {self.source} must be {want}, got {value.shape}")
+                raise ValueError(
+                    f"matrix {name} of {self.source} must be {want}, got {value.shape}")
 
     def matrix(self, name: str) -> np.ndarray:
         """One of ``MATRIX_NAMES`` by its letter."""
