@@ -138,7 +138,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
         if model.inputs else []
     qd = [qi.diff(t) for qi in q]
     ud = [ui.diff(t) for ui in u]
-    kinetic = 0
+    kinetic = sympy.Integer(0)
     for body in model.bodies:
         cg = model.expression(body.cg)
         kinetic += model.expression(body.mass) * _body_motion(model, body.name, cg, qd) ** 2 / 2
@@ -146,7 +146,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
             jp = model.coordinates.index(next(c for c in model.coordinates
                                               if c.body == body.name and c.motion is Motion.PITCH))
             kinetic += model.expression(body.inertia) * qd[jp] ** 2 / 2
-    dissipation, potential = 0, 0
+    dissipation, potential = sympy.Integer(0), sympy.Integer(0)
     for e in model.elements:
         stretch = _point_motion(model, e.b, q, u) - _point_motion(model, e.a, q, u)
         rate = _point_motion(model, e.b, qd, ud) - _point_motion(model, e.a, qd, ud)

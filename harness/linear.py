@@ -1,0 +1,238 @@
+"""Linear analysis of assembled matrices: state space, modes, frequency and time response.
+
+State ``x = [q, q']`` (2n) and input ``w = [u, u']`` (2m)::
+
+    x' = A x + B w,   A = [[0, I], [-M^-1 S, -M^-1 K]],   B = [[0, 0], [M^-1 H, M^-1 G]]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import scipy.linalg
+
+from harness.excitation import Excitation
+from harness.matrices import Matrices
+from harness.response import Response
+
+__all__ = [
+    "FrequencyResponse",
+    "ModalTable",
+    "Mode",
+    "StateSpace",
+    "Transition",
+    "exact_response",
+    "frequency_response",
+    "modes",
+    "state_space",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class StateSpace:
+    """First-order form ``x' = A x + B w`` with ``x = [q, q']`` and ``w = [u, u']``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (2n, 2n)
+    B : ndarray, shape (2n, 2m)
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+
+
+def state_space(matrices: Matrices) -> StateSpace:
+    """The first-order form of ``M q'' + K q' + S q = G u' + H u``."""
+    n, m = len(matrices.coordinates), len(matrices.inputs)
+    m_inv_s = np.linalg.solve(matrices.M, matrices.S)
+    m_inv_k = np.linalg.solve(matrices.M, matrices.K)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv_s, -m_inv_k]])
+    b = np.block([[np.zeros((n, 2 * m))],
+                  [np.linalg.solve(matrices.M, np.hstack([matrices.H, matrices.G]))]])
+    return StateSpace(a, b)
+
+
+@dataclasses.dataclass(frozen=True)
+class Mode:
+    """One mode of vibration.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        Undamped natural frequency ``|lambda| / 2 pi`` [Hz].
+    damped_frequency_hz : float
+        ``Im(lambda) / 2 pi`` [Hz]; 0 for an overdamped mode.
+    damping_ratio : float
+        ``-Re(lambda) / |lambda|`` [-].
+    shape : ndarray, shape (n,)
+        Displacement part of the eigenvector, turned so that its largest entry is real and
+        positive, scaled to 1 there; real part [-].
+    eigenvalue : complex
+        [1/s].
+    """
+
+    frequency_hz: float
+    damped_frequency_hz: float
+    damping_ratio: float
+    shape: np.ndarray
+    eigenvalue: complex
+
+    def to_json(self) -> dict:
+        return {"frequency_hz": self.frequency_hz,
+                "damped_frequency_hz": self.damped_frequency_hz,
+                "damping_ratio": self.damping_ratio, "shape": self.shape.tolist()}
+
+
+@dataclasses.dataclass(frozen=True)
+class ModalTable:
+    """The modes of one source, sorted by undamped frequency."""
+
+    source: str
+    coordinates: tuple[str, ...]
+    modes: tuple[Mode, ...]
+
+    def to_json(self) -> dict:
+        return {"source": self.source, "coordinates": list(self.coordinates),
+                "modes": [m.to_json() for m in self.modes]}
+
+
+def modes(matrices: Matrices) -> ModalTable:
+    """Eigenvalues, frequencies, damping ratios and mode shapes of the damped system.
+
+    Complex eigenvalues come in conjugate pairs: one mode per pair (the one with positive
+    imaginary part). Real eigenvalues (overdamped motion) are paired in order of size.
+    """
+    n = len(matrices.coordinates)
+    values, vectors = np.linalg.eig(state_space(matrices).A)
+    found: list[Mode] = []
+    upper = [k for k in range(2 * n) if values[k].imag > 0]
+    for k in upper:
+        found.append(_mode(values[k], vectors[:n, k]))
+    real = sorted((k for k in range(2 * n) if values[k].imag == 0), key=lambda k: values[k].real)
+    for k1, k2 in zip(real[0::2], real[1::2], strict=False):
+        lam1, lam2 = values[k1].real, values[k2].real
+        omega = np.sqrt(lam1 * lam2) if lam1 * lam2 > 0 else abs(lam1)
+        found.append(Mode(omega / (2 * np.pi), 0.0, -(lam1 + lam2) / (2 * omega),
+                          _normalise(vectors[:n, k2]), complex(lam2)))
+    found.sort(key=lambda mode: mode.frequency_hz)
+    return ModalTable(matrices.source, matrices.coordinates, tuple(found))
+
+
+def _mode(eigenvalue: complex, vector: np.ndarray) -> Mode:
+    omega = abs(eigenvalue)
+    return Mode(omega / (2 * np.pi), eigenvalue.imag / (2 * np.pi), -eigenvalue.real / omega,
+                _normalise(vector), complex(eigenvalue))
+
+
+def _normalise(vector: np.ndarray) -> np.ndarray:
+    k = int(np.argmax(np.abs(vector)))
+    return np.real(vector / vector[k])
+
+
+def undamped_frequencies_hz(matrices: Matrices) -> np.ndarray:
+    """Natural frequencies of the undamped system, from ``S v = omega^2 M v`` [Hz]."""
+    omega2 = scipy.linalg.eigh(matrices.S, matrices.M, eigvals_only=True)
+    return np.sqrt(omega2) / (2 * np.pi)
+
+
+@dataclasses.dataclass(frozen=True)
+class FrequencyResponse:
+    """Steady-state response to harmonic road inputs.
+
+    Parameters
+    ----------
+    frequency_hz : ndarray, shape (nf,)
+    displacement : ndarray, shape (nf, n, m), complex
+        Coordinate amplitude per unit input amplitude [m/m, rad/m].
+    acceleration : ndarray, shape (nf, n, m), complex
+        Coordinate acceleration per unit input amplitude [1/s^2, rad/(m s^2)].
+    """
+
+    frequency_hz: np.ndarray
+    displacement: np.ndarray
+    acceleration: np.ndarray
+
+
+def frequency_response(matrices: Matrices, frequency_hz: np.ndarray) -> FrequencyResponse:
+    """``(-w^2 M + i w K + S)^-1 (i w G + H)`` at each frequency."""
+    frequency_hz = np.asarray(frequency_hz, dtype=float)
+    omega = 2 * np.pi * frequency_hz
+    out = np.empty((len(omega), len(matrices.coordinates), len(matrices.inputs)), complex)
+    for k, w in enumerate(omega):
+        dyn = -w**2 * matrices.M + 1j * w * matrices.K + matrices.S
+        out[k] = np.linalg.solve(dyn, 1j * w * matrices.G + matrices.H)
+    return FrequencyResponse(frequency_hz, out, -(omega**2)[:, None, None] * out)
+
+
+@dataclasses.dataclass(frozen=True)
+class Transition:
+    """Exact discretisation with first-order hold on the inputs, prepared once per step.
+
+    ``x[k+1] = Phi x[k] + Gamma0 w[k] + Gamma1 w[k+1]`` is exact when ``w`` is linear
+    between samples.
+    """
+
+    dt: float
+    Phi: np.ndarray
+    Gamma0: np.ndarray
+    Gamma1: np.ndarray
+
+    @classmethod
+    def first_order_hold(cls, system: StateSpace, dt: float) -> Transition:
+        """From one matrix exponential of the augmented system ``[[A, B, 0], [0, 0, I/dt]]``."""
+        nx, nw = system.B.shape
+        big = np.zeros((nx + 2 * nw, nx + 2 * nw))
+        big[:nx, :nx] = system.A * dt
+        big[:nx, nx:nx + nw] = system.B * dt
+        big[nx:nx + nw, nx + nw:] = np.eye(nw)
+        e = scipy.linalg.expm(big)
+        phi, g1, g2 = e[:nx, :nx], e[:nx, nx:nx + nw], e[:nx, nx + nw:]
+        return cls(dt, phi, g1 - g2, g2)
+
+    def run(self, x0: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """States at every sample, shape (nt, nx), for inputs ``w`` of shape (nt, nw)."""
+        drive = w[:-1] @ self.Gamma0.T + w[1:] @ self.Gamma1.T
+        x = np.empty((len(w), len(x0)))
+        x[0] = x0
+        phi_t = self.Phi.T
+        for k in range(len(w) - 1):
+            x[k + 1] = x[k] @ phi_t + drive[k]
+        return x
+
+
+def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
+                   substeps: int = 1) -> Response:
+    """The response from rest, exact for inputs linear between samples (first-order hold).
+
+    Parameters
+    ----------
+    matrices : Matrices
+    excitation : Excitation
+    t_end : float
+        Duration [s].
+    dt : float
+        Output step [s].
+    substeps : int
+        Samples of the input per output step: the hold error shrinks as ``(dt/substeps)^2``.
+
+    Returns
+    -------
+    Response
+        Source ``"linear"``, on the grid ``t = k dt``.
+    """
+    n = len(matrices.coordinates)
+    steps = int(round(t_end / dt))
+    h = dt / substeps
+    t_fine = np.arange(steps * substeps + 1) * h
+    sample = excitation(t_fine)
+    w = np.hstack([sample.u, sample.ud])
+    x = Transition.first_order_hold(state_space(matrices), h).run(np.zeros(2 * n), w)
+    keep = slice(None, None, substeps)
+    q, qd = x[keep, :n], x[keep, n:]
+    u, ud = sample.u[keep], sample.ud[keep]
+    rhs = ud @ matrices.G.T + u @ matrices.H.T - qd @ matrices.K.T - q @ matrices.S.T
+    qdd = np.linalg.solve(matrices.M, rhs.T).T
+    return Response("linear", matrices.coordinates, matrices.inputs, t_fine[keep], q, qd, qdd,
+                    u, ud, f"foh-exact/{substeps}", h)

@@ -1,0 +1,115 @@
+"""Every source of the vehicle's behaviour behind one interface.
+
+A source answers ``matrices(model) -> Matrices`` and, where it simulates,
+``respond(model, excitation, ...) -> Response``. The comparison, the report and the recorder
+hold sources by this enum only; adding an engine means one adapter and one line here.
+"""
+
+from __future__ import annotations
+
+import enum
+import importlib
+
+import numpy as np
+import sympy
+
+from harness.assemble import assemble, check_rest_position
+from harness.derive import Method, derive
+from harness.errors import BadInput
+from harness.excitation import Excitation
+from harness.linear import exact_response
+from harness.matrices import MATRIX_NAMES, Matrices
+from harness.model import Model
+from harness.response import Response
+
+__all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_module", "matrices_of", "respond"]
+
+
+class Source(enum.Enum):
+    """Who produces matrices or responses."""
+
+    DEFORMATION = "deformation"
+    NEWTON = "newton"
+    LAGRANGE = "lagrange"
+    LINEAR = "linear"
+    MUJOCO = "mujoco"
+    EXUDYN = "exudyn"
+
+    @classmethod
+    def parse(cls, text: str) -> Source:
+        try:
+            return cls(text)
+        except ValueError:
+            known = ", ".join(s.value for s in cls)
+            raise BadInput(f"--source {text}: unknown source (known: {known})") from None
+
+
+#: The simulation engines, in the order reports list them.
+ENGINES = (Source.MUJOCO, Source.EXUDYN)
+
+
+class EngineUnavailable(BadInput):
+    """An engine's adapter or library cannot be imported."""
+
+
+def engine_module(source: Source):
+    """The adapter module of an engine (``harness.engines.<name>``)."""
+    try:
+        return importlib.import_module(f"harness.engines.{source.value}")
+    except ImportError as exc:
+        raise EngineUnavailable(f"engine {source.value} is not available: {exc}") from None
+
+
+def _from_method(model: Model, method: Method) -> Matrices:
+    closed = derive(model, method)
+    subs = {model.symbols[k]: v for k, v in model.values.items()}
+    arrays = {name: np.array(closed.matrix(name).xreplace(subs).evalf(), dtype=float)
+              .reshape(closed.matrix(name).shape) for name in MATRIX_NAMES}
+    check_rest_position(model, arrays["S"])
+    return Matrices(method.value, model.coordinate_names, model.input_names,
+                    parameters=model.values, **arrays)
+
+
+def matrices_of(source: Source, model: Model) -> Matrices:
+    """M, K, S, G, H of a model from one source, in the paper's coordinates."""
+    if source in (Source.DEFORMATION, Source.LINEAR):
+        return assemble(model)
+    if source is Source.NEWTON:
+        return _from_method(model, Method.NEWTON)
+    if source is Source.LAGRANGE:
+        return _from_method(model, Method.LAGRANGE)
+    return engine_module(source).matrices(model)
+
+
+def respond(source: Source, model: Model, excitation: Excitation, *, t_end: float, dt: float,
+            integrator: str | None = None) -> Response:
+    """The time response of a model to a road input from one source.
+
+    Parameters
+    ----------
+    source : Source
+        ``LINEAR`` (exact response of the assembled matrices) or an engine.
+    t_end : float
+        Duration [s].
+    dt : float
+        Step [s]; the response is on the grid ``t = k dt``.
+    integrator : str, optional
+        The engine's integrator by name (its default if None).
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise BadInput(f"--dt {dt}: the step must be positive")
+    if source is Source.LINEAR:
+        if integrator not in (None, "foh-exact"):
+            raise BadInput(f"--integrator {integrator}: the linear source is exact (foh-exact)")
+        return exact_response(assemble(model), excitation, t_end=t_end, dt=dt)
+    if source not in ENGINES:
+        raise BadInput(f"--source {source.value}: gives matrices only, no time response")
+    module = engine_module(source)
+    kwargs = {} if integrator is None else {"integrator": integrator}
+    return module.simulate(model, excitation, t_end=t_end, dt=dt, **kwargs)
+
+
+def symbolic_text(model: Model, method: Method) -> dict[str, sympy.Matrix]:
+    """The closed-form matrices by one method, as sympy matrices by letter."""
+    closed = derive(model, method)
+    return {name: closed.matrix(name) for name in MATRIX_NAMES}

@@ -1,0 +1,102 @@
+"""The paper's three derivations agree, and the two backends of the assembler agree."""
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from harness.assemble import assemble, assemble_symbolic
+from harness.derive import Method, compare_methods, derive
+from harness.linear import undamped_frequencies_hz
+from harness.matrices import MATRIX_NAMES
+from harness.model import chain_model, load_vehicle
+
+#: Numeric backend vs closed form evaluated in float64: both round each product once or twice,
+#: so they agree to a few ulps of the largest entry.
+BACKEND_RTOL = 1e-12
+#: Closed-form quarter-car frequencies vs a generalised eigenvalue solver: round-off only.
+FREQUENCY_RTOL = 1e-10
+
+
+def test_three_methods_identical(any_model):
+    closed = {method: derive(any_model, method) for method in Method}
+    reference = closed[Method.DEFORMATION]
+    for method in (Method.NEWTON, Method.LAGRANGE):
+        for name in (*MATRIX_NAMES, "F"):
+            difference = (closed[method].matrix(name) - reference.matrix(name))
+            assert difference.applyfunc(sympy.expand).is_zero_matrix, (method, name)
+
+
+def test_symbolic_half_car_is_the_closed_form(half_car):
+    s = {k: sympy.Symbol(k, positive=True) for k in half_car.parameters}
+    closed = assemble_symbolic(half_car)
+    assert closed.S[2, 3] == s["c4"] * s["b2"] - s["c3"] * s["b1"]
+    assert closed.K[3, 3] == s["k3"] * s["b1"] ** 2 + s["k4"] * s["b2"] ** 2
+    assert closed.H == sympy.Matrix([[s["c1"], 0], [0, s["c2"]], [0, 0], [0, 0]])
+
+
+def test_physical_symmetry(any_model):
+    mat = assemble(any_model)
+    for name in "MKS":
+        np.testing.assert_array_equal(mat.matrix(name), mat.matrix(name).T, err_msg=name)
+    assert np.all(np.linalg.eigvalsh(mat.M) > 0)
+    assert np.all(np.linalg.eigvalsh(mat.S) > 0)
+
+
+positive = st.floats(min_value=0.2, max_value=5.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.sampled_from(["half_car", "three_axle", "quarter_car"]),
+       st.lists(positive, min_size=20, max_size=20))
+def test_numeric_backend_equals_symbolic(name, factors):
+    base = load_vehicle(name)
+    scaled = {k: v * f for (k, v), f in zip(base.values.items(), factors, strict=False)
+              if v != 0.0}
+    model = base.with_values(scaled)
+    numeric = assemble(model)
+    closed = assemble_symbolic(model)
+    subs = {model.symbols[k]: v for k, v in model.values.items()}
+    for name_ in MATRIX_NAMES:
+        exact = np.array(closed.matrix(name_).xreplace(subs), dtype=float)
+        scale = np.abs(exact).max()
+        np.testing.assert_allclose(numeric.matrix(name_), exact, rtol=0,
+                                   atol=BACKEND_RTOL * scale, err_msg=name_)
+
+
+def test_quarter_car_frequencies_match_closed_form():
+    model = load_vehicle("quarter_car")
+    v = model.values
+    mw, mb, ct, cs = v["mw"], v["mb"], v["ct"], v["cs"]
+    # m_w m_b w^4 - (m_w c_s + m_b (c_s + c_t)) w^2 + c_s c_t = 0
+    b = mw * cs + mb * (cs + ct)
+    disc = np.sqrt(b**2 - 4 * mw * mb * cs * ct)
+    omega2 = np.array([(b - disc), (b + disc)]) / (2 * mw * mb)
+    expected = np.sqrt(omega2) / (2 * np.pi)
+    np.testing.assert_allclose(undamped_frequencies_hz(assemble(model)), expected,
+                               rtol=FREQUENCY_RTOL)
+
+
+def test_single_mass_frequency():
+    model = chain_model(1, damping=False)
+    f = undamped_frequencies_hz(assemble(model))
+    expected = np.sqrt(model.values["c1"] / model.values["m1"]) / (2 * np.pi)
+    np.testing.assert_allclose(f, [expected], rtol=FREQUENCY_RTOL)
+
+
+def test_compare_methods_reports_every_method():
+    costs = compare_methods([chain_model(2), chain_model(4)], repeat=1)
+    assert {c.method for c in costs} == set(Method)
+    assert all(c.seconds > 0 and c.operations > 0 for c in costs)
+
+
+def test_loads_enter_f():
+    closed = derive(load_vehicle("quarter_car"), Method.DEFORMATION)
+    assert closed.F == sympy.Matrix([[0], [1]])
+
+
+@pytest.mark.parametrize("method", list(Method))
+def test_methods_on_chain_with_no_damping(method):
+    closed = derive(chain_model(2, damping=False), method)
+    assert closed.K.is_zero_matrix and closed.G.is_zero_matrix

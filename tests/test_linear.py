@@ -1,0 +1,84 @@
+"""Linear analysis: modes, frequency response and the exact discrete-time response."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from harness.assemble import assemble
+from harness.excitation import Excitation, InputSample
+from harness.linear import (
+    exact_response,
+    frequency_response,
+    modes,
+    state_space,
+    undamped_frequencies_hz,
+)
+
+#: FOH-exact vs an adaptive RK45 at rtol 1e-10: the reference's own error plus the hold error
+#: (dt/substeps)^2 * |u''| / 8 with h = 1.25e-4 s on a 2 Hz sine (~1e-7 of the peak).
+FOH_VS_ADAPTIVE_RTOL = 1e-6
+#: Static limit of the frequency response: round-off of one 4x4 solve.
+STATIC_RTOL = 1e-10
+
+
+def _sine(inputs, amplitude=0.01, hz=2.0, delay=0.1):
+    w = 2 * np.pi * hz
+
+    def function(t):
+        cols = [np.clip(t - k * delay, 0, None) for k in range(len(inputs))]
+        tt = np.stack(cols, axis=1)
+        on = (tt > 0).astype(float)
+        # (1 - cos) ramp-free: u = a sin^2(w t / 2) is smooth at the start
+        u = amplitude * np.sin(w * tt / 2) ** 2 * on
+        ud = amplitude * w / 2 * np.sin(w * tt) * on
+        udd = amplitude * w**2 / 2 * np.cos(w * tt) * on
+        return InputSample(u, ud, udd)
+
+    return Excitation(inputs, function, "sin^2")
+
+
+def test_modes_are_the_eigenvalues(half_car):
+    mat = assemble(half_car)
+    table = modes(mat)
+    eig = np.linalg.eigvals(state_space(mat).A)
+    upper = np.sort_complex(eig[eig.imag > 0])
+    got = np.sort_complex(np.array([m.eigenvalue for m in table.modes]))
+    np.testing.assert_allclose(got, upper, rtol=1e-12)
+    freqs = [m.frequency_hz for m in table.modes]
+    assert freqs == sorted(freqs)
+    assert all(0 < m.damping_ratio < 1 for m in table.modes)
+
+
+def test_undamped_frequencies_bracket_the_damped(half_car):
+    f = undamped_frequencies_hz(assemble(half_car))
+    assert 0.9 < f[0] < 1.6 and 9 < f[-1] < 14  # bounce/pitch and wheel hop of a car
+
+
+def test_static_frequency_response(half_car):
+    mat = assemble(half_car)
+    fr = frequency_response(mat, np.array([0.0]))
+    np.testing.assert_allclose(fr.displacement[0].real, np.linalg.solve(mat.S, mat.H),
+                               rtol=STATIC_RTOL, atol=1e-14)
+
+
+@pytest.mark.parametrize("substeps", [8])
+def test_foh_exact_agrees_with_adaptive(half_car, substeps):
+    mat = assemble(half_car)
+    exc = _sine(mat.inputs)
+    t_end, dt = 2.0, 1e-3
+    resp = exact_response(mat, exc, t_end=t_end, dt=dt, substeps=substeps)
+    ss = state_space(mat)
+
+    def rhs(t, x):
+        s = exc(np.array([t]))
+        return ss.A @ x + ss.B @ np.concatenate([s.u[0], s.ud[0]])
+
+    sol = solve_ivp(rhs, (0, t_end), np.zeros(8), t_eval=resp.t, rtol=1e-10, atol=1e-13,
+                    method="DOP853")
+    q_ref = sol.y[:4].T
+    peak = np.abs(q_ref).max(axis=0)
+    err = np.abs(resp.q - q_ref).max(axis=0) / peak
+    assert err.max() < FOH_VS_ADAPTIVE_RTOL, err
+    # the equation of motion holds at every sample
+    lhs = resp.qdd @ mat.M.T + resp.qd @ mat.K.T + resp.q @ mat.S.T
+    np.testing.assert_allclose(lhs, resp.ud @ mat.G.T + resp.u @ mat.H.T, atol=1e-9)
