@@ -25,10 +25,11 @@ Items
   lever rule as its constant ``force`` at its reference length, so the reference pose is the
   static equilibrium.
 
-Road inputs come as samples on a uniform time grid (``RoadTable``). With Exudyn's symbolic user
-functions the samples become an expression tree (a balanced search over the time intervals with
-linear interpolation inside each), evaluated in C++ with no Python in the step loop; plain Python
-user functions doing the same look-up are the alternative.
+Road inputs come as samples on a uniform time grid (``RoadTable``), interpolated linearly. With
+Exudyn's symbolic user functions the table's breakpoints become an expression tree (a balanced
+search over the intervals), evaluated in C++ with no Python in the step loop; Python user
+functions doing the same look-up are the alternative, cheaper for long tables whose recording
+would cost more than it saves (``RoadFunctions.AUTO`` picks).
 
 Run this file on its own to show the model driving over a bump in Exudyn's renderer (where a
 display exists; otherwise it solves without one and prints the result).
@@ -36,6 +37,8 @@ display exists; otherwise it solves without one and prints the result).
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import dataclasses
 import enum
 import os
@@ -55,6 +58,7 @@ __all__ = [
     "HalfCarSystem",
     "RoadFunctions",
     "RoadTable",
+    "breakpoints",
     "build_half_car",
     "static_forces",
 ]
@@ -75,8 +79,12 @@ AXLE_HEIGHT = 0.30
 class RoadFunctions(enum.Enum):
     """How the road constraints evaluate their prescribed offsets."""
 
+    #: Exudyn's symbolic user functions: expression trees evaluated in C++.
     SYMBOLIC = "symbolic"
+    #: Python user functions, called from the step loop.
     PYTHON = "python"
+    #: Whichever costs less for the table (see ``SYMBOLIC_BREAKPOINTS_PER_STEP``).
+    AUTO = "auto"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -169,7 +177,7 @@ def static_forces(parameters: Mapping[str, float], gravity: float) -> dict[str, 
 
 def build_half_car(parameters: Mapping[str, float], *, gravity: float = STANDARD_GRAVITY,
                    road: RoadTable | None = None,
-                   road_functions: RoadFunctions = RoadFunctions.SYMBOLIC) -> HalfCarSystem:
+                   road_functions: RoadFunctions = RoadFunctions.AUTO) -> HalfCarSystem:
     """Build and assemble the half-car in a new Exudyn system.
 
     Parameters
@@ -182,8 +190,9 @@ def build_half_car(parameters: Mapping[str, float], *, gravity: float = STANDARD
     road : RoadTable, optional
         The road under each tyre; without one the road stays at 0 (no user functions at all).
     road_functions : RoadFunctions, optional
-        How the road constraints evaluate the table: Exudyn's symbolic user functions
-        (default, no Python in the step loop) or Python user functions.
+        How the road constraints evaluate the table: Exudyn's symbolic user functions (no
+        Python in the step loop, but recording costs per breakpoint), Python user functions,
+        or (default) whichever is cheaper for this table.
 
     Returns
     -------
@@ -289,7 +298,52 @@ def _body_marker(mbs: exu.MainSystem, body: exu.ObjectIndex, x: float) -> exu.Ma
 
 
 # -- road functions -----------------------------------------------------------------------
+#: Measured on the default vehicle (10 s at dt = 1e-3, generalized-alpha): recording a symbolic
+#: table costs about 5 us per breakpoint, evaluating it adds about 1.8 us per step, Python
+#: offset functions add about 3.3 us per step. Symbolic tables therefore pay when the four
+#: tables together have fewer breakpoints than this fraction of the steps.
+SYMBOLIC_BREAKPOINTS_PER_STEP = 0.25
+#: A table is thinned to its breakpoints only if linear interpolation between them reproduces
+#: every sample to this fraction of the table's largest magnitude (round-off only).
+BREAKPOINT_RTOL = 1.0e-13
+
+
+def breakpoints(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The samples a piecewise-linear table needs: its ends and where its slope changes.
+
+    Parameters
+    ----------
+    samples : ndarray, shape (nt,)
+        Values at ``t = k dt`` [any unit].
+
+    Returns
+    -------
+    index, value : ndarray, shape (nb,)
+        The kept sample numbers ``k`` (ascending, first and last included) and their values;
+        all samples if thinning would change any of them by more than ``BREAKPOINT_RTOL``.
+    """
+    samples = np.asarray(samples, dtype=float)
+    k = np.arange(len(samples))
+    scale = float(np.max(np.abs(samples), initial=0.0))
+    bend = np.abs(np.diff(samples, 2)) > BREAKPOINT_RTOL * scale
+    keep = np.concatenate([[0], 1 + np.flatnonzero(bend), [len(samples) - 1]])
+    if np.max(np.abs(np.interp(k, keep, samples[keep]) - samples)) > BREAKPOINT_RTOL * scale:
+        keep = k
+    return keep, samples[keep]
+
+
+def _resolve(how: RoadFunctions, road: RoadTable) -> RoadFunctions:
+    if how is not RoadFunctions.AUTO:
+        return how
+    count = sum(len(breakpoints(table[:, j])[0]) for table in (road.u, road.ud)
+                for j in range(2))
+    steps = len(road.u) - 1
+    return (RoadFunctions.SYMBOLIC if count <= SYMBOLIC_BREAKPOINTS_PER_STEP * steps
+            else RoadFunctions.PYTHON)
+
+
 def _drive_road(mbs: exu.MainSystem, road: RoadTable, constraints, how: RoadFunctions) -> tuple:
+    how = _resolve(how, road)
     keep = []
     for column, constraint in enumerate(constraints):
         for field, samples in (("offsetUserFunction", road.u[:, column]),
@@ -323,33 +377,30 @@ def _python_table(dt: float, samples: np.ndarray) -> Callable:
 
 
 def _symbolic_table(dt: float, samples: np.ndarray) -> Callable:
-    """A function to record as a symbolic offset: the same look-up as ``_python_table``.
+    """A function to record as a symbolic offset: the look-up of ``_python_table``.
 
-    The table becomes a balanced tree of ``IfThenElse`` over the intervals (Exudyn evaluates
-    only the branch taken: about log2(nt) comparisons per call), with a linear interpolant in
-    each leaf and the end values held outside the table.
+    The table's ``breakpoints`` become a balanced tree of ``IfThenElse`` over the intervals
+    (Exudyn evaluates only the branch taken: about log2(nb) comparisons per call), a linear
+    interpolant ``a + b s`` in each leaf (``s = t / dt``), the end values held outside.
     """
     esym = exu.symbolic
-    values = [float(v) for v in samples]
-    last = len(values) - 1
+    index, value = breakpoints(samples)
+    slope = np.diff(value) / np.diff(index)
+    intercept = value[:-1] - slope * index[:-1]
 
-    def leaf(s, k: int):
-        if k >= last:
-            return esym.Real(values[last])
-        return esym.Real(values[k]) + esym.Real(values[k + 1] - values[k]) * (s - esym.Real(k))
-
-    def tree(s, lo: int, hi: int):  # intervals lo..hi-1; interval k is [k, k+1) in s = t/dt
+    def tree(s, lo: int, hi: int):  # intervals lo..hi-1; interval j is [index[j], index[j+1])
         if hi - lo == 1:
-            return leaf(s, lo)
+            return esym.Real(float(intercept[lo])) + esym.Real(float(slope[lo])) * s
         mid = (lo + hi) // 2
-        return esym.IfThenElse(s < esym.Real(float(mid)), tree(s, lo, mid), tree(s, mid, hi))
+        return esym.IfThenElse(s < esym.Real(float(index[mid])), tree(s, lo, mid),
+                               tree(s, mid, hi))
 
     def offset(mbs, t, itemNumber, lOffset):  # noqa: N803 (Exudyn's argument names)
         s = t * esym.Real(1.0 / dt)
-        inside = tree(s, 0, last)
-        return esym.IfThenElse(s < esym.Real(0.0), esym.Real(values[0]),
-                               esym.IfThenElse(s < esym.Real(float(last)), inside,
-                                               esym.Real(values[last])))
+        inside = tree(s, 0, len(index) - 1)
+        return esym.IfThenElse(s < esym.Real(0.0), esym.Real(float(value[0])),
+                               esym.IfThenElse(s < esym.Real(float(index[-1])), inside,
+                                               esym.Real(float(value[-1]))))
 
     return offset
 
@@ -373,6 +424,24 @@ def _demo_road(p: Mapping[str, float], *, speed: float, height: float, length: f
     return RoadTable(dt, u, ud)
 
 
+def _display_available() -> bool:
+    """Whether an X display can be opened (Exudyn's renderer aborts the process if not)."""
+    if not os.environ.get("DISPLAY"):
+        return bool(os.environ.get("WAYLAND_DISPLAY"))
+    try:
+        x11 = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+    except OSError:
+        return False
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    handle = x11.XOpenDisplay(None)
+    if not handle:
+        return False
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    x11.XCloseDisplay(handle)
+    return True
+
+
 def main() -> None:
     """Drive the default vehicle over a bump; show it in Exudyn's renderer if a display exists."""
     dt, t_end = 1.0e-3, 3.0
@@ -383,19 +452,19 @@ def main() -> None:
     settings.timeIntegration.endTime = t_end
     settings.timeIntegration.verboseMode = 1
     settings.solution.file.write = False
-    display = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if display:
+    sc = system.system_container
+    rendering = _display_available() and sc.renderer.Start()
+    if rendering:
         settings.timeIntegration.realtime.active = True
-        system.system_container.visualizationSettings.nodes.drawNodesAsPoint = False
-        system.system_container.visualizationSettings.connectors.showNumbers = False
-        exu.StartRenderer()
-        system.mbs.WaitForUserToContinue()
+        sc.visualizationSettings.nodes.drawNodesAsPoint = False
+        sc.renderer.ZoomAll()
+        sc.renderer.DoIdleTasks(waitSeconds=-1.0)  # until the user presses space
     else:
-        print("no display: solving without the renderer")
+        print("no display (or no OpenGL): solving without the renderer")
     system.mbs.SolveDynamic(settings)
-    if display:
-        system.system_container.WaitForRenderEngineStopFlag()
-        exu.StopRenderer()
+    if rendering:
+        sc.renderer.DoIdleTasks(waitSeconds=-1.0)  # look at the end state, 'Q' closes
+        sc.renderer.Stop()
     y = system.mbs.GetNodeOutput(system.body, exu.OutputVariableType.Coordinates)
     print(f"body at t = {t_end} s: heave {y[1]:+.3e} m, rotation {y[2]:+.3e} rad")
 
