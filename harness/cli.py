@@ -10,7 +10,6 @@ import argparse
 import enum
 import json
 import sys
-from collections.abc import Callable
 
 import numpy as np
 import sympy
@@ -155,6 +154,121 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- scenarios and responses --------------------------------------------------------------
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from harness.scenarios import get_scenario, scenario_names
+
+    items = [get_scenario(n) for n in scenario_names()]
+    if Format(args.format) is Format.JSON:
+        print(json.dumps([s.to_json() for s in items], indent=1))
+        return 0
+    print(f"{'name':<16} {'speed [m/s]':>11} {'duration [s]':>12} {'dt [s]':>8} {'input':>6}  "
+          "description")
+    for s in items:
+        print(f"{s.name:<16} {s.speed:11.1f} {s.duration:12.1f} {s.dt:8.0e} "
+              f"{s.smoothness.name:>6}  {s.description}")
+    return 0
+
+
+def _scenario_response(args: argparse.Namespace):
+    from harness.scenarios import get_scenario
+    from harness.sources import Source, respond
+
+    model = model_from_args(args)
+    scenario = get_scenario(args.scenario)
+    if args.seed is not None:
+        scenario = scenario.with_seed(args.seed)
+    dt = args.dt if args.dt is not None else scenario.dt
+    response = respond(Source.parse(args.source), model, scenario.excitation(model),
+                       t_end=scenario.duration, dt=dt, integrator=args.integrator)
+    return model, scenario, response
+
+
+def _cmd_response(args: argparse.Namespace) -> int:
+    from harness.outputs import derived_outputs
+
+    model, scenario, response = _scenario_response(args)
+    derived = derived_outputs(model, response)
+    u_names = [f"{u}" for u in response.inputs] + [f"{u}d" for u in response.inputs]
+    head = ["t", *u_names, *response.coordinates, *derived.names]
+    table = np.column_stack([response.t, response.u, response.ud, response.q, derived.values])
+    if Format(args.format) is Format.JSON:
+        print(json.dumps({"scenario": scenario.to_json(), "source": response.source,
+                          "integrator": response.integrator, "dt": response.dt,
+                          "columns": head, "units": _units(model, response, derived),
+                          "data": {h: table[:, k].tolist() for k, h in enumerate(head)}}))
+        return 0
+    out = sys.stdout
+    out.write(",".join(head) + "\n")
+    np.savetxt(out, table, delimiter=",", fmt="%.10g")
+    return 0
+
+
+def _units(model: Model, response, derived) -> dict[str, str]:
+    units = {"t": "s"}
+    for u in response.inputs:
+        units[u], units[f"{u}d"] = "m", "m/s"
+    for c in model.coordinates:
+        units[c.name] = c.unit
+    units.update(zip(derived.names, derived.units, strict=True))
+    return units
+
+
+def _response_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scenario", required=True, help="a name from 'crosscheck scenarios'")
+    p.add_argument("--source", default="linear", help="linear, mujoco or exudyn")
+    p.add_argument("--integrator", default=None, help="the engine's integrator by name")
+    p.add_argument("--dt", type=float, default=None, help="step [s] (default: the scenario's)")
+    p.add_argument("--seed", type=int, default=None, help="seed of a random road")
+    _model_options(p)
+
+
+# -- benchmarks ---------------------------------------------------------------------------
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from harness.benchmarks import run_benchmarks
+
+    results = run_benchmarks(args.only or None)
+    if Format(args.format) is Format.JSON:
+        print(json.dumps({b.name: b.to_json() for b in results}, indent=1))
+        return 0
+    print(f"{'benchmark':<18} {'seconds':>12} {'baseline [s]':>12} {'ratio':>7} {'target':>7}")
+    for b in results:
+        print(f"{b.name:<18} {b.seconds:12.4e} {b.baseline_seconds:12.4e} {b.ratio:7.2f} "
+              f"{b.target_ratio:7.1f}  {'met' if b.met else 'NOT MET'}  {b.note}")
+    return 0
+
+
+# -- the nightly job ----------------------------------------------------------------------
+def _config(args: argparse.Namespace, **extra):
+    from harness.run import RunConfig
+    from harness.sources import ENGINES, Source
+
+    engines = ENGINES if args.engines is None else tuple(Source.parse(e) for e in args.engines)
+    for e in engines:
+        if e not in ENGINES:
+            raise BadInput(f"--engines {e.value}: not an engine (engines: mujoco exudyn)")
+    if getattr(args, "jobs", 1) < 1:
+        raise BadInput(f"--jobs {args.jobs}: must be at least 1")
+    return RunConfig(engines=engines, vehicle=args.vehicle or DEFAULT_VEHICLE,
+                     model_file=args.model, overrides=parse_overrides(args.set), **extra)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from harness.nightly import job
+
+    config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
+                     jobs=args.jobs, convergence=not args.no_convergence)
+    config.model()  # bad input stops here, before anything is computed
+    return job(config, out=args.out, record=not args.no_record)
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    from harness.nightly import record_one
+
+    config = _config(args, scenarios=(args.scenario,), convergence=False)
+    return record_one(config, out=args.out)
+
+
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosscheck", description=__doc__.splitlines()[0])
@@ -189,13 +303,39 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=_cmd_derive)
 
-    for register in _EXTENSIONS:
-        register(sub)
+    p = sub.add_parser("scenarios", help="list the named road scenarios")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("response", help="time response of one source to one scenario")
+    _response_options(p)
+    _format_option(p, (Format.CSV, Format.JSON))
+    p.set_defaults(func=_cmd_response)
+
+    p = sub.add_parser("bench", help="benchmarks: harness against baselines, one run each")
+    p.add_argument("--only", action="append", default=[], metavar="NAME",
+                   help="run only this benchmark (repeatable)")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("run", help="the nightly cross-check: report, recordings, history")
+    p.add_argument("--out", default=None, help="report folder (default reports/<run-id>)")
+    p.add_argument("--engines", nargs="+", default=None, help="mujoco exudyn (default: both)")
+    p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
+    p.add_argument("--seed", type=int, default=None, help="seed of the random roads")
+    p.add_argument("--jobs", type=int, default=1, help="processes for the scenarios")
+    p.add_argument("--no-convergence", action="store_true", help="skip the convergence study")
+    p.add_argument("--no-record", action="store_true", help="write no rerun recordings")
+    _model_options(p)
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("record", help="write one rerun recording of one scenario")
+    p.add_argument("--scenario", required=True)
+    p.add_argument("--out", default=None, help="the .rrd file (default <scenario>.rrd)")
+    p.add_argument("--engines", nargs="+", default=None)
+    _model_options(p)
+    p.set_defaults(func=_cmd_record)
     return parser
-
-
-#: Further sub-commands, registered by ``register(subparsers)`` functions.
-_EXTENSIONS: list[Callable] = []
 
 
 def main(argv: list[str] | None = None) -> int:

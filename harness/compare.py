@@ -268,3 +268,81 @@ def compare_responses(scenario: str, candidate: Response, reference: Response,
     return ResponseComparison(scenario, candidate.source, reference.source,
                               candidate.integrator, candidate.dt, tuple(metrics), tolerance,
                               Verdict.PASS if ok else Verdict.FAIL)
+
+
+# -- time-response tolerances ---------------------------------------------------------------
+#: The order of the leading error term each engine's integrator shows on our inputs, as
+#: measured by the convergence study: MuJoCo's Euler (semi-implicit) and implicit(fast) are
+#: first order; RK4 with the road prescribed inside its sub-stages is capped near second order
+#: when u'' or u' jump (bumps); Exudyn's generalized-alpha and trapezoidal rule are second order.
+INTEGRATOR_ORDER = {
+    ("mujoco", "euler"): 1,
+    ("mujoco", "implicit"): 1,
+    ("mujoco", "implicitfast"): 1,
+    ("mujoco", "rk4"): 2,
+    ("exudyn", "generalized-alpha"): 2,
+    ("exudyn", "trapezoidal"): 2,
+}
+#: Coefficient C of the bound C (omega_max dt)^p: one-step methods of order p make a
+#: peak-normalised error of about (omega dt)^p per period at the highest excited frequency;
+#: damping keeps it from accumulating. Measured at dt = 1e-3: at most 0.26 of the bound
+#: (MuJoCo Euler on cleat-10), 0.30 (Exudyn generalized-alpha, cleat-10).
+STEP_ERROR_COEFFICIENT = 1.0
+#: The engines are geometric (pitch by rotation, tendons between moving sites), the reference
+#: linear: their difference grows with amplitude, measured 7.5e-5 peak-normalised at a 50 mm
+#: bump and 8.5e-7 at 5 mm. 2e-4 covers the shipped scenarios (road amplitudes <= 70 mm).
+GEOMETRIC_NONLINEARITY_FLOOR = 2e-4
+
+
+def response_tolerance(source: str, integrator: str, dt: float, smoothness,
+                       omega_max: float = 2 * np.pi * 11.7) -> Tolerance:
+    """The bound on an engine's peak-normalised error against the exact linear response.
+
+    Parameters
+    ----------
+    source, integrator : str
+    dt : float
+        The engine's step [s].
+    smoothness : harness.roads.Smoothness
+        Of the road input (only recorded: the orders above are those measured on the roughest
+        shipped inputs).
+    omega_max : float
+        Highest undamped natural frequency of the vehicle [rad/s] (default: the half_car's
+        wheel hop).
+    """
+    order = INTEGRATOR_ORDER.get((source, integrator))
+    if order is None:
+        return Tolerance(f"RESPONSE_{source}_{integrator}", float("nan"),
+                         "no measured order for this integrator", integrator, dt)
+    value = STEP_ERROR_COEFFICIENT * (omega_max * dt) ** order + GEOMETRIC_NONLINEARITY_FLOOR
+    reason = (f"order-{order} integrator: {STEP_ERROR_COEFFICIENT:g} (omega_max dt)^{order} "
+              f"with omega_max = {omega_max:.1f} rad/s, plus the geometric-nonlinearity floor "
+              f"{GEOMETRIC_NONLINEARITY_FLOOR:g}; input {getattr(smoothness, 'name', smoothness)}")
+    return Tolerance(f"RESPONSE_{source.upper()}_{integrator.upper().replace('-', '_')}",
+                     value, reason, integrator, dt)
+
+
+@dataclasses.dataclass(frozen=True)
+class OrderRange:
+    """The observed order of accuracy a convergence study must show, and why."""
+
+    low: float
+    high: float
+    reason: str
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+#: What the convergence study (C2 small-amplitude scenario, ladder 4e-3 .. 2.5e-4 s) must
+#: observe. Measured: MuJoCo Euler 1.01, implicitfast 1.00, RK4 1.6 (local orders 5.0, 2.0,
+#: then a floor of 1.1e-6), Exudyn generalized-alpha and trapezoidal 2.00.
+EXPECTED_ORDERS = {
+    ("mujoco", "euler"): OrderRange(0.9, 1.1, "semi-implicit Euler is first order"),
+    ("mujoco", "implicitfast"): OrderRange(0.9, 1.1, "implicit-in-velocity Euler: first order"),
+    ("mujoco", "rk4"): OrderRange(1.2, 5.5, "fourth order on the coarsest halving, then a "
+                                  "step-independent floor of ~1e-6 (the prescribed road body) "
+                                  "flattens the fit"),
+    ("exudyn", "generalized-alpha"): OrderRange(1.9, 2.1, "generalized-alpha is second order"),
+    ("exudyn", "trapezoidal"): OrderRange(1.9, 2.1, "the trapezoidal rule is second order"),
+}

@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 import scipy.linalg
+import scipy.signal
 
 from harness.excitation import Excitation
 from harness.matrices import Matrices
@@ -27,6 +28,11 @@ __all__ = [
     "modes",
     "state_space",
 ]
+
+
+#: Largest condition number of Phi's eigenvector basis for the modal recursion: its round-off
+#: is cond * eps (1e-8 at most), far below any integrator error it is compared with.
+MODAL_RECURSION_MAX_COND = 1e8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -192,12 +198,33 @@ class Transition:
         return cls(dt, phi, g1 - g2, g2)
 
     def run(self, x0: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """States at every sample, shape (nt, nx), for inputs ``w`` of shape (nt, nw)."""
+        """States at every sample, shape (nt, nx), for inputs ``w`` of shape (nt, nw).
+
+        The recursion runs in modal coordinates of ``Phi`` (one first-order filter per
+        eigenvalue, ``scipy.signal.lfilter``) when its eigenvectors are well conditioned,
+        else as a plain loop; both are O(steps) with ``Phi`` prepared once.
+        """
         drive = w[:-1] @ self.Gamma0.T + w[1:] @ self.Gamma1.T
-        x = np.empty((len(w), len(x0)))
+        lam, vec = np.linalg.eig(self.Phi)
+        if np.linalg.cond(vec) < MODAL_RECURSION_MAX_COND:
+            return self._run_modal(x0, drive, lam, vec)
+        return self._run_loop(x0, drive)
+
+    def _run_modal(self, x0, drive, lam, vec) -> np.ndarray:
+        z_drive = np.linalg.solve(vec, drive.T)  # (nx, nt-1)
+        z = np.empty((len(lam), drive.shape[0] + 1), complex)
+        z0 = np.linalg.solve(vec, x0.astype(complex))
+        z[:, 0] = z0
+        for i, li in enumerate(lam):
+            out, _ = scipy.signal.lfilter([1.0], [1.0, -li], z_drive[i], zi=[li * z0[i]])
+            z[i, 1:] = out
+        return np.real(vec @ z).T
+
+    def _run_loop(self, x0, drive) -> np.ndarray:
+        x = np.empty((drive.shape[0] + 1, len(x0)))
         x[0] = x0
         phi_t = self.Phi.T
-        for k in range(len(w) - 1):
+        for k in range(drive.shape[0]):
             x[k + 1] = x[k] @ phi_t + drive[k]
         return x
 

@@ -38,7 +38,7 @@ __all__ = [
 #: Default seed of every random-road scenario (the number of the standard).
 DEFAULT_SEED = 8608
 #: The scenario for convergence studies: a 1-cos bump, z' continuous (see ENGINE-NOTES).
-CONVERGENCE_SCENARIO = "smooth-bump-10"
+CONVERGENCE_SCENARIO = "convergence-10"
 #: Distance from the front wheel's start to the first obstacle [m]: 0.1 s of flat road at 10 m/s.
 _LEAD_IN = 1.0
 #: Random roads: the fade-in window opens from 0.5 m to 5.5 m ahead of the front wheel's start.
@@ -139,7 +139,11 @@ _SCENARIOS = (
     Scenario("bump-10", HalfSine(0.05, 1.0, _LEAD_IN), 10.0, 3.0, 1e-3,
              "half-sine bump 50 mm x 1 m at 10 m/s (u' jumps at its ends)"),
     Scenario("smooth-bump-10", OneMinusCosine(0.05, 1.0, _LEAD_IN), 10.0, 3.0, 1e-3,
-             "1-cos bump 50 mm x 1 m at 10 m/s, u' continuous: the convergence scenario"),
+             "1-cos bump 50 mm x 1 m at 10 m/s, u' continuous, u'' jumps"),
+    Scenario("convergence-10", Cleat(0.005, 1.0, 0.4, _LEAD_IN), 10.0, 3.0, 1e-3,
+             "5 mm plateau, 1 m long, 0.4 m quintic edges (C2), at 10 m/s: the convergence "
+             "scenario, small so that the engines' geometric nonlinearity stays below the "
+             "finest step's error"),
     Scenario("pothole-15", Pothole(0.04, 0.8, 0.15, 1.5 * _LEAD_IN), 15.0, 3.0, 1e-3,
              "pothole 40 mm deep, 0.8 m long, 0.15 m smoothstep edges, at 15 m/s"),
     Scenario("cleat-10", Cleat(0.02, 0.2, 0.05, _LEAD_IN), 10.0, 3.0, 1e-3,
