@@ -10,12 +10,14 @@
   the centre of mass (so that pitching moves them only vertically to first order).
 
   Heights: road surface z = 0, hubs z = 0.3 m (tyre tendons 0.3 m long), body centre of mass
-  z = 0.6 m (suspension tendons 0.3 m long). Gravity is on; each tendon's springlength is its
+  z = 0.9 m (suspension tendons 0.6 m long). Gravity is on; each tendon's springlength is its
   reference length plus its static force divided by its stiffness, so the reference pose is the
   static equilibrium (the harness recomputes the preloads for other parameter values).
 
   The road under each tyre is a very heavy body (1e8 kg, weight compensated) on its own vertical
-  slide joint; the harness writes its position and velocity every step. Left alone in a viewer,
+  slide joint; the harness writes its position and velocity every step, and drives it through
+  an integrator actuator (force = road mass * act, act' = ctrl) with its prescribed
+  acceleration, which keeps it on its trajectory inside the integrator's sub-stages. Left alone in a viewer,
   the tyre preloads accelerate it downwards by about 4e-5 m/s^2, which is not visible.
 
   Inertias: the axles are point masses on slide joints (their rotational inertia does nothing);
@@ -37,7 +39,7 @@
   <default>
     <geom contype="0" conaffinity="0"/>
     <site size="0.03" rgba="0.9 0.9 0.1 1"/>
-    <tendon width="0.02"/>
+    <tendon width="0.03"/>
   </default>
 
   <visual>
@@ -66,22 +68,22 @@
     <body name="front_axle" pos="1.2 0 0.3">
       <joint name="front_axle_z" type="slide" axis="0 0 1"/>
       <inertial pos="0 0 0" mass="40" diaginertia="1 1 1"/>
-      <geom name="front_wheel" type="cylinder" size="0.3 0.1" zaxis="0 1 0" rgba="0.1 0.1 0.1 0.6"/>
+      <geom name="front_wheel" type="cylinder" size="0.3 0.1" zaxis="0 1 0" rgba="0.1 0.1 0.1 0.4"/>
       <site name="hub_front" pos="0 0 0"/>
     </body>
     <body name="rear_axle" pos="-1.5 0 0.3">
       <joint name="rear_axle_z" type="slide" axis="0 0 1"/>
       <inertial pos="0 0 0" mass="45" diaginertia="1 1 1"/>
-      <geom name="rear_wheel" type="cylinder" size="0.3 0.1" zaxis="0 1 0" rgba="0.1 0.1 0.1 0.6"/>
+      <geom name="rear_wheel" type="cylinder" size="0.3 0.1" zaxis="0 1 0" rgba="0.1 0.1 0.1 0.4"/>
       <site name="hub_rear" pos="0 0 0"/>
     </body>
 
     <!-- the body: heave slide and pitch hinge through its centre of mass -->
-    <body name="body" pos="0 0 0.6">
+    <body name="body" pos="0 0 0.9">
       <joint name="body_z" type="slide" axis="0 0 1"/>
       <joint name="body_pitch" type="hinge" axis="0 1 0" pos="0 0 0"/>
       <inertial pos="0 0 0" mass="650" diaginertia="1100 1100 1100"/>
-      <geom name="body_shell" type="box" size="1.9 0.4 0.12" pos="-0.1 0 0.25" rgba="0.2 0.4 0.8 0.7"/>
+      <geom name="body_shell" type="box" size="1.8 0.4 0.12" pos="-0.15 0 0" rgba="0.2 0.4 0.8 0.5"/>
       <site name="body_com" pos="0 0 0" rgba="1 0.2 0.2 1"/>
       <site name="body_front" pos="1.2 0 0"/>
       <site name="body_rear" pos="-1.5 0 0"/>
@@ -100,15 +102,25 @@
       <site site="road_rear"/>
       <site site="hub_rear"/>
     </spatial>
-    <spatial name="suspension_front" stiffness="22000" damping="1800" springlength="0.461022727273"
+    <spatial name="suspension_front" stiffness="22000" damping="1800" springlength="0.761022727273"
              rgba="0.1 0.8 0.3 1">
       <site site="hub_front"/>
       <site site="body_front"/>
     </spatial>
-    <spatial name="suspension_rear" stiffness="25000" damping="2000" springlength="0.41336"
+    <spatial name="suspension_rear" stiffness="25000" damping="2000" springlength="0.71336"
              rgba="0.1 0.8 0.3 1">
       <site site="hub_rear"/>
       <site site="body_rear"/>
     </spatial>
   </tendon>
+
+  <!-- Road drives: force = gain * act, act' = ctrl, gain = the road mass. The harness writes act
+       (the road acceleration at the start of a step [m/s^2]) and ctrl (its rate [m/s^3]) so
+       that the road joints follow u'' at the integrator's sub-stage times; idle here. -->
+  <actuator>
+    <general name="road_front_drive" joint="road_front_z" dyntype="integrator" gainprm="1e8"
+             ctrllimited="false" actlimited="false"/>
+    <general name="road_rear_drive" joint="road_rear_z" dyntype="integrator" gainprm="1e8"
+             ctrllimited="false" actlimited="false"/>
+  </actuator>
 </mujoco>
