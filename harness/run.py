@@ -245,6 +245,16 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
     return reference, mats, checks
 
 
+def _modes_stage(mats: Mapping[str, Matrices], failures: list) -> dict[str, ModalTable]:
+    """The modal table of every source whose matrices allow one."""
+    tables = {}
+    for name, mat in mats.items():
+        table = _guard(name, "modes", failures, lambda m=mat: modes(m))
+        if table is not None:
+            tables[name] = table
+    return tables
+
+
 def _convergence_stage(model: Model, config: RunConfig, failures: list, progress: Progress):
     from harness.compare import EXPECTED_ORDERS
     from harness.scenarios import CONVERGENCE_SCENARIO, get_scenario
@@ -299,7 +309,7 @@ def run(config: RunConfig, *, run_id: str | None = None,
 
     reference, mats, checks = stage("matrices", lambda: _matrices_stage(model, config, failures))
     findings = stage("audit", audit)
-    modal = stage("modes", lambda: {name: modes(m) for name, m in mats.items()})
+    modal = stage("modes", lambda: _modes_stage(mats, failures))
     modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
                     if e.value in modal]
     results = stage("scenarios", lambda: _run_scenarios(config, scenarios, progress))

@@ -1,0 +1,35 @@
+# The nightly validation job: the README's main-job command, reports kept as an artifact.
+name: nightly-crosscheck
+on:
+  schedule:
+    - cron: "17 2 * * *"   # every night at 02:17 UTC
+  workflow_dispatch: {}
+jobs:
+  crosscheck:
+    runs-on: ubuntu-latest
+    timeout-minutes: 30
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
+      - name: Restore the history of earlier runs
+        uses: actions/cache/restore@v4
+        with:
+          path: reports/history.jsonl
+          key: crosscheck-history-${{ github.run_id }}
+          restore-keys: crosscheck-history-
+      - name: Nightly cross-check (the README's first command)
+        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run
+      - name: Save the history
+        if: always()
+        uses: actions/cache/save@v4
+        with:
+          path: reports/history.jsonl
+          key: crosscheck-history-${{ github.run_id }}
+      - name: Keep the reports
+        if: always()
+        uses: actions/upload-artifact@v4
+        with:
+          name: crosscheck-reports
+          path: reports/
