@@ -334,15 +334,15 @@ class OrderRange:
         return dataclasses.asdict(self)
 
 
-#: What the convergence study (C2 small-amplitude scenario, ladder 4e-3 .. 2.5e-4 s) must
-#: observe. Measured: MuJoCo Euler 1.01, implicitfast 1.00, RK4 1.6 (local orders 5.0, 2.0,
-#: then a floor of 1.1e-6), Exudyn generalized-alpha and trapezoidal 2.00.
+#: What the convergence study (convergence-10: a C2 input of 10 um, ladder 4e-3 .. 2.5e-4 s)
+#: must observe. Measured: MuJoCo Euler 1.01, implicitfast 1.00, RK4 3.92 (local orders 5.1,
+#: 4.0, 3.9, 2.7: the last halving reaches the reference's 3e-9), Exudyn generalized-alpha
+#: and trapezoidal 2.00.
 EXPECTED_ORDERS = {
     ("mujoco", "euler"): OrderRange(0.9, 1.1, "semi-implicit Euler is first order"),
     ("mujoco", "implicitfast"): OrderRange(0.9, 1.1, "implicit-in-velocity Euler: first order"),
-    ("mujoco", "rk4"): OrderRange(1.2, 5.5, "fourth order on the coarsest halving, then a "
-                                  "step-independent floor of ~1e-6 (the prescribed road body) "
-                                  "flattens the fit"),
+    ("mujoco", "rk4"): OrderRange(3.5, 4.5, "fourth order on a C2 input, with the road "
+                                  "prescribed inside RK4's sub-stages by the road actuators"),
     ("exudyn", "generalized-alpha"): OrderRange(1.9, 2.1, "generalized-alpha is second order"),
     ("exudyn", "trapezoidal"): OrderRange(1.9, 2.1, "the trapezoidal rule is second order"),
 }

@@ -18,9 +18,10 @@ __all__ = ["DEFAULT_LADDER", "ConvergenceStudy", "observed_order", "study"]
 #: Steps of the ladder [s]: each half the one before, so that every grid is a sub-grid of
 #: the finest and the order is read off one factor of two at a time.
 DEFAULT_LADDER = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)
-#: Input samples per finest step for the reference: its hold error, (h/8)^2 smaller than an
-#: engine's O(h^2) error, stays two decades below the finest engine error.
-REFERENCE_SUBSTEPS = 8
+#: Input samples per finest step for the reference: the first-order hold's error falls as
+#: (h/substeps)^2. Measured: with 8 the RK4 study floors at 1.4e-7 (the reference's own
+#: error); with 64 the reference stays below 3e-9, under every engine's finest error.
+REFERENCE_SUBSTEPS = 64
 
 
 @dataclasses.dataclass(frozen=True)

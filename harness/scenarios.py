@@ -140,8 +140,8 @@ _SCENARIOS = (
              "half-sine bump 50 mm x 1 m at 10 m/s (u' jumps at its ends)"),
     Scenario("smooth-bump-10", OneMinusCosine(0.05, 1.0, _LEAD_IN), 10.0, 3.0, 1e-3,
              "1-cos bump 50 mm x 1 m at 10 m/s, u' continuous, u'' jumps"),
-    Scenario("convergence-10", Cleat(0.005, 1.0, 0.4, _LEAD_IN), 10.0, 3.0, 1e-3,
-             "5 mm plateau, 1 m long, 0.4 m quintic edges (C2), at 10 m/s: the convergence "
+    Scenario("convergence-10", Cleat(1e-5, 1.0, 0.4, _LEAD_IN), 10.0, 3.0, 1e-3,
+             "10 um plateau, 1 m long, 0.4 m quintic edges (C2), at 10 m/s: the convergence "
              "scenario, small so that the engines' geometric nonlinearity stays below the "
              "finest step's error"),
     Scenario("pothole-15", Pothole(0.04, 0.8, 0.15, 1.5 * _LEAD_IN), 15.0, 3.0, 1e-3,
