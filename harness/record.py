@@ -463,10 +463,14 @@ def _flatten(values: Mapping, prefix: str = "") -> dict[str, object]:
         name = f"{prefix}{key}"
         if isinstance(value, np.generic):
             value = value.item()
+        if value is None:
+            continue  # rerun fixes a field's type process-wide: None would clash with numbers
         if isinstance(value, Mapping):
             out.update(_flatten(value, f"{name}."))
-        elif isinstance(value, bool | int | float | str):
+        elif isinstance(value, bool | str):
             out[name] = value
+        elif isinstance(value, int | float):
+            out[name] = float(value)  # one numeric type per field name, for the same reason
         elif (isinstance(value, list | tuple) and value
               and all(isinstance(v, str) for v in value)):
             out[name] = list(value)

@@ -287,7 +287,7 @@ def test_crosscheck_properties_say_what_produced_the_file(case):
     assert run["versions.mujoco"] == "4.0.1"
     assert run["parameters.m3"] == 650.0
     assert run["seeds"] == 8608.0  # a one-element list comes back unwrapped
-    assert run["empty"] == "[]" and run["nothing"] == "null"
+    assert run["empty"] == "[]" and "nothing" not in run  # None is left out (see _flatten)
     assert props["recorder"]["rerun_version"].startswith("0.41")
     assert props["recorder"]["response_sources"] == list(case.responses)
     assert props["scenario"]["speed_m_s"] == 10.0
