@@ -29,12 +29,13 @@ def _scenario(s: ScenarioResult, out: Path) -> str:
     fig, axes = plt.subplots(n, 2, figsize=(11, 2.0 * n), sharex=True, squeeze=False)
     for j, name in enumerate(ref.coordinates):
         ax, ax_err = axes[j]
-        for source, resp in s.responses.items():
+        for k, (source, resp) in enumerate(s.responses.items()):
+            colour = f"C{k}"  # one colour per source in both columns
             ax.plot(resp.t, resp.q[:, j], lw=1.0 if source == "linear" else 0.8,
-                    ls="-" if source == "linear" else "--", label=source)
+                    ls="-" if source == "linear" else "--", label=source, color=colour)
             if source != "linear":
                 ax_err.plot(ref.t, np.interp(ref.t, resp.t, resp.q[:, j]) - ref.q[:, j],
-                            lw=0.8, label=source)
+                            lw=0.8, label=source, color=colour)
         ax.set_ylabel(name)
         ax_err.set_ylabel(f"{name} - linear")
     axes[0, 0].legend(fontsize=7)
