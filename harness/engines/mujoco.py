@@ -71,10 +71,11 @@ import numpy as np
 from mujoco import rollout
 
 from harness.bench import Benchmark
+from harness.compare import compare_matrices, relative_error
 from harness.errors import BadInput
 from harness.excitation import Excitation, InputSample
 from harness.linear import state_space
-from harness.matrices import MATRIX_NAMES, Matrices
+from harness.matrices import Matrices
 from harness.model import Model, load_vehicle
 from harness.response import Response
 
@@ -583,18 +584,9 @@ class Agreement:
         return max(self.errors.values())
 
 
-def relative_error(value: np.ndarray, reference: np.ndarray) -> float:
-    """``max |value - reference| / max |reference|`` [-] (absolute if the reference is zero)."""
-    value, reference = np.asarray(value, float), np.asarray(reference, float)
-    scale = float(np.max(np.abs(reference))) if reference.size else 0.0
-    diff = float(np.max(np.abs(value - reference))) if reference.size else 0.0
-    return diff / scale if scale > 0.0 else diff
-
-
 def matrix_errors(value: Matrices, reference: Matrices) -> dict[str, float]:
     """Relative error of each of M, K, S, G, H of ``value`` against ``reference`` [-]."""
-    return {name: relative_error(value.matrix(name), reference.matrix(name))
-            for name in MATRIX_NAMES}
+    return compare_matrices(value, reference).errors
 
 
 def compare_inverse_fd(model: Model, *, step: float = FD_STEP) -> Agreement:
