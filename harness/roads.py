@@ -271,7 +271,25 @@ def _check_edges(name: str, length: float, edge) -> None:
 
 
 @dataclasses.dataclass(frozen=True)
-class HalfSine(Profile):
+class _Bump(Profile):
+    """A bump of ``height`` [m] over ``length`` [m] from ``start`` [m]; zero elsewhere."""
+
+    height: float
+    length: float
+    start: float = 0.0
+
+    _units: ClassVar[dict[str, str]] = _BUMP_UNITS
+
+    def __post_init__(self) -> None:
+        _check_bump(self.kind, self.height, self.length, self.start)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.start, self.start + self.length)
+
+
+@dataclasses.dataclass(frozen=True)
+class HalfSine(_Bump):
     """A half-sine bump ``z = height sin(pi (s - start) / length)`` on its length, else 0.
 
     Its slope jumps at both ends (``Smoothness.C0``), which lowers the observed order of
@@ -287,23 +305,11 @@ class HalfSine(Profile):
         Distance where it begins [m].
     """
 
-    height: float
-    length: float
-    start: float = 0.0
-
     kind: ClassVar[str] = "half-sine"
-    _units: ClassVar[dict[str, str]] = _BUMP_UNITS
-
-    def __post_init__(self) -> None:
-        _check_bump(self.kind, self.height, self.length, self.start)
 
     @property
     def smoothness(self) -> Smoothness:
         return Smoothness.C0
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.start, self.start + self.length)
 
     def evaluate(self, s) -> ProfileSample:
         s = np.asarray(s, dtype=float)
@@ -317,7 +323,7 @@ class HalfSine(Profile):
 
 
 @dataclasses.dataclass(frozen=True)
-class OneMinusCosine(Profile):
+class OneMinusCosine(_Bump):
     """A 1-cos bump ``z = height/2 (1 - cos(2 pi (s - start) / length))`` on its length, else 0.
 
     z and z' are continuous, z'' jumps at both ends (``Smoothness.C1``).
@@ -332,23 +338,11 @@ class OneMinusCosine(Profile):
         Distance where it begins [m].
     """
 
-    height: float
-    length: float
-    start: float = 0.0
-
     kind: ClassVar[str] = "one-minus-cosine"
-    _units: ClassVar[dict[str, str]] = _BUMP_UNITS
-
-    def __post_init__(self) -> None:
-        _check_bump(self.kind, self.height, self.length, self.start)
 
     @property
     def smoothness(self) -> Smoothness:
         return Smoothness.C1
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.start, self.start + self.length)
 
     def evaluate(self, s) -> ProfileSample:
         s = np.asarray(s, dtype=float)

@@ -2,7 +2,7 @@
 
 Every scenario starts on a flat road at rest: bumps lie a little ahead of the front wheel, and
 random roads are faded in over their first metres (``roads.FadeIn``), so u, u' and u'' are zero
-at t = 0 for every wheel. ``smooth-bump-10`` is the convergence scenario (z' continuous).
+at t = 0 for every wheel. ``convergence-10`` (a 10 um C2 plateau) is the convergence scenario.
 """
 
 from __future__ import annotations
