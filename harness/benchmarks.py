@@ -7,13 +7,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from harness.assemble import assemble
+from harness.equations.deformation import assemble
 from harness.bench import Benchmark
-from harness.compare import compare_responses
+from harness.check.compare import compare_responses
 from harness.errors import BadInput
-from harness.linear import exact_response, state_space
-from harness.model import load_vehicle
-from harness.response import Response
+from harness.analysis.linear import exact_response, state_space
+from harness.model.description import load_vehicle
+from harness.analysis.response import Response
 from harness.sources import Source, engine_module
 
 __all__ = ["BENCHMARKS", "linear_response_benchmark", "run_benchmarks"]
@@ -37,7 +37,7 @@ def linear_response_benchmark() -> Benchmark:
     Accuracy of each is measured against the FOH response at 16 input samples per step;
     solve_ivp's tolerance is tightened by decades until its error is no larger than FOH's.
     """
-    from harness.scenarios import get_scenario
+    from harness.inputs.scenarios import get_scenario
 
     model = load_vehicle()
     mat = assemble(model)

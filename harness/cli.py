@@ -15,8 +15,8 @@ import numpy as np
 import sympy
 
 from harness.errors import BadInput
-from harness.matrices import MATRIX_NAMES, Matrices
-from harness.model import DEFAULT_VEHICLE, Model, load_model, load_vehicle, parse_overrides
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle, parse_overrides
 
 __all__ = ["main"]
 
@@ -69,7 +69,7 @@ def _matrices_text(mat: Matrices) -> str:
 
 
 def _cmd_matrices(args: argparse.Namespace) -> int:
-    from harness.derive import Method
+    from harness.equations.classical import Method
     from harness.sources import Source, matrices_of, symbolic_text
 
     model = model_from_args(args)
@@ -97,7 +97,7 @@ def _cmd_matrices(args: argparse.Namespace) -> int:
 
 # -- modes --------------------------------------------------------------------------------
 def _cmd_modes(args: argparse.Namespace) -> int:
-    from harness.linear import modes
+    from harness.analysis.linear import modes
     from harness.sources import Source, matrices_of
 
     table = modes(matrices_of(Source.parse(args.source), model_from_args(args)))
@@ -115,7 +115,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
 # -- audit --------------------------------------------------------------------------------
 def _cmd_audit(args: argparse.Namespace) -> int:
-    from harness.paper import audit
+    from harness.equations.paper import audit
 
     findings = audit()
     if Format(args.format) is Format.JSON:
@@ -132,8 +132,8 @@ def _cmd_audit(args: argparse.Namespace) -> int:
 
 # -- derive -------------------------------------------------------------------------------
 def _cmd_derive(args: argparse.Namespace) -> int:
-    from harness.derive import Method, compare_methods, derive
-    from harness.model import chain_model
+    from harness.equations.classical import Method, compare_methods, derive
+    from harness.model.description import chain_model
 
     if not args.compare_methods:
         closed = derive(model_from_args(args), Method(args.method))
@@ -156,7 +156,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
 
 # -- scenarios and responses --------------------------------------------------------------
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from harness.scenarios import get_scenario, scenario_names
+    from harness.inputs.scenarios import get_scenario, scenario_names
 
     items = [get_scenario(n) for n in scenario_names()]
     if Format(args.format) is Format.JSON:
@@ -171,7 +171,7 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _scenario_response(args: argparse.Namespace):
-    from harness.scenarios import get_scenario
+    from harness.inputs.scenarios import get_scenario
     from harness.sources import Source, respond
 
     model = model_from_args(args)
@@ -185,7 +185,7 @@ def _scenario_response(args: argparse.Namespace):
 
 
 def _cmd_response(args: argparse.Namespace) -> int:
-    from harness.outputs import derived_outputs
+    from harness.analysis.outputs import derived_outputs
 
     model, scenario, response = _scenario_response(args)
     derived = derived_outputs(model, response)
@@ -240,7 +240,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 # -- the nightly job ----------------------------------------------------------------------
 def _config(args: argparse.Namespace, **extra):
-    from harness.run import RunConfig
+    from harness.nightly.pipeline import RunConfig
     from harness.sources import ENGINES, Source
 
     engines = ENGINES if args.engines is None else tuple(Source.parse(e) for e in args.engines)
@@ -254,7 +254,7 @@ def _config(args: argparse.Namespace, **extra):
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from harness.nightly import job
+    from harness.nightly.job import job
 
     config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
                      jobs=args.jobs, convergence=not args.no_convergence)
@@ -263,7 +263,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
-    from harness.nightly import record_one
+    from harness.nightly.job import record_one
 
     config = _config(args, scenarios=(args.scenario,), convergence=False)
     return record_one(config, out=args.out)

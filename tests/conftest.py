@@ -2,7 +2,7 @@
 
 import pytest
 
-from harness.model import chain_model, load_vehicle, vehicle_names
+from harness.model.description import chain_model, load_vehicle, vehicle_names
 
 
 def zoo():

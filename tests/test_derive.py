@@ -6,11 +6,11 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from harness.assemble import assemble, assemble_symbolic
-from harness.derive import Method, compare_methods, derive
-from harness.linear import undamped_frequencies_hz
-from harness.matrices import MATRIX_NAMES
-from harness.model import chain_model, load_vehicle
+from harness.equations.deformation import assemble, assemble_symbolic
+from harness.equations.classical import Method, compare_methods, derive
+from harness.analysis.linear import undamped_frequencies_hz
+from harness.equations.matrices import MATRIX_NAMES
+from harness.model.description import chain_model, load_vehicle
 
 #: Numeric backend vs closed form evaluated in float64: both round each product once or twice,
 #: so they agree to a few ulps of the largest entry.

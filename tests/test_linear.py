@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from harness.assemble import assemble
-from harness.excitation import Excitation, InputSample
-from harness.linear import (
+from harness.equations.deformation import assemble
+from harness.inputs.excitation import Excitation, InputSample
+from harness.analysis.linear import (
     exact_response,
     frequency_response,
     modes,

@@ -4,9 +4,9 @@ import math
 
 import pytest
 
-from harness.assemble import assemble
+from harness.equations.deformation import assemble
 from harness.errors import BadInput
-from harness.model import load_model, load_vehicle, parse_overrides, vehicle_names
+from harness.model.description import load_model, load_vehicle, parse_overrides, vehicle_names
 
 HALF_CAR = (load_vehicle().origin)
 

@@ -14,13 +14,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from harness.assemble import assemble
+from harness.equations.deformation import assemble
 from harness.engines import mujoco as mj
 from harness.errors import BadInput
-from harness.excitation import Excitation, InputSample
-from harness.linear import exact_response, state_space
-from harness.matrices import MATRIX_NAMES
-from harness.model import Parameter, load_vehicle
+from harness.inputs.excitation import Excitation, InputSample
+from harness.analysis.linear import exact_response, state_space
+from harness.equations.matrices import MATRIX_NAMES
+from harness.model.description import Parameter, load_vehicle
 
 #: M is read from mj_fullM, no differencing: the same float64 sums as the assembler (measured 0).
 MASS_RTOL = 1e-14

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from harness import report
+from harness.nightly import report
 from harness.cli import main
 from harness.sources import EngineUnavailable
 
@@ -52,7 +52,7 @@ def test_crosscheck_failing_engine_still_writes_report(tmp_path, monkeypatch):
 
 def test_crosscheck_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     import harness.engines.mujoco as mj
-    import harness.run as run_module
+    import harness.nightly.pipeline as run_module
     from harness import sources
 
     real = sources.engine_module

@@ -2,7 +2,7 @@
 
 import dataclasses
 
-from harness import paper
+from harness.equations import paper
 
 #: What a careful reader of the OCR text finds (checked by hand against the derivation):
 #: each is (where-substring, matrix, row, col) for matrix entries or (where-substring,) for

@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import record
-from harness.assemble import assemble
-from harness.compare import Tolerance, compare_responses
+from harness.nightly import record
+from harness.equations.deformation import assemble
+from harness.check.compare import Tolerance, compare_responses
 from harness.errors import BadInput
-from harness.excitation import Excitation, InputSample
-from harness.linear import exact_response, modes
-from harness.matrices import MATRIX_NAMES
-from harness.model import load_vehicle
+from harness.inputs.excitation import Excitation, InputSample
+from harness.analysis.linear import exact_response, modes
+from harness.equations.matrices import MATRIX_NAMES
+from harness.model.description import load_vehicle
 
 #: sim_time is stored as integer nanoseconds, the SDK truncating the float seconds it is given:
 #: one quantum (1e-9 s) plus the float64 round-off of k * dt.
@@ -65,7 +65,7 @@ def _one_minus_cosine(model, *, height=0.05, length=1.0, start=1.0, speed=10.0) 
 def _scenario(model):
     """The registry's smooth bump if there is a registry, else the same bump made here."""
     try:
-        from harness.scenarios import get_scenario
+        from harness.inputs.scenarios import get_scenario
     except ImportError:
         info = {"name": SCENARIO, "speed_m_s": 10.0, "duration_s": 3.0, "dt_s": 1e-3}
         return _one_minus_cosine(model), info, 3.0, 1e-3

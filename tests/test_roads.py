@@ -10,8 +10,8 @@ import pytest
 from scipy.signal import welch
 
 from harness.errors import BadInput
-from harness.model import load_vehicle, vehicle_names
-from harness.roads import (
+from harness.model.description import load_vehicle, vehicle_names
+from harness.inputs.roads import (
     N0,
     Cleat,
     FadeIn,
@@ -25,7 +25,7 @@ from harness.roads import (
     Step,
     excitation,
 )
-from harness.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 
 #: Relative finite-difference step, h = eps max(1, |s|): truncation (k h)^2/6 stays below 1e-8
 #: for the sharpest profile here (cleat edges, k ~ 1/edge), rounding eps_mach/eps ~ 1e-10.

@@ -30,10 +30,10 @@ import numpy as np
 
 from harness.bench import Benchmark
 from harness.errors import BadInput
-from harness.excitation import Excitation, InputSample
-from harness.matrices import Matrices
-from harness.model import Model
-from harness.response import Response
+from harness.inputs.excitation import Excitation, InputSample
+from harness.equations.matrices import Matrices
+from harness.model.description import Model
+from harness.analysis.response import Response
 
 __all__ = [
     "COORDINATE_MAP",
@@ -625,7 +625,7 @@ def benchmark(model: Model | None = None, *, t_end: float = 10.0, dt: float = 1.
     repeats : int, optional
         Runs of each; the fastest counts.
     """
-    from harness.model import load_vehicle
+    from harness.model.description import load_vehicle
 
     model = load_vehicle("half_car") if model is None else model
     values = _check_model(model)

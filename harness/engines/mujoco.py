@@ -71,13 +71,13 @@ import numpy as np
 from mujoco import rollout
 
 from harness.bench import Benchmark
-from harness.compare import compare_matrices, relative_error
+from harness.check.compare import compare_matrices, relative_error
 from harness.errors import BadInput
-from harness.excitation import Excitation, InputSample
-from harness.linear import state_space
-from harness.matrices import Matrices
-from harness.model import Model, load_vehicle
-from harness.response import Response
+from harness.inputs.excitation import Excitation, InputSample
+from harness.analysis.linear import state_space
+from harness.equations.matrices import Matrices
+from harness.model.description import Model, load_vehicle
+from harness.analysis.response import Response
 
 __all__ = [
     "COORDINATES",

@@ -79,12 +79,12 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from harness.compare import ResponseComparison, relative_error
+from harness.check.compare import ResponseComparison, relative_error
 from harness.errors import BadInput
-from harness.linear import ModalTable
-from harness.matrices import MATRIX_NAMES, Matrices
-from harness.model import BodyKind, Model, Motion
-from harness.response import Response
+from harness.analysis.linear import ModalTable
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.model.description import BodyKind, Model, Motion
+from harness.analysis.response import Response
 
 __all__ = [
     "ANIMATION_RATE_HZ",

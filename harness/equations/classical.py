@@ -5,7 +5,7 @@
   acceleration is collected into the matrices.
 - ``Method.LAGRANGE`` (paper's B): kinetic energy T, dissipation function D and potential U;
   Lagrange's equations of the second kind by differentiation, then ordered the same way.
-- ``Method.DEFORMATION`` (paper's C): ``harness.assemble``: the columns one after another.
+- ``Method.DEFORMATION`` (paper's C): ``harness.equations.deformation``: the columns one after another.
 
 ``derive(model, method)`` returns ``SymbolicMatrices`` for any of them, so that tests can prove
 the three identical. ``compare_methods`` measures the paper's claim that C is cheapest.
@@ -21,8 +21,8 @@ from collections.abc import Callable
 import sympy
 from sympy.physics.mechanics import dynamicsymbols
 
-from harness.assemble import SymbolicMatrices, assemble_symbolic
-from harness.model import BodyKind, Model, Motion, chain_model
+from harness.equations.deformation import SymbolicMatrices, assemble_symbolic
+from harness.model.description import BodyKind, Model, Motion, chain_model
 
 __all__ = ["Method", "MethodCost", "compare_methods", "derive"]
 

@@ -1,7 +1,7 @@
 """The nightly cross-check: every source, every scenario, the convergence study, one result.
 
 ``run(config)`` computes; it never writes. The report and the recorder are sinks that take the
-frozen ``RunResult`` (``harness.report``, ``harness.record``). An engine that raises, is missing
+frozen ``RunResult`` (``harness.nightly.report``, ``harness.nightly.record``). An engine that raises, is missing
 or returns non-finite numbers becomes a ``Failure`` of that engine; the rest goes on.
 """
 
@@ -21,8 +21,8 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
-from harness.assemble import assemble
-from harness.compare import (
+from harness.equations.deformation import assemble
+from harness.check.compare import (
     EXACT_TOLERANCE,
     MatrixComparison,
     ModalComparison,
@@ -33,12 +33,12 @@ from harness.compare import (
     compare_responses,
     response_tolerance,
 )
-from harness.convergence import ConvergenceStudy, study
-from harness.linear import ModalTable, exact_response, modes
-from harness.matrices import Matrices
-from harness.model import DEFAULT_VEHICLE, Model, load_model, load_vehicle
-from harness.paper import Finding, audit
-from harness.response import Response
+from harness.check.convergence import ConvergenceStudy, study
+from harness.analysis.linear import ModalTable, exact_response, modes
+from harness.equations.matrices import Matrices
+from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
+from harness.equations.paper import Finding, audit
+from harness.analysis.response import Response
 from harness.sources import ENGINES, Source, engine_module, matrices_of, respond
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
@@ -200,7 +200,7 @@ def _guard(source: str, stage: str, failures: list, action: Callable):
 
 def _scenario_task(config: RunConfig, name: str) -> ScenarioResult:
     """One scenario on every engine (module-level: runs in worker processes too)."""
-    from harness.scenarios import get_scenario
+    from harness.inputs.scenarios import get_scenario
 
     start = time.perf_counter()
     model = config.model()
@@ -256,8 +256,8 @@ def _modes_stage(mats: Mapping[str, Matrices], failures: list) -> dict[str, Moda
 
 
 def _convergence_stage(model: Model, config: RunConfig, failures: list, progress: Progress):
-    from harness.compare import EXPECTED_ORDERS
-    from harness.scenarios import CONVERGENCE_SCENARIO, get_scenario
+    from harness.check.compare import EXPECTED_ORDERS
+    from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
 
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     excitation = scenario.excitation(model)
@@ -287,7 +287,7 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, progress
 def run(config: RunConfig, *, run_id: str | None = None,
         progress: Progress = lambda _msg: None) -> RunResult:
     """The whole cross-check. Bad input raises ``BadInput`` before anything is computed."""
-    from harness.scenarios import scenario_names
+    from harness.inputs.scenarios import scenario_names
 
     model = config.model()
     scenarios = config.scenarios or scenario_names()

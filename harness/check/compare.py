@@ -12,9 +12,9 @@ import enum
 
 import numpy as np
 
-from harness.linear import ModalTable
-from harness.matrices import MATRIX_NAMES, Matrices
-from harness.response import Response
+from harness.analysis.linear import ModalTable
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.analysis.response import Response
 
 __all__ = [
     "MATRIX_TOLERANCE",

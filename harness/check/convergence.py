@@ -6,11 +6,11 @@ import dataclasses
 
 import numpy as np
 
-from harness.assemble import assemble
-from harness.compare import compare_responses
-from harness.excitation import Excitation
-from harness.linear import exact_response
-from harness.model import Model
+from harness.equations.deformation import assemble
+from harness.check.compare import compare_responses
+from harness.inputs.excitation import Excitation
+from harness.analysis.linear import exact_response
+from harness.model.description import Model
 from harness.sources import Source, respond
 
 __all__ = ["DEFAULT_LADDER", "ConvergenceStudy", "observed_order", "study"]

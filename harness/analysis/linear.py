@@ -13,9 +13,9 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from harness.excitation import Excitation
-from harness.matrices import Matrices
-from harness.response import Response
+from harness.inputs.excitation import Excitation
+from harness.equations.matrices import Matrices
+from harness.analysis.response import Response
 
 __all__ = [
     "FrequencyResponse",

@@ -34,8 +34,8 @@ import numpy as np
 import sympy
 
 from harness.errors import BadInput
-from harness.matrices import MATRIX_NAMES, Matrices
-from harness.model import BodyKind, Model, Motion
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.model.description import BodyKind, Model, Motion
 
 __all__ = [
     "Backend",

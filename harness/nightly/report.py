@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.compare import Verdict
-from harness.run import RunResult
+from harness.check.compare import Verdict
+from harness.nightly.pipeline import RunResult
 
 __all__ = ["DRIFT_FACTOR", "append_history", "drift", "key_metrics", "write_atomic",
            "write_report"]
@@ -220,7 +220,7 @@ def write_report(result: RunResult, out: Path, history: Path,
 
     Returns the summary (as written to summary.json).
     """
-    from harness import plots
+    from harness.nightly import plots
 
     previous = read_history(history)
     last = previous[-1]["metrics"] if previous else None

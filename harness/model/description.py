@@ -2,7 +2,7 @@
 
 A model knows its parameters, bodies, free coordinates ``q``, constraint (road) coordinates
 ``u``, attachment points, spring-damper elements and exciting loads. It knows nothing of the
-methods that turn it into equations (``harness.assemble``, ``harness.derive``) nor of any engine.
+methods that turn it into equations (``harness.equations.deformation``, ``harness.equations.classical``) nor of any engine.
 
 Geometry and signs
 ------------------
@@ -15,7 +15,7 @@ deformation ``w_b - w_a`` (positive when it is stretched, ``b`` above ``a``).
 
 Parameter files
 ---------------
-A model is a TOML file (see ``harness/vehicles/*.toml``): a ``[model]`` table, a
+A model is a TOML file (see ``harness/model/vehicles/*.toml``): a ``[model]`` table, a
 ``[parameters.NAME]`` table per parameter with ``value``, ``unit`` and ``description``, and
 arrays of tables ``[[bodies]]``, ``[[coordinates]]``, ``[[inputs]]``, ``[[points]]``,
 ``[[elements]]`` and optionally ``[[loads]]``. Masses, inertias, stiffnesses, dampings and
@@ -546,8 +546,8 @@ def load_model(path: str | Path, overrides: Mapping[str, float] | None = None) -
 
 
 def vehicle_names() -> tuple[str, ...]:
-    """Names of the shipped vehicles (``harness/vehicles/*.toml``)."""
-    folder = resources.files("harness") / "vehicles"
+    """Names of the shipped vehicles (``harness/model/vehicles/*.toml``)."""
+    folder = resources.files("harness.model") / "vehicles"
     return tuple(sorted(p.name.removesuffix(".toml") for p in folder.iterdir()
                         if p.name.endswith(".toml")))
 
@@ -560,7 +560,7 @@ def load_vehicle(name: str = DEFAULT_VEHICLE,
     """Load a shipped vehicle by name (default: the seed's 4-DOF two-axle vehicle)."""
     if name not in vehicle_names():
         raise BadInput(f"--vehicle {name}: no such vehicle (known: {' '.join(vehicle_names())})")
-    with resources.as_file(resources.files("harness") / "vehicles" / f"{name}.toml") as path:
+    with resources.as_file(resources.files("harness.model") / "vehicles" / f"{name}.toml") as path:
         return load_model(path, overrides)
 
 

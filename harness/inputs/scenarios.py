@@ -12,9 +12,9 @@ import dataclasses
 import numpy as np
 
 from harness.errors import BadInput
-from harness.excitation import Excitation
-from harness.model import Model
-from harness.roads import (
+from harness.inputs.excitation import Excitation
+from harness.model.description import Model
+from harness.inputs.roads import (
     Cleat,
     FadeIn,
     HalfSine,

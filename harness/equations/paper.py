@@ -17,8 +17,8 @@ import dataclasses
 
 import sympy
 
-from harness.assemble import assemble_symbolic
-from harness.model import load_vehicle
+from harness.equations.deformation import assemble_symbolic
+from harness.model.description import load_vehicle
 
 __all__ = ["Finding", "PrintedEntry", "PrintedExpression", "audit"]
 

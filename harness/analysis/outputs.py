@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from harness.model import BodyKind, Model, Motion
-from harness.response import Response
+from harness.model.description import BodyKind, Model, Motion
+from harness.analysis.response import Response
 
 __all__ = ["DerivedOutputs", "derived_outputs"]
 

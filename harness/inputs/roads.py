@@ -30,8 +30,8 @@ from typing import ClassVar
 import numpy as np
 
 from harness.errors import BadInput
-from harness.excitation import Excitation, InputSample
-from harness.model import Model
+from harness.inputs.excitation import Excitation, InputSample
+from harness.model.description import Model
 
 __all__ = [
     "N0",

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from harness.errors import BadInput
-from harness.run import Failure, RunConfig, RunResult, ScenarioResult, new_run_id, run
+from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, new_run_id, run
 
 __all__ = ["DEFAULT_REPORTS", "job", "record_one"]
 
@@ -72,7 +72,7 @@ def _report_text(result: RunResult, scenario: ScenarioResult) -> str:
 def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Failure]]:
     """One .rrd per scenario; a recorder error becomes a failure, not a lost report."""
     try:
-        from harness import record
+        from harness.nightly import record
     except ImportError as exc:
         return [], [Failure("rerun", "recording", f"ImportError: {exc}")]
     infos, failures = [], []
@@ -93,7 +93,7 @@ def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Fai
 
 def job(config: RunConfig, *, out: str | None = None, record: bool = True) -> int:
     """Run the nightly cross-check and write its report; return the exit status."""
-    from harness.report import write_report
+    from harness.nightly.report import write_report
 
     run_id = new_run_id()
     folder = _out_dir(out, run_id)
