@@ -7,13 +7,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from harness.equations.deformation import assemble
+from harness.analysis.linear import exact_response, state_space
+from harness.analysis.response import Response
 from harness.bench import Benchmark
 from harness.check.compare import compare_responses
+from harness.equations.deformation import assemble
 from harness.errors import BadInput
-from harness.analysis.linear import exact_response, state_space
 from harness.model.description import load_vehicle
-from harness.analysis.response import Response
 from harness.sources import Source, engine_module
 
 __all__ = ["BENCHMARKS", "linear_response_benchmark", "run_benchmarks"]

@@ -14,9 +14,15 @@ import sys
 import numpy as np
 import sympy
 
-from harness.errors import BadInput
 from harness.equations.matrices import MATRIX_NAMES, Matrices
-from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle, parse_overrides
+from harness.errors import BadInput
+from harness.model.description import (
+    DEFAULT_VEHICLE,
+    Model,
+    load_model,
+    load_vehicle,
+    parse_overrides,
+)
 
 __all__ = ["main"]
 

@@ -13,14 +13,14 @@ import importlib
 import numpy as np
 import sympy
 
-from harness.equations.deformation import assemble, check_rest_position
+from harness.analysis.linear import exact_response
+from harness.analysis.response import Response
 from harness.equations.classical import Method, derive
+from harness.equations.deformation import assemble, check_rest_position
+from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
-from harness.analysis.linear import exact_response
-from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.model.description import Model
-from harness.analysis.response import Response
 
 __all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_module", "matrices_of", "respond"]
 

@@ -6,9 +6,9 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from harness.equations.deformation import assemble, assemble_symbolic
-from harness.equations.classical import Method, compare_methods, derive
 from harness.analysis.linear import undamped_frequencies_hz
+from harness.equations.classical import Method, compare_methods, derive
+from harness.equations.deformation import assemble, assemble_symbolic
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import chain_model, load_vehicle
 

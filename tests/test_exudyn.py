@@ -15,12 +15,12 @@ from hypothesis import strategies as st
 
 pytest.importorskip("exudyn")
 
-from harness.equations.deformation import assemble  # noqa: E402
+from harness.analysis.linear import exact_response, state_space  # noqa: E402
 from harness.engines import exudyn as ex  # noqa: E402
+from harness.equations.deformation import assemble  # noqa: E402
+from harness.equations.matrices import MATRIX_NAMES  # noqa: E402
 from harness.errors import BadInput  # noqa: E402
 from harness.inputs.excitation import Excitation, InputSample  # noqa: E402
-from harness.analysis.linear import exact_response, state_space  # noqa: E402
-from harness.equations.matrices import MATRIX_NAMES  # noqa: E402
 from harness.model.description import BodyKind, Motion, load_vehicle  # noqa: E402
 
 #: ComputeLinearizedSystem uses analytic Jacobians of linear spring-dampers: round-off only

@@ -4,8 +4,6 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from harness.equations.deformation import assemble
-from harness.inputs.excitation import Excitation, InputSample
 from harness.analysis.linear import (
     exact_response,
     frequency_response,
@@ -13,6 +11,8 @@ from harness.analysis.linear import (
     state_space,
     undamped_frequencies_hz,
 )
+from harness.equations.deformation import assemble
+from harness.inputs.excitation import Excitation, InputSample
 
 #: FOH-exact vs an adaptive RK45 at rtol 1e-10: the reference's own error plus the hold error
 #: (dt/substeps)^2 * |u''| / 8 with h = 1.25e-4 s on a 2 Hz sine (~1e-7 of the peak).

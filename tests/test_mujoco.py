@@ -14,12 +14,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from harness.equations.deformation import assemble
+from harness.analysis.linear import exact_response, state_space
 from harness.engines import mujoco as mj
+from harness.equations.deformation import assemble
+from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.analysis.linear import exact_response, state_space
-from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Parameter, load_vehicle
 
 #: M is read from mj_fullM, no differencing: the same float64 sums as the assembler (measured 0).

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from harness.nightly import report
 from harness.cli import main
+from harness.nightly import report
 from harness.sources import EngineUnavailable
 
 FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]

@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.nightly import record
-from harness.equations.deformation import assemble
+from harness.analysis.linear import exact_response, modes
 from harness.check.compare import Tolerance, compare_responses
+from harness.equations.deformation import assemble
+from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.analysis.linear import exact_response, modes
-from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import load_vehicle
+from harness.nightly import record
 
 #: sim_time is stored as integer nanoseconds, the SDK truncating the float seconds it is given:
 #: one quantum (1e-9 s) plus the float64 round-off of k * dt.

@@ -6,13 +6,13 @@ import io
 import numpy as np
 import pytest
 
-from harness.equations.deformation import assemble
-from harness.cli import main
+from harness.analysis.linear import exact_response, modes
 from harness.check.compare import EXPECTED_ORDERS, Verdict, compare_responses, response_tolerance
 from harness.check.convergence import study
-from harness.analysis.linear import exact_response, modes
-from harness.model.description import load_vehicle
+from harness.cli import main
+from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
+from harness.model.description import load_vehicle
 from harness.sources import ENGINES, Source, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their

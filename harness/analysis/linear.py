@@ -13,9 +13,9 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from harness.inputs.excitation import Excitation
-from harness.equations.matrices import Matrices
 from harness.analysis.response import Response
+from harness.equations.matrices import Matrices
+from harness.inputs.excitation import Excitation
 
 __all__ = [
     "FrequencyResponse",

@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from harness.model.description import BodyKind, Model, Motion
 from harness.analysis.response import Response
+from harness.model.description import BodyKind, Model, Motion
 
 __all__ = ["DerivedOutputs", "derived_outputs"]
 

@@ -13,8 +13,8 @@ import enum
 import numpy as np
 
 from harness.analysis.linear import ModalTable
-from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.analysis.response import Response
+from harness.equations.matrices import MATRIX_NAMES, Matrices
 
 __all__ = [
     "MATRIX_TOLERANCE",

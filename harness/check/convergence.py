@@ -6,10 +6,10 @@ import dataclasses
 
 import numpy as np
 
-from harness.equations.deformation import assemble
-from harness.check.compare import compare_responses
-from harness.inputs.excitation import Excitation
 from harness.analysis.linear import exact_response
+from harness.check.compare import compare_responses
+from harness.equations.deformation import assemble
+from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, respond
 

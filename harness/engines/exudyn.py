@@ -28,12 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.analysis.response import Response
 from harness.bench import Benchmark
+from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.equations.matrices import Matrices
 from harness.model.description import Model
-from harness.analysis.response import Response
 
 __all__ = [
     "COORDINATE_MAP",

@@ -70,14 +70,14 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from harness.analysis.linear import state_space
+from harness.analysis.response import Response
 from harness.bench import Benchmark
 from harness.check.compare import compare_matrices, relative_error
+from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.analysis.linear import state_space
-from harness.equations.matrices import Matrices
 from harness.model.description import Model, load_vehicle
-from harness.analysis.response import Response
 
 __all__ = [
     "COORDINATES",

@@ -33,8 +33,8 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import sympy
 
-from harness.errors import BadInput
 from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 
 __all__ = [

@@ -13,7 +13,6 @@ import numpy as np
 
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
-from harness.model.description import Model
 from harness.inputs.roads import (
     Cleat,
     FadeIn,
@@ -26,6 +25,7 @@ from harness.inputs.roads import (
     Smoothness,
     excitation,
 )
+from harness.model.description import Model
 
 __all__ = [
     "CONVERGENCE_SCENARIO",

@@ -21,7 +21,8 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
-from harness.equations.deformation import assemble
+from harness.analysis.linear import ModalTable, exact_response, modes
+from harness.analysis.response import Response
 from harness.check.compare import (
     EXACT_TOLERANCE,
     MatrixComparison,
@@ -34,11 +35,10 @@ from harness.check.compare import (
     response_tolerance,
 )
 from harness.check.convergence import ConvergenceStudy, study
-from harness.analysis.linear import ModalTable, exact_response, modes
+from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
-from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
 from harness.equations.paper import Finding, audit
-from harness.analysis.response import Response
+from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
 from harness.sources import ENGINES, Source, engine_module, matrices_of, respond
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]

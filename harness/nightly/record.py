@@ -79,12 +79,12 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from harness.check.compare import ResponseComparison, relative_error
-from harness.errors import BadInput
 from harness.analysis.linear import ModalTable
-from harness.equations.matrices import MATRIX_NAMES, Matrices
-from harness.model.description import BodyKind, Model, Motion
 from harness.analysis.response import Response
+from harness.check.compare import ResponseComparison, relative_error
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.errors import BadInput
+from harness.model.description import BodyKind, Model, Motion
 
 __all__ = [
     "ANIMATION_RATE_HZ",
