@@ -1,0 +1,48 @@
+"""Test support, like ``numpy.testing``: one comparison helper that names its tolerance.
+
+Every numeric assertion in the tests goes through ``assert_close`` with a named tolerance (an
+object with ``name``, ``value`` and ``reason``, such as ``harness.check.compare.Tolerance``), so a
+failure says which quantity, by how much, against which bound, and why the bound has its value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["assert_close", "relative_error"]
+
+
+def relative_error(got, want) -> float:
+    """``max|got - want| / max|want|``; absolute where the reference is all zero."""
+    got, want = np.asarray(got, float), np.asarray(want, float)
+    if got.shape != want.shape:
+        raise AssertionError(f"shapes differ: {got.shape} against {want.shape}")
+    if not want.size:
+        return 0.0
+    scale = float(np.abs(want).max())
+    diff = float(np.abs(got - want).max())
+    return diff / scale if scale > 0 else diff
+
+
+def assert_close(name: str, got, want, tolerance) -> float:
+    """Assert that ``got`` equals ``want`` within ``tolerance`` (relative to max|want|).
+
+    Parameters
+    ----------
+    name : str
+        The quantity, for the message (``"S of mujoco"``).
+    got, want : array_like
+        The value under test and the reference, of one shape.
+    tolerance
+        A named tolerance: ``.name``, ``.value`` and ``.reason``.
+
+    Returns
+    -------
+    float
+        The relative error, for tests that also check it is not suspiciously small.
+    """
+    error = relative_error(got, want)
+    if not (np.isfinite(error) and error <= tolerance.value):
+        raise AssertionError(f"{name}: relative error {error:.3g} > {tolerance.name} = "
+                             f"{tolerance.value:g} ({tolerance.reason})")
+    return error
