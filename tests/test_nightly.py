@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.nightly import report
+from harness.nightly import files, history
 from harness.sources import EngineUnavailable
 
 FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]
@@ -28,8 +28,8 @@ def test_crosscheck_nightly_run_passes_and_reports(tmp_path, capsys):
     assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings"}
     assert (out / "summary.md").read_text().startswith("# crosscheck run")
     assert (out / "bump-10.rrd").exists() and (out / "convergence.png").exists()
-    history = (tmp_path / "history.jsonl").read_text().splitlines()
-    assert len(history) == 1 and json.loads(history[0])["passed"] is True
+    lines = (tmp_path / "history.jsonl").read_text().splitlines()
+    assert len(lines) == 1 and json.loads(lines[0])["passed"] is True
 
 
 def test_crosscheck_failing_engine_still_writes_report(tmp_path, monkeypatch):
@@ -97,10 +97,10 @@ def test_bad_input_exits_2(tmp_path, capsys, argv):
 
 def test_atomic_write_leaves_old_file_on_error(tmp_path):
     path = tmp_path / "summary.json"
-    report.write_atomic(path, "old")
+    files.write_atomic(path, "old")
 
     with pytest.raises(TypeError):
-        report.write_atomic(path, 42)  # not text: fails mid-write
+        files.write_atomic(path, 42)  # not text: fails mid-write
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]
 
@@ -108,9 +108,9 @@ def test_atomic_write_leaves_old_file_on_error(tmp_path):
 def test_drift_flags_growth_within_tolerance():
     now = {"response/bump-10/mujoco": 3e-4, "matrices/mujoco": 1e-11, "order/x/y": 1.0}
     before = {"response/bump-10/mujoco": 1e-4, "matrices/mujoco": 1e-11, "order/x/y": 2.0}
-    flagged = report.drift(now, before)
+    flagged = history.drift(now, before)
     assert [d["metric"] for d in flagged] == ["response/bump-10/mujoco"]
-    assert report.drift(now, None) == []
+    assert history.drift(now, None) == []
 
 
 @pytest.mark.slow

@@ -1,8 +1,9 @@
 """Comparisons of sources: metrics, named tolerances with their reasons, verdicts.
 
 The comparison never cares which source it holds: it takes ``Matrices``, ``ModalTable`` and
-``Response`` objects and returns frozen results. Every tolerance is a ``Tolerance`` with its
-reason (and, for time responses, the integrator and step it holds for).
+``Response`` objects and returns frozen results, which hold every number a sink shows (the
+errors per matrix entry and per time step included), so that no sink recomputes one. The
+tolerances, each with its reason, are in ``harness.check.tolerances``.
 """
 
 from __future__ import annotations
@@ -14,14 +15,28 @@ import numpy as np
 
 from harness.analysis.linear import ModalTable
 from harness.analysis.response import Response
+from harness.arrays import frozen
+from harness.check.tolerances import (
+    EXACT_TOLERANCE,
+    EXPECTED_ORDERS,
+    MATRIX_TOLERANCE,
+    MODAL_TOLERANCES,
+    OrderRange,
+    Tolerance,
+    response_tolerance,
+)
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 
+# The tolerances are defined in harness.check.tolerances; re-exported here for old callers.
 __all__ = [
+    "EXACT_TOLERANCE",
+    "EXPECTED_ORDERS",
     "MATRIX_TOLERANCE",
     "MODAL_TOLERANCES",
     "MatrixComparison",
     "ModalComparison",
     "ResponseComparison",
+    "OrderRange",
     "SignalMetrics",
     "Tolerance",
     "Verdict",
@@ -29,6 +44,8 @@ __all__ = [
     "compare_modes",
     "compare_responses",
     "relative_error",
+    "relative_error_map",
+    "response_tolerance",
 ]
 
 
@@ -40,52 +57,11 @@ class Verdict(enum.Enum):
     ERROR = "error"  # the source raised, is missing, or returned non-finite numbers
 
 
-@dataclasses.dataclass(frozen=True)
-class Tolerance:
-    """A named tolerance and why it has its value.
-
-    Parameters
-    ----------
-    name : str
-    value : float
-    reason : str
-        One line: where the error comes from and why this bound.
-    integrator : str
-        The integrator it holds for (``"any"`` for matrices).
-    dt : float or None
-        The step it holds for [s].
-    """
-
-    name: str
-    value: float
-    reason: str
-    integrator: str = "any"
-    dt: float | None = None
-
-    def to_json(self) -> dict:
-        return dataclasses.asdict(self)
-
-
-#: Engine matrices by central differences against the assembler.
-MATRIX_TOLERANCE = Tolerance(
-    "MATRIX_FD_RTOL", 1e-8,
-    "central differences at a step of ~1e-6: truncation O(h^2) ~1e-12, round-off "
-    "eps/h ~1e-10 of the largest entry; 1e-8 leaves two decades of margin")
-#: Method A and B against C: exact rational arithmetic, then one float evaluation.
-EXACT_TOLERANCE = Tolerance(
-    "EXACT_RTOL", 1e-12, "the derivations are symbolic and exact; only float64 evaluation "
-    "round-off separates them")
-
-MODAL_TOLERANCES = {
-    "frequency": Tolerance("MODAL_FREQUENCY_RTOL", 1e-7,
-                           "eigenvalues are continuous in the matrices: a 1e-8 matrix error "
-                           "moves a well-separated eigenvalue by about as much, times the "
-                           "condition of the eigenvector basis (< 10 here)"),
-    "damping": Tolerance("MODAL_DAMPING_ATOL", 1e-7, "as for the frequencies"),
-    "mac": Tolerance("MODAL_MAC_MIN_DEFECT", 1e-6,
-                     "1 - MAC is quadratic in the shape error: matrix errors of 1e-8 give "
-                     "~1e-14; 1e-6 flags any real change of shape"),
-}
+def relative_error_map(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``|a - b| / max|b|`` entry by entry (absolute where ``b`` is all zero)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = float(np.abs(b).max()) if b.size else 0.0
+    return np.abs(a - b) / (scale if scale > 0 else 1.0)
 
 
 def relative_error(a: np.ndarray, b: np.ndarray) -> float:
@@ -93,10 +69,8 @@ def relative_error(a: np.ndarray, b: np.ndarray) -> float:
 
     A zero reference compares absolutely.
     """
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    scale = np.abs(b).max() if b.size else 0.0
-    diff = np.abs(a - b).max() if b.size else 0.0
-    return float(diff / scale) if scale > 0 else float(diff)
+    errors = relative_error_map(a, b)
+    return float(errors.max()) if errors.size else 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,10 +83,20 @@ class MatrixComparison:
     tolerance: Tolerance
     verdict: Verdict
     message: str = ""
+    #: ``|A - A_ref| / max|A_ref|`` entry by entry, per matrix name (read-only arrays), for
+    #: the sinks' heat maps: they read it here instead of recomputing it.
+    error_maps: dict[str, np.ndarray] = dataclasses.field(default_factory=dict, compare=False,
+                                                           repr=False)
 
     @property
     def worst(self) -> float:
         return max(self.errors.values()) if self.errors else float("nan")
+
+    @property
+    def failing(self) -> tuple[str, ...]:
+        """The matrices whose error exceeds the tolerance (or is not finite)."""
+        return tuple(k for k, v in self.errors.items()
+                     if not (np.isfinite(v) and v <= self.tolerance.value))
 
     def to_json(self) -> dict:
         return {"source": self.source, "reference": self.reference, "errors": self.errors,
@@ -126,13 +110,14 @@ def compare_matrices(candidate: Matrices, reference: Matrices,
     if (candidate.coordinates, candidate.inputs) != (reference.coordinates, reference.inputs):
         return MatrixComparison(candidate.source, reference.source, {}, tolerance,
                                 Verdict.ERROR, "coordinates or inputs differ")
-    errors = {name: relative_error(candidate.matrix(name), reference.matrix(name))
-              for name in MATRIX_NAMES}
+    maps = {name: frozen(relative_error_map(candidate.matrix(name), reference.matrix(name)))
+            for name in MATRIX_NAMES}
+    errors = {name: float(m.max()) if m.size else 0.0 for name, m in maps.items()}
     finite = all(np.isfinite(v) for v in errors.values())
     ok = finite and max(errors.values()) <= tolerance.value
     verdict = Verdict.PASS if ok else (Verdict.FAIL if finite else Verdict.ERROR)
     return MatrixComparison(candidate.source, reference.source, errors, tolerance, verdict,
-                            "" if finite else "non-finite matrix entries")
+                            "" if finite else "non-finite matrix entries", maps)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -234,6 +219,10 @@ class ResponseComparison:
     tolerance: Tolerance | None
     verdict: Verdict
     message: str = ""
+    #: ``candidate - reference`` per coordinate on the reference's grid, shape (nt, n) [SI]
+    #: (read-only; empty when the candidate is not finite): the sinks plot it from here.
+    errors: np.ndarray = dataclasses.field(default_factory=lambda: frozen(np.empty((0, 0))),
+                                           compare=False, repr=False)
 
     @property
     def worst(self) -> float:
@@ -259,90 +248,14 @@ def compare_responses(scenario: str, candidate: Response, reference: Response,
         return ResponseComparison(scenario, candidate.source, reference.source,
                                   candidate.integrator, candidate.dt, (), tolerance,
                                   Verdict.ERROR, "non-finite response")
-    metrics = []
+    metrics, errors = [], []
     for j, name in enumerate(reference.coordinates):
         x = np.interp(reference.t, candidate.t, candidate.q[:, j])
         metrics.append(signal_metrics(name, reference.t, x, reference.q[:, j]))
+        errors.append(x - reference.q[:, j])
     worst = max(m.peak_normalised_error for m in metrics)
     ok = tolerance is None or worst <= tolerance.value
     return ResponseComparison(scenario, candidate.source, reference.source,
                               candidate.integrator, candidate.dt, tuple(metrics), tolerance,
-                              Verdict.PASS if ok else Verdict.FAIL)
-
-
-# -- time-response tolerances ---------------------------------------------------------------
-#: The order of the leading error term each engine's integrator shows on our inputs, as
-#: measured by the convergence study: MuJoCo's Euler (semi-implicit) and implicit(fast) are
-#: first order; RK4 with the road prescribed inside its sub-stages is capped near second order
-#: when u'' or u' jump (bumps); Exudyn's generalized-alpha and trapezoidal rule are second order.
-INTEGRATOR_ORDER = {
-    ("mujoco", "euler"): 1,
-    ("mujoco", "implicit"): 1,
-    ("mujoco", "implicitfast"): 1,
-    ("mujoco", "rk4"): 2,
-    ("exudyn", "generalized-alpha"): 2,
-    ("exudyn", "trapezoidal"): 2,
-}
-#: Coefficient C of the bound C (omega_max dt)^p: one-step methods of order p make a
-#: peak-normalised error of about (omega dt)^p per period at the highest excited frequency;
-#: damping keeps it from accumulating. Measured at dt = 1e-3: at most 0.26 of the bound
-#: (MuJoCo Euler on cleat-10), 0.30 (Exudyn generalized-alpha, cleat-10).
-STEP_ERROR_COEFFICIENT = 1.0
-#: The engines are geometric (pitch by rotation, tendons between moving sites), the reference
-#: linear: their difference grows with amplitude, measured 7.5e-5 peak-normalised at a 50 mm
-#: bump and 8.5e-7 at 5 mm. 2e-4 covers the shipped scenarios (road amplitudes <= 70 mm).
-GEOMETRIC_NONLINEARITY_FLOOR = 2e-4
-
-
-def response_tolerance(source: str, integrator: str, dt: float, smoothness,
-                       omega_max: float = 2 * np.pi * 11.7) -> Tolerance:
-    """The bound on an engine's peak-normalised error against the exact linear response.
-
-    Parameters
-    ----------
-    source, integrator : str
-    dt : float
-        The engine's step [s].
-    smoothness : harness.roads.Smoothness
-        Of the road input (only recorded: the orders above are those measured on the roughest
-        shipped inputs).
-    omega_max : float
-        Highest undamped natural frequency of the vehicle [rad/s] (default: the half_car's
-        wheel hop).
-    """
-    order = INTEGRATOR_ORDER.get((source, integrator))
-    if order is None:
-        return Tolerance(f"RESPONSE_{source}_{integrator}", float("nan"),
-                         "no measured order for this integrator", integrator, dt)
-    value = STEP_ERROR_COEFFICIENT * (omega_max * dt) ** order + GEOMETRIC_NONLINEARITY_FLOOR
-    reason = (f"order-{order} integrator: {STEP_ERROR_COEFFICIENT:g} (omega_max dt)^{order} "
-              f"with omega_max = {omega_max:.1f} rad/s, plus the geometric-nonlinearity floor "
-              f"{GEOMETRIC_NONLINEARITY_FLOOR:g}; input {getattr(smoothness, 'name', smoothness)}")
-    return Tolerance(f"RESPONSE_{source.upper()}_{integrator.upper().replace('-', '_')}",
-                     value, reason, integrator, dt)
-
-
-@dataclasses.dataclass(frozen=True)
-class OrderRange:
-    """The observed order of accuracy a convergence study must show, and why."""
-
-    low: float
-    high: float
-    reason: str
-
-    def to_json(self) -> dict:
-        return dataclasses.asdict(self)
-
-
-#: What the convergence study (convergence-10: a C2 input of 10 um, ladder 4e-3 .. 2.5e-4 s)
-#: must observe. Measured: MuJoCo Euler 1.01, implicitfast 1.00, RK4 3.92 (local orders 5.1,
-#: 4.0, 3.9, 2.7: the last halving reaches the reference's 3e-9), Exudyn generalized-alpha
-#: and trapezoidal 2.00.
-EXPECTED_ORDERS = {
-    ("mujoco", "euler"): OrderRange(0.9, 1.1, "semi-implicit Euler is first order"),
-    ("mujoco", "implicitfast"): OrderRange(0.9, 1.1, "implicit-in-velocity Euler: first order"),
-    ("mujoco", "rk4"): OrderRange(3.5, 4.5, "fourth order on a C2 input, with the road "
-                                  "prescribed inside RK4's sub-stages by the road actuators"),
-    ("exudyn", "generalized-alpha"): OrderRange(1.9, 2.1, "generalized-alpha is second order"),
-    ("exudyn", "trapezoidal"): OrderRange(1.9, 2.1, "the trapezoidal rule is second order"),
-}
+                              Verdict.PASS if ok else Verdict.FAIL,
+                              errors=frozen(np.column_stack(errors)))

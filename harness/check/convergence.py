@@ -7,21 +7,19 @@ import dataclasses
 import numpy as np
 
 from harness.analysis.linear import exact_response
-from harness.check.compare import compare_responses
+from harness.check.compare import Verdict, compare_responses
+from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS, OrderRange
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, respond
 
-__all__ = ["DEFAULT_LADDER", "ConvergenceStudy", "observed_order", "study"]
+__all__ = ["DEFAULT_LADDER", "ConvergenceCheck", "ConvergenceStudy", "check_order",
+           "observed_order", "study"]
 
 #: Steps of the ladder [s]: each half the one before, so that every grid is a sub-grid of
 #: the finest and the order is read off one factor of two at a time.
 DEFAULT_LADDER = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)
-#: Input samples per finest step for the reference: the first-order hold's error falls as
-#: (h/substeps)^2. Measured: with 8 the RK4 study floors at 1.4e-7 (the reference's own
-#: error); with 64 the reference stays below 3e-9, under every engine's finest error.
-REFERENCE_SUBSTEPS = 64
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,7 +63,7 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
     """Run one engine and integrator over the ladder against the exact linear response."""
     finest = min(ladder)
     reference = exact_response(assemble(model), excitation, t_end=t_end, dt=finest,
-                               substeps=REFERENCE_SUBSTEPS)
+                               substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
     errors = []
     for dt in ladder:
         stride = int(round(dt / finest))
@@ -79,3 +77,34 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
     local = tuple(float(np.log2(errors[k] / errors[k + 1])) for k in range(len(errors) - 1))
     return ConvergenceStudy(scenario, source.value, integrator, tuple(ladder), tuple(errors),
                             observed_order(ladder, errors), local)
+
+
+@dataclasses.dataclass(frozen=True)
+class ConvergenceCheck:
+    """Whether a study's observed order lies in the range its integrator must show.
+
+    Parameters
+    ----------
+    source, integrator : str
+    order : float
+        The observed order [-].
+    expected : OrderRange
+    verdict : Verdict
+    """
+
+    source: str
+    integrator: str
+    order: float
+    expected: OrderRange
+    verdict: Verdict
+
+    def to_json(self) -> dict:
+        return {"source": self.source, "integrator": self.integrator, "order": self.order,
+                "expected": self.expected.to_json(), "verdict": self.verdict.value}
+
+
+def check_order(result: ConvergenceStudy, expected: OrderRange) -> ConvergenceCheck:
+    """PASS when ``expected.low <= result.order <= expected.high``."""
+    ok = expected.low <= result.order <= expected.high
+    return ConvergenceCheck(result.source, result.integrator, result.order, expected,
+                            Verdict.PASS if ok else Verdict.FAIL)

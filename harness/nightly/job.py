@@ -13,7 +13,10 @@ import time
 from pathlib import Path
 
 from harness.errors import BadInput
-from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, new_run_id, run
+from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
+from harness.nightly.provenance import new_run_id
+from harness.nightly.report import write_report
+from harness.nightly.verdicts import scenario_report
 
 __all__ = ["DEFAULT_REPORTS", "job", "record_one"]
 
@@ -54,24 +57,9 @@ def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
             "seed": scenario.definition.get("seed")}
 
 
-def _report_text(result: RunResult, scenario: ScenarioResult) -> str:
-    lines = [f"# {scenario.name} (run {result.run_id})", "",
-             "| source | integrator | dt [s] | worst error | tolerance | verdict |",
-             "|---|---|---|---|---|---|"]
-    for c in scenario.comparisons:
-        tol = f"{c.tolerance.value:.1e} ({c.tolerance.name})" if c.tolerance else "-"
-        lines.append(f"| {c.source} | {c.integrator} | {c.dt:g} | {c.worst:.3e} | {tol} | "
-                     f"{c.verdict.value} |")
-    for c in scenario.cross:
-        lines.append(f"| {c.source} vs {c.reference} | | | {c.worst:.3e} | informative | |")
-    for f in scenario.failures:
-        lines.append(f"\n**{f.source} failed** ({f.stage}): {f.message}")
-    return "\n".join(lines)
-
-
 def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Failure]]:
     """One .rrd per scenario; a recorder error becomes a failure, not a lost report."""
-    try:
+    try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
         from harness.nightly import record
     except ImportError as exc:
         return [], [Failure("rerun", "recording", f"ImportError: {exc}")]
@@ -83,7 +71,7 @@ def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Fai
                 path, scenario_name=s.name, scenario_info=s.definition, model=result.model,
                 responses=s.responses, comparisons=s.comparisons + s.cross,
                 matrices=result.matrices, modal=result.modal,
-                report_text=_report_text(result, s), properties=_properties(result, s))
+                report_text=scenario_report(result.run_id, s), properties=_properties(result, s))
             infos.append({"file": path.name, "bytes": info.bytes, "seconds": info.seconds})
         except Exception as exc:  # noqa: BLE001 - the report must still be written
             failures.append(Failure("rerun", f"recording {s.name}",
@@ -93,8 +81,6 @@ def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Fai
 
 def job(config: RunConfig, *, out: str | None = None, record: bool = True) -> int:
     """Run the nightly cross-check and write its report; return the exit status."""
-    from harness.nightly.report import write_report
-
     run_id = new_run_id()
     folder = _out_dir(out, run_id)
     progress = _Progress()

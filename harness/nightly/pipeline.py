@@ -1,8 +1,9 @@
 """The nightly cross-check: every source, every scenario, the convergence study, one result.
 
 ``run(config)`` computes; it never writes. The report and the recorder are sinks that take the
-frozen ``RunResult`` (``harness.nightly.report``, ``harness.nightly.record``). An engine that raises, is missing
-or returns non-finite numbers becomes a ``Failure`` of that engine; the rest goes on.
+frozen ``RunResult`` (``harness.nightly.report``, ``harness.nightly.record``); the job
+(``harness.nightly.job``) owns folders and exit codes. An engine that raises, is missing or
+returns non-finite numbers becomes a ``Failure`` of that engine; the rest goes on.
 """
 
 from __future__ import annotations
@@ -11,20 +12,12 @@ import concurrent.futures
 import dataclasses
 import math
 import os
-import platform
-import secrets
-import subprocess
-import sys
 import time
 from collections.abc import Callable, Mapping
-from datetime import UTC, datetime
-from importlib import metadata
-from pathlib import Path
 
 from harness.analysis.linear import ModalTable, exact_response, modes
 from harness.analysis.response import Response
 from harness.check.compare import (
-    EXACT_TOLERANCE,
     MatrixComparison,
     ModalComparison,
     ResponseComparison,
@@ -32,20 +25,24 @@ from harness.check.compare import (
     compare_matrices,
     compare_modes,
     compare_responses,
+)
+from harness.check.convergence import ConvergenceCheck, ConvergenceStudy, check_order, study
+from harness.check.tolerances import (
+    EXACT_TOLERANCE,
+    EXPECTED_ORDERS,
+    SCENARIO_REFERENCE_SUBSTEPS,
     response_tolerance,
 )
-from harness.check.convergence import ConvergenceStudy, study
 from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
+from harness.errors import BadInput
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
+from harness.nightly.provenance import new_run_id, provenance
 from harness.sources import ENGINES, Source, engine_module, matrices_of, respond
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
-
-#: Substeps of the input per step for the exact reference: its hold error (dt/8)^2 stays
-#: far below every engine's discretisation error at the same step.
-REFERENCE_SUBSTEPS = 8
 
 
 @dataclasses.dataclass(frozen=True)
@@ -134,54 +131,16 @@ class RunResult:
     audit: tuple[Finding, ...]
     scenarios: tuple[ScenarioResult, ...]
     convergence: tuple[ConvergenceStudy, ...]
-    convergence_checks: tuple[dict, ...]
+    convergence_checks: tuple[ConvergenceCheck, ...]
     failures: tuple[Failure, ...]
     timings: Mapping[str, float]
 
     @property
     def passed(self) -> bool:
-        checks = list(self.matrix_checks) + list(self.modal_checks)
+        checks = [*self.matrix_checks, *self.modal_checks, *self.convergence_checks]
         for s in self.scenarios:
             checks += list(s.comparisons)
-        return (not self.failures and all(c.verdict is Verdict.PASS for c in checks)
-                and all(c["verdict"] == Verdict.PASS.value for c in self.convergence_checks))
-
-
-def new_run_id() -> str:
-    """A UTC timestamp and a random suffix: runs never collide."""
-    return datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ") + "-" + secrets.token_hex(3)
-
-
-def _git_commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, timeout=10, check=False)
-        return out.stdout.strip() or "unknown"
-    except OSError:
-        return "unknown"
-
-
-def _version(name: str) -> str:
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return "not installed"
-
-
-def provenance(run_id: str, model: Model, config: RunConfig) -> dict:
-    """What produced a run: versions, commit, machine, parameters, configuration."""
-    return {
-        "run_id": run_id,
-        "started": datetime.now(UTC).isoformat(timespec="seconds"),
-        "git_commit": _git_commit(),
-        "python": sys.version.split()[0],
-        "platform": platform.platform(),
-        "versions": {name: _version(name) for name in (
-            "crosscheck", "numpy", "scipy", "sympy", "mujoco", "exudyn", "rerun-sdk",
-            "matplotlib")},
-        "model": {"name": model.name, "origin": model.origin, "parameters": model.values},
-        "config": config.to_json(),
-    }
+        return not self.failures and all(c.verdict is Verdict.PASS for c in checks)
 
 
 Progress = Callable[[str], None]
@@ -200,8 +159,6 @@ def _guard(source: str, stage: str, failures: list, action: Callable):
 
 def _scenario_task(config: RunConfig, name: str) -> ScenarioResult:
     """One scenario on every engine (module-level: runs in worker processes too)."""
-    from harness.inputs.scenarios import get_scenario
-
     start = time.perf_counter()
     model = config.model()
     scenario = get_scenario(name)
@@ -211,7 +168,7 @@ def _scenario_task(config: RunConfig, name: str) -> ScenarioResult:
     matrices = assemble(model)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in modes(matrices).modes)
     reference = exact_response(matrices, excitation, t_end=scenario.duration,
-                               dt=scenario.dt, substeps=REFERENCE_SUBSTEPS)
+                               dt=scenario.dt, substeps=SCENARIO_REFERENCE_SUBSTEPS)
     responses: dict[str, Response] = {"linear": reference}
     comparisons, failures = [], []
     for engine in config.engines:
@@ -256,9 +213,6 @@ def _modes_stage(mats: Mapping[str, Matrices], failures: list) -> dict[str, Moda
 
 
 def _convergence_stage(model: Model, config: RunConfig, failures: list, progress: Progress):
-    from harness.check.compare import EXPECTED_ORDERS
-    from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
-
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     excitation = scenario.excitation(model)
     studies, checks = [], []
@@ -277,23 +231,17 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, progress
             if result is None:
                 continue
             studies.append(result)
-            ok = expected.low <= result.order <= expected.high
-            checks.append({"source": engine.value, "integrator": name, "order": result.order,
-                           "expected": expected.to_json(),
-                           "verdict": (Verdict.PASS if ok else Verdict.FAIL).value})
+            checks.append(check_order(result, expected))
     return studies, checks
 
 
 def run(config: RunConfig, *, run_id: str | None = None,
         progress: Progress = lambda _msg: None) -> RunResult:
     """The whole cross-check. Bad input raises ``BadInput`` before anything is computed."""
-    from harness.inputs.scenarios import scenario_names
-
     model = config.model()
     scenarios = config.scenarios or scenario_names()
     for name in scenarios:
         if name not in scenario_names():
-            from harness.errors import BadInput
             raise BadInput(f"--scenarios {name}: unknown scenario "
                            f"(known: {' '.join(scenario_names())})")
     run_id = run_id or new_run_id()

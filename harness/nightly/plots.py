@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from harness.nightly.metrics import key_metrics  # noqa: E402
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 
 __all__ = ["write_plots"]
@@ -72,8 +73,6 @@ def _eigenvalues(result: RunResult, out: Path) -> str:
 
 
 def _history(result: RunResult, previous: list[dict], out: Path) -> str:
-    from harness.nightly.report import key_metrics
-
     runs = previous + [{"run_id": result.run_id, "metrics": key_metrics(result)}]
     names = sorted({k for r in runs for k in r["metrics"] if not k.startswith("order/")})
     fig, ax = plt.subplots(figsize=(8, 4.5))

@@ -1,0 +1,208 @@
+"""The verdict table: one frozen row per check of a run, and the one way it is written.
+
+Every sink that shows verdicts (summary.md, the job's stdout line, the recordings' report) builds
+its table here, from the comparison results, so that all of them count the same checks the same
+way: every FAIL and every ERROR (an engine or stage that raised included) is a failure.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+from collections.abc import Iterable, Sequence
+
+from harness.check.compare import (
+    MatrixComparison,
+    ModalComparison,
+    ResponseComparison,
+    Verdict,
+)
+from harness.check.convergence import ConvergenceCheck
+from harness.check.tolerances import MODAL_TOLERANCES
+from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
+
+__all__ = ["Check", "VerdictRow", "failure_count", "headline", "markdown", "number_text",
+           "scenario_report", "scenario_rows", "verdict_rows"]
+
+
+class Check(enum.Enum):
+    """The kinds of check a run makes."""
+
+    MATRICES = "matrices"
+    MODES = "modes"
+    RESPONSE = "response"
+    ENGINE_PAIR = "engine-vs-engine"
+    CONVERGENCE = "convergence"
+    STAGE = "stage"  # a source or stage that raised: no check could be made
+
+
+@dataclasses.dataclass(frozen=True)
+class VerdictRow:
+    """One check of a run as the tables show it.
+
+    Parameters
+    ----------
+    check : Check
+    source : str
+        ``"mujoco"``, or ``"exudyn vs mujoco"`` for an engine pair.
+    scenario : str
+        The scenario (``""`` where none applies).
+    integrator : str
+    dt : float or None
+        The step [s].
+    measured : float
+        The worst relative error [-], or the observed order for a convergence check.
+    bound : str
+        The tolerance as shown (``"5.56e-03"``, ``"0.9..1.1"``, ``"informative"``).
+    bound_name : str
+        The tolerance's name (``"RESPONSE_MUJOCO_RK4"``).
+    verdict : Verdict or None
+        None for an informative row (it neither passes nor fails).
+    failing : tuple of str
+        The parts that fail: matrix names for a matrix check, else empty.
+    message : str
+    stage : str
+        For a ``STAGE`` row, the stage that raised (``"response bump-10"``).
+    """
+
+    check: Check
+    source: str
+    scenario: str = ""
+    integrator: str = ""
+    dt: float | None = None
+    measured: float = math.nan
+    bound: str = ""
+    bound_name: str = ""
+    verdict: Verdict | None = None
+    failing: tuple[str, ...] = ()
+    message: str = ""
+    stage: str = ""
+
+    @property
+    def failed(self) -> bool:
+        """FAIL or ERROR."""
+        return self.verdict in (Verdict.FAIL, Verdict.ERROR)
+
+    @property
+    def failures(self) -> int:
+        """How many failures the row counts: one per failing matrix, else one."""
+        return max(1, len(self.failing)) if self.failed else 0
+
+    @property
+    def label(self) -> str:
+        """``"matrices mujoco K, S"``, ``"response bump-10 exudyn"``, ``"convergence ..."``."""
+        if self.check is Check.STAGE:
+            return f"{self.stage} {self.source} (error)"
+        parts = [self.check.value, self.scenario, self.source, self.integrator
+                 if self.check is Check.CONVERGENCE else ""]
+        text = " ".join(p for p in parts if p)
+        return f"{text} {', '.join(self.failing)}" if self.failing else text
+
+
+def number_text(x: float) -> str:
+    """A measured number as the tables show it (``1.46e-03``; ``nan`` as is)."""
+    return f"{x:.2e}" if isinstance(x, float) and math.isfinite(x) else str(x)
+
+
+def matrix_row(c: MatrixComparison) -> VerdictRow:
+    failing = c.failing if c.verdict is not Verdict.PASS and c.errors else ()
+    return VerdictRow(Check.MATRICES, c.source, measured=c.worst,
+                      bound=f"{c.tolerance.value:.0e}", bound_name=c.tolerance.name,
+                      verdict=c.verdict, failing=failing, message=c.message)
+
+
+def modal_row(c: ModalComparison) -> VerdictRow:
+    worst = max(c.frequency_errors, default=math.nan)
+    tol = MODAL_TOLERANCES["frequency"]
+    return VerdictRow(Check.MODES, c.source, measured=worst, bound=f"{tol.value:.0e}",
+                      bound_name=tol.name, verdict=c.verdict)
+
+
+def response_row(c: ResponseComparison) -> VerdictRow:
+    if c.tolerance is None:
+        return VerdictRow(Check.ENGINE_PAIR, f"{c.source} vs {c.reference}", c.scenario,
+                          measured=c.worst, bound="informative", message=c.message)
+    return VerdictRow(Check.RESPONSE, c.source, c.scenario, c.integrator, c.dt, c.worst,
+                      number_text(c.tolerance.value), c.tolerance.name, c.verdict,
+                      message=c.message)
+
+
+def convergence_row(c: ConvergenceCheck) -> VerdictRow:
+    return VerdictRow(Check.CONVERGENCE, c.source, integrator=c.integrator, measured=c.order,
+                      bound=f"{c.expected.low:.1f}..{c.expected.high:.1f}",
+                      bound_name="EXPECTED_ORDERS", verdict=c.verdict)
+
+
+def failure_row(f: Failure) -> VerdictRow:
+    return VerdictRow(Check.STAGE, f.source, verdict=Verdict.ERROR, message=f.message,
+                      stage=f.stage)
+
+
+def scenario_rows(scenario: ScenarioResult) -> tuple[VerdictRow, ...]:
+    """The rows of one scenario: its responses, engine pairs and failures."""
+    return (*(response_row(c) for c in scenario.comparisons + scenario.cross),
+            *(failure_row(f) for f in scenario.failures))
+
+
+def scenario_report(run_id: str, scenario: ScenarioResult) -> str:
+    """The markdown a scenario's recording opens with: its verdict table."""
+    lines = [f"# {scenario.name} (run {run_id})", "", *markdown(scenario_rows(scenario))]
+    return "\n".join(lines)
+
+
+def verdict_rows(result: RunResult, extra_failures: Iterable[Failure] = ()) -> tuple[
+        VerdictRow, ...]:
+    """Every check of a run, then every failure of a stage (sources that raised).
+
+    ``result.failures`` already holds the scenarios' failures; ``extra_failures`` are those of
+    later stages (recordings) not yet in ``result``.
+    """
+    rows = [*(matrix_row(c) for c in result.matrix_checks),
+            *(modal_row(c) for c in result.modal_checks)]
+    for s in result.scenarios:
+        rows += [response_row(c) for c in s.comparisons + s.cross]
+    rows += [convergence_row(c) for c in result.convergence_checks]
+    rows += [failure_row(f) for f in (*result.failures, *extra_failures)]
+    return tuple(rows)
+
+
+def failure_count(rows: Sequence[VerdictRow]) -> int:
+    """The number of failures the rows count (see ``VerdictRow.failures``)."""
+    return sum(r.failures for r in rows)
+
+
+def headline(rows: Sequence[VerdictRow]) -> str:
+    """``"PASSED"`` or ``"FAILED: 3 failures (matrices mujoco K, S; response bump-10 exudyn)"``."""
+    failed = [r for r in rows if r.failed]
+    if not failed:
+        return "PASSED"
+    count = failure_count(failed)
+    return (f"FAILED: {count} failure{'s' if count != 1 else ''} "
+            f"({'; '.join(r.label for r in failed)})")
+
+
+_HEAD = ("| check | scenario | source | integrator | dt [s] | measured | tolerance | verdict |",
+         "|---|---|---|---|---|---|---|---|")
+_MARK = {None: "", Verdict.PASS: "PASS", Verdict.FAIL: "**FAIL**", Verdict.ERROR: "**ERROR**"}
+
+
+def _measured(row: VerdictRow) -> str:
+    if row.check is Check.STAGE:
+        return f"{row.stage}: {row.message}"
+    if row.check is Check.CONVERGENCE:
+        return f"order {row.measured:.2f}"
+    return number_text(row.measured)
+
+
+def markdown(rows: Sequence[VerdictRow]) -> list[str]:
+    """The rows as a markdown table (its lines), or ``["(none)"]``."""
+    if not rows:
+        return ["(none)"]
+    lines = list(_HEAD)
+    for r in rows:
+        dt = f"{r.dt:g}" if r.dt is not None else ""
+        bound = f"{r.bound} ({r.bound_name})" if r.bound_name else r.bound
+        lines.append(f"| {r.check.value} | {r.scenario} | {r.source} | {r.integrator} | {dt} | "
+                     f"{_measured(r)} | {bound} | {_MARK[r.verdict]} |")
+    return lines
