@@ -7,6 +7,7 @@ failed, 2 bad input (one line on stderr naming the culprit).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import enum
 import json
 import sys
@@ -244,6 +245,47 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- tolerances ---------------------------------------------------------------------------
+def _progress(message: str) -> None:
+    print(f"  {message}", file=sys.stderr, flush=True)
+
+
+def _cmd_tolerances(args: argparse.Namespace) -> int:
+    from harness.check import calibration
+
+    model = model_from_args(args)
+    names = args.scenarios or None
+    if args.fit:
+        orders = calibration.measure_orders(model, _progress)
+        coefficients, geometric = calibration.fit(calibration.observe(model, _progress, names),
+                                                  orders)
+        if Format(args.format) is Format.JSON:
+            print(json.dumps({"orders": {f"{s} {i}": {c.name: dataclasses.asdict(v)
+                                                      for c, v in by.items()}
+                                         for (s, i), by in coefficients.items()},
+                              "geometric_coefficient": geometric}, indent=1))
+            return 0
+        for (source, integrator), by in coefficients.items():
+            cells = ", ".join(f"_{c.name}: StepCoefficients({v.order:.2f}, {v.c_vehicle:.3g}, "
+                              f"{v.c_input:.3g})" for c, v in by.items())
+            print(f'("{source}", "{integrator}"): {{{cells}}},')
+        print(f"GEOMETRIC_COEFFICIENT = {geometric:.3g}")
+        return 0
+    rows = calibration.ratio_table(model, _progress, names)
+    if Format(args.format) is Format.JSON:
+        print(json.dumps([r.to_json() for r in rows], indent=1))
+        return 0
+    print(f"{'scenario':<16} {'source':<7} {'integrator':<18} {'input':<5} {'observed':>10} "
+          f"{'tolerance':>10} {'ratio':>7}  verdict")
+    for r in rows:
+        print(f"{r.scenario:<16} {r.source:<7} {r.integrator:<18} {r.smoothness:<5} "
+              f"{r.observed:10.3e} {r.tolerance:10.3e} {r.ratio:7.2f}  {r.verdict}")
+    ratios = [r.ratio for r in rows]
+    print(f"ratio tolerance/observed: min {min(ratios):.2f}, max {max(ratios):.2f} "
+          f"(target 1 .. 10)")
+    return 0
+
+
 # -- the nightly job ----------------------------------------------------------------------
 def _config(args: argparse.Namespace, **extra):
     from harness.nightly.pipeline import RunConfig
@@ -323,6 +365,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only this benchmark (repeatable)")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("tolerances", help="tolerance / observed error of every scenario, "
+                       "engine and integrator; --fit refits the error model")
+    p.add_argument("--fit", action="store_true",
+                   help="measure orders and errors and print the fitted constants")
+    p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
+    _model_options(p)
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_tolerances)
 
     p = sub.add_parser("run", help="the nightly cross-check: report, recordings, history")
     p.add_argument("--out", default=None, help="report folder (default reports/<run-id>)")

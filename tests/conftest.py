@@ -1,8 +1,28 @@
-"""Shared fixtures: the model zoo the tests reuse."""
+"""Shared fixtures (the model zoo the tests reuse) and the meaning of the ``crosscheck`` marker.
+
+A test that compares an engine or a derivation with the assembler is marked
+``@pytest.mark.crosscheck``, or carries ``crosscheck`` in its name; the hook below gives every
+test named so the marker too, so that ``pytest -m crosscheck`` and ``pytest -k crosscheck``
+select the same tests (a marker's name is one of its test's keywords). A test that is not a
+cross-check must therefore not be named one.
+"""
 
 import pytest
 
 from harness.model.description import chain_model, load_vehicle, vehicle_names
+
+#: The marker and the word that select the cross-checks.
+CROSSCHECK = "crosscheck"
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Mark every test whose own name says ``crosscheck`` (before -m and -k deselect)."""
+    for item in items:
+        named = any(CROSSCHECK in node.name.lower() for node in item.listchain()
+                    if isinstance(node, pytest.Item | pytest.Class | pytest.Module))
+        if named and item.get_closest_marker(CROSSCHECK) is None:
+            item.add_marker(CROSSCHECK)
 
 
 def zoo():

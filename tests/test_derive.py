@@ -19,6 +19,7 @@ BACKEND_RTOL = 1e-12
 FREQUENCY_RTOL = 1e-10
 
 
+@pytest.mark.crosscheck
 def test_three_methods_identical(any_model):
     closed = {method: derive(any_model, method) for method in Method}
     reference = closed[Method.DEFORMATION]
@@ -28,6 +29,7 @@ def test_three_methods_identical(any_model):
             assert difference.applyfunc(sympy.expand).is_zero_matrix, (method, name)
 
 
+@pytest.mark.crosscheck
 def test_symbolic_half_car_is_the_closed_form(half_car):
     s = {k: sympy.Symbol(k, positive=True) for k in half_car.parameters}
     closed = assemble_symbolic(half_car)
@@ -47,6 +49,7 @@ def test_physical_symmetry(any_model):
 positive = st.floats(min_value=0.2, max_value=5.0)
 
 
+@pytest.mark.crosscheck
 @settings(max_examples=25, deadline=None)
 @given(st.sampled_from(["half_car", "three_axle", "quarter_car"]),
        st.lists(positive, min_size=20, max_size=20))
@@ -96,6 +99,7 @@ def test_loads_enter_f():
     assert closed.F == sympy.Matrix([[0], [1]])
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("method", list(Method))
 def test_methods_on_chain_with_no_damping(method):
     closed = derive(chain_model(2, damping=False), method)

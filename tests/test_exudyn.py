@@ -145,6 +145,7 @@ def _paper_elongations(model, q: np.ndarray) -> dict[str, float]:
     return {e.name: w(e.b) - w(e.a) for e in model.elements}
 
 
+@pytest.mark.crosscheck
 def test_mapping_unit_displacement_per_coordinate(model):
     import exudyn as exu
 
@@ -167,6 +168,7 @@ def test_mapping_unit_displacement_per_coordinate(model):
         np.testing.assert_allclose(cmap.P @ cmap.to_exudyn(q), q, rtol=0, atol=0)
 
 
+@pytest.mark.crosscheck
 def test_mapping_unit_road_input(model):
     import exudyn as exu
 
@@ -181,6 +183,7 @@ def test_mapping_unit_road_input(model):
         assert math.isclose(position[1], MAPPING_STEP, rel_tol=1e-12), name
 
 
+@pytest.mark.crosscheck
 def test_equilibrium_at_reference_pose(model):
     state = ex.equilibrium(model)
     assert state.weight > 0
@@ -188,6 +191,7 @@ def test_equilibrium_at_reference_pose(model):
     assert np.max(np.abs(state.qdd)) <= EQUILIBRIUM_RTOL * state.gravity
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("method", list(ex.LinearisationMethod))
 def test_linearisation_independent_of_gravity(model, method):
     loaded = ex.matrices(model, method=method)

@@ -121,6 +121,7 @@ def _site_z(m, d, name: str) -> float:
     return float(d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, name)][2])
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("index", range(4))
 def test_mapping_moves_the_paper_points(vehicle, index):
     """A unit state of one paper coordinate moves the attachment points as the paper says."""
@@ -144,6 +145,7 @@ def test_mapping_moves_the_paper_points(vehicle, index):
     np.testing.assert_allclose(cmap.q(d.qpos), q, rtol=1e-15)
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("index", range(2))
 def test_mapping_moves_the_road(vehicle, index):
     m = mj.build(vehicle)
@@ -195,6 +197,7 @@ def test_crosscheck_eigenvalues(vehicle, reference):
     assert np.max(np.abs(ours - theirs)) / scale <= EIGENVALUE_RTOL
 
 
+@pytest.mark.crosscheck
 def test_step_sweep_chooses_the_step(vehicle, reference):
     """Truncation above the chosen step, round-off below it: FD_STEP sits near the bottom."""
     sweep = mj.step_sweep(vehicle, reference)
@@ -205,17 +208,20 @@ def test_step_sweep_chooses_the_step(vehicle, reference):
     assert worst[1e-9] > 10.0 * worst[mj.FD_STEP]  # round-off ~ 1/h is visible
 
 
+@pytest.mark.crosscheck
 def test_mjd_inverse_fd_agrees(vehicle):
     agreement = mj.compare_inverse_fd(vehicle)
     assert set(agreement.errors) == set(MATRIX_NAMES)
     assert agreement.worst <= INVERSE_FD_RTOL, agreement
 
 
+@pytest.mark.crosscheck
 def test_qacc_state_matrix_agrees(vehicle):
     agreement = mj.compare_state_matrix(vehicle)
     assert agreement.worst <= STATE_MATRIX_RTOL, agreement
 
 
+@pytest.mark.crosscheck
 def test_equilibrium_and_gravity_free_linearisation(vehicle):
     eq = mj.equilibrium(vehicle)
     assert np.max(np.abs(eq.qacc)) <= EQUILIBRIUM_QACC_ATOL, eq.qacc

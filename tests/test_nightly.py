@@ -17,7 +17,7 @@ def _summary(folder):
 
 
 @pytest.mark.slow
-def test_crosscheck_nightly_run_passes_and_reports(tmp_path, capsys):
+def test_nightly_run_passes_and_reports(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["run", "--out", str(out), "--scenarios", "bump-10", "convergence-10"]) == 0
     summary = _summary(out)
@@ -30,9 +30,11 @@ def test_crosscheck_nightly_run_passes_and_reports(tmp_path, capsys):
     assert (out / "bump-10.rrd").exists() and (out / "convergence.png").exists()
     lines = (tmp_path / "history.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["passed"] is True
+    assert summary["drift"]["checked"] is False and summary["verdict"] == "PASSED"
+    assert "PASSED; drift not checked (first run)" in capsys.readouterr().out
 
 
-def test_crosscheck_failing_engine_still_writes_report(tmp_path, monkeypatch):
+def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
     import harness.engines.mujoco as mj
 
     def broken(*_args, **_kwargs):
@@ -48,9 +50,10 @@ def test_crosscheck_failing_engine_still_writes_report(tmp_path, monkeypatch):
     # the other engine's result is still there
     comps = summary["scenarios"][0]["comparisons"]
     assert [c["source"] for c in comps] == ["exudyn"] and comps[0]["verdict"] == "pass"
+    assert "FAILED: 1 failure (response smooth-bump-10 mujoco (error))" in capsys.readouterr().out
 
 
-def test_crosscheck_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
+def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     import harness.engines.mujoco as mj
     import harness.nightly.pipeline as run_module
     from harness import sources
@@ -80,6 +83,41 @@ def test_crosscheck_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     assert mujoco["verdict"] == "error"
 
 
+def test_every_failing_verdict_counts(tmp_path, monkeypatch, capsys):
+    """A verdict that fails (not an exception) counts in the headline, stdout and exit code."""
+    import harness.engines.mujoco as mj
+
+    real = mj.matrices
+
+    def stiffer(model, **kw):
+        import dataclasses
+        mat = real(model, **kw)
+        return dataclasses.replace(mat, S=mat.S * (1 + 1e-6))
+
+    monkeypatch.setattr(mj, "matrices", stiffer)
+    out = tmp_path / "run"
+    assert main(["run", "--out", str(out), *FAST]) == 1
+    line = capsys.readouterr().out
+    assert "FAILED: 2 failures (matrices mujoco S; modes mujoco)" in line, line
+    summary = _summary(out)
+    assert summary["passed"] is False and summary["failure_count"] == 2
+    assert summary["verdict"] in (out / "summary.md").read_text()
+
+
+def test_drift_fails_the_job(tmp_path, capsys):
+    """A key error grown more than DRIFT_FACTOR since the last run makes the job exit 1."""
+    metric = "response/smooth-bump-10/exudyn"
+    (tmp_path / "history.jsonl").write_text(json.dumps(
+        {"run_id": "earlier", "passed": True, "metrics": {metric: 1e-9}}) + "\n")
+    out = tmp_path / "run"
+    assert main(["run", "--out", str(out), *FAST]) == 1
+    line = capsys.readouterr().out
+    assert f"FAILED: 1 failure (drift {metric} x" in line and "not checked" not in line
+    summary = _summary(out)
+    assert summary["drift"]["checked"] is True and summary["drift"]["previous_run"] == "earlier"
+    assert [d["metric"] for d in summary["drift"]["drifted"]] == [metric]
+
+
 def test_runs_never_overwrite(tmp_path, capsys):
     out = tmp_path / "run"
     out.mkdir()
@@ -106,6 +144,7 @@ def test_atomic_write_leaves_old_file_on_error(tmp_path):
 
 
 def test_drift_flags_growth_within_tolerance():
+    """Growth beyond the factor is flagged; orders and round-off are not followed."""
     now = {"response/bump-10/mujoco": 3e-4, "matrices/mujoco": 1e-11, "order/x/y": 1.0}
     before = {"response/bump-10/mujoco": 1e-4, "matrices/mujoco": 1e-11, "order/x/y": 2.0}
     flagged = history.drift(now, before)
@@ -114,7 +153,7 @@ def test_drift_flags_growth_within_tolerance():
 
 
 @pytest.mark.slow
-def test_crosscheck_jobs_give_identical_results(tmp_path):
+def test_jobs_give_identical_results(tmp_path):
     args = ["--scenarios", "bump-10", "iso-b-20", "--no-convergence", "--no-record"]
     assert main(["run", "--out", str(tmp_path / "a"), *args]) == 0
     assert main(["run", "--out", str(tmp_path / "b"), "--jobs", "2", *args]) == 0

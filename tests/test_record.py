@@ -160,7 +160,7 @@ def _signal(response, weights: dict[str, float], field: str) -> np.ndarray:
 
 
 # -- the file ---------------------------------------------------------------------------------
-def test_crosscheck_recording_is_written(case):
+def test_recording_recording_is_written(case):
     assert case.info.path.is_file()
     assert case.info.bytes == case.info.path.stat().st_size > 0
     assert case.info.seconds > 0
@@ -168,7 +168,7 @@ def test_crosscheck_recording_is_written(case):
     assert case.contents.recording_id == case.info.recording_id
 
 
-def test_crosscheck_recording_passes_rerun_verify(case):
+def test_recording_recording_passes_rerun_verify(case):
     cli = Path(sys.executable).with_name("rerun")
     command = str(cli) if cli.exists() else shutil.which("rerun")
     if command is None:
@@ -178,7 +178,7 @@ def test_crosscheck_recording_passes_rerun_verify(case):
     assert done.returncode == 0, done.stderr[-2000:]
 
 
-def test_crosscheck_recording_holds_every_expected_entity(case):
+def test_recording_recording_holds_every_expected_entity(case):
     expected = _expected_entities(case)
     missing = expected - case.contents.entity_paths
     assert not missing, f"missing entities: {sorted(missing)}"
@@ -189,7 +189,7 @@ def test_crosscheck_recording_holds_every_expected_entity(case):
 
 
 # -- the series -------------------------------------------------------------------------------
-def test_crosscheck_coordinates_and_inputs_read_back_exactly(case):
+def test_recording_coordinates_and_inputs_read_back_exactly(case):
     for source, response in case.responses.items():
         for j, q in enumerate(response.coordinates):
             series = case.contents.series[f"/timeseries/{q}/{source}"]
@@ -203,7 +203,7 @@ def test_crosscheck_coordinates_and_inputs_read_back_exactly(case):
                                           err_msg=f"{source} {u}")
 
 
-def test_crosscheck_body_accelerations_read_back(case):
+def test_recording_body_accelerations_read_back(case):
     points = _acceleration_points(case.model)
     assert {"acceleration/body/cg", "acceleration/body/body_front",
             "acceleration/body/body_rear"} <= set(points)
@@ -214,7 +214,7 @@ def test_crosscheck_body_accelerations_read_back(case):
                           _signal(response, weights, "qdd"), DERIVED_RTOL)
 
 
-def test_crosscheck_errors_are_engine_minus_reference_on_its_grid(case):
+def test_recording_errors_are_engine_minus_reference_on_its_grid(case):
     ref = case.responses["linear"]
     signals = {q: ({q: 1.0}, "q") for q in case.model.coordinate_names}
     signals |= {s: (w, "qdd") for s, (_b, w) in _acceleration_points(case.model).items()}
@@ -230,7 +230,7 @@ def test_crosscheck_errors_are_engine_minus_reference_on_its_grid(case):
             _assert_close(f"{source} - linear, {name}", series.values, expected, DERIVED_RTOL)
 
 
-def test_crosscheck_animation_is_decimated_to_100_hz(case):
+def test_recording_animation_is_decimated_to_100_hz(case):
     for source, response in case.responses.items():
         duration = response.t[-1] - response.t[0]
         frames = case.contents.rows[f"/vehicle/{source}/axles"]
@@ -253,7 +253,7 @@ def test_road_surface_passes_through_every_contact_point(case):
 
 
 # -- matrices, text, properties, layout -------------------------------------------------------
-def test_crosscheck_matrices_and_error_heatmaps_read_back(case):
+def test_recording_matrices_and_error_heatmaps_read_back(case):
     ref = case.matrices["deformation"]
     for source, mats in case.matrices.items():
         for name in MATRIX_NAMES:
@@ -269,7 +269,7 @@ def test_crosscheck_matrices_and_error_heatmaps_read_back(case):
     assert case.contents.tensors["/matrix_errors/mujoco/K"].max() == pytest.approx(1e-3)
 
 
-def test_crosscheck_report_holds_verdicts_and_modal_table(case):
+def test_recording_report_holds_verdicts_and_modal_table(case):
     text = case.contents.texts["/report"]
     assert text.startswith(case.report_text)
     assert "| mujoco | linear |" in text and "**pass**" in text
@@ -279,7 +279,7 @@ def test_crosscheck_report_holds_verdicts_and_modal_table(case):
     assert f"x{record.DEFAULT_VERTICAL_SCALE:g}" in text
 
 
-def test_crosscheck_properties_say_what_produced_the_file(case):
+def test_recording_properties_say_what_produced_the_file(case):
     props = case.contents.properties
     run = props["crosscheck"]
     assert run["run_id"] == "test-run-0001"
@@ -294,7 +294,7 @@ def test_crosscheck_properties_say_what_produced_the_file(case):
     assert '"run_id": "test-run-0001"' in case.contents.texts["/provenance"]
 
 
-def test_crosscheck_blueprint_lays_out_every_view(case):
+def test_recording_blueprint_lays_out_every_view(case):
     origins = case.contents.view_origins
     want = {"/vehicle", "/report", "/provenance", "/inputs/u1", "/timeseries/q1", "/errors/q1",
             "/timeseries/acceleration/body/cg", "/matrices/deformation/M",
@@ -305,7 +305,7 @@ def test_crosscheck_blueprint_lays_out_every_view(case):
 
 # -- whatever sources exist -------------------------------------------------------------------
 @pytest.mark.parametrize("sources", [(), ("mujoco", "exudyn")], ids=["reference-only", "three"])
-def test_crosscheck_records_whatever_sources_exist(tmp_path, sources):
+def test_recording_records_whatever_sources_exist(tmp_path, sources):
     case = _record(tmp_path / "run.rrd", sources)
     missing = _expected_entities(case) - case.contents.entity_paths
     assert not missing, sorted(missing)

@@ -6,69 +6,55 @@ import io
 import numpy as np
 import pytest
 
-from harness.analysis.linear import exact_response, modes
-from harness.check.compare import EXPECTED_ORDERS, Verdict, compare_responses, response_tolerance
+from harness.analysis.linear import modes
+from harness.check.compare import EXPECTED_ORDERS, Verdict
 from harness.check.convergence import study
+from harness.check.judgement import judge_responses
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.description import load_vehicle
-from harness.sources import ENGINES, Source, respond
+from harness.sources import ENGINES, Source, matrices_of, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their
 #: difference is within the sum of the two bounds (triangle inequality).
 ENGINE_PAIR_FACTOR = 1.0
 
 
-def _available():
-    out = []
-    for engine in ENGINES:
-        try:
-            __import__(f"harness.engines.{engine.value}")
-            out.append(engine)
-        except ImportError:
-            pass
-    return out
-
-
-ENGINES_HERE = _available()
+#: mujoco and exudyn are hard dependencies: a missing engine fails here, never drops out.
+ENGINES_HERE = ENGINES
 
 
 @pytest.fixture(scope="module")
 def vehicle():
     model = load_vehicle()
-    mat = assemble(model)
-    omega = 2 * np.pi * max(m.frequency_hz for m in modes(mat).modes)
-    return model, mat, omega
+    omegas = {e.value: 2 * np.pi * max(m.frequency_hz for m in modes(matrices_of(e, model)).modes)
+              for e in ENGINES}
+    return model, assemble(model), omegas
 
 
 @pytest.mark.parametrize("name", scenario_names())
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
-    model, mat, omega = vehicle
+    model, mat, omegas = vehicle
     scenario = get_scenario(name)
     exc = scenario.excitation(model)
-    ref = exact_response(mat, exc, t_end=scenario.duration, dt=scenario.dt, substeps=8)
-    responses, tolerances = {}, {}
-    for engine in ENGINES_HERE:
-        resp = respond(engine, model, exc, t_end=scenario.duration, dt=scenario.dt)
-        tol = response_tolerance(engine.value, resp.integrator, scenario.dt,
-                                 scenario.smoothness, omega)
-        result = compare_responses(name, resp, ref, tol)
-        assert result.verdict is Verdict.PASS, (engine, result.worst, tol)
-        np.testing.assert_array_equal(resp.t, ref.t)
-        responses[engine], tolerances[engine] = resp, tol.value
-    if len(responses) == 2:
-        (a, ra), (b, rb) = responses.items()
-        pair = compare_responses(name, rb, ra, None).worst
-        bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
-        assert pair <= bound, (pair, bound)
+    responses = {e.value: respond(e, model, exc, t_end=scenario.duration, dt=scenario.dt)
+                 for e in ENGINES_HERE}
+    judged = judge_responses(name, model, mat, exc, smoothness=scenario.smoothness,
+                             t_end=scenario.duration, dt=scenario.dt, responses=responses,
+                             omega_max=omegas)
+    assert len(judged.comparisons) == len(ENGINES) >= 2
+    for result in judged.comparisons:
+        assert result.verdict is Verdict.PASS, (result.source, result.worst, result.tolerance)
+        np.testing.assert_array_equal(responses[result.source].t, judged.reference.response.t)
+    (a, b), pair = list(responses), judged.cross[0].worst
+    bound = ENGINE_PAIR_FACTOR * sum(c.tolerance.value for c in judged.comparisons)
+    assert pair <= bound, (a, b, pair, bound)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("source", "integrator"), list(EXPECTED_ORDERS))
 def test_crosscheck_convergence_order(source, integrator):
-    if Source(source) not in ENGINES_HERE:
-        pytest.skip(f"{source} not installed")
     model = load_vehicle()
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     result = study(model, scenario.excitation(model), scenario=scenario.name,
@@ -80,8 +66,6 @@ def test_crosscheck_convergence_order(source, integrator):
 @pytest.mark.slow
 def test_crosscheck_half_sine_lowers_the_order():
     """u' jumps at the half-sine's ends: the input, not the engine, limits the order."""
-    if Source.EXUDYN not in ENGINES_HERE:
-        pytest.skip("exudyn not installed")
     model = load_vehicle()
     rough, smooth = get_scenario("bump-10"), get_scenario(CONVERGENCE_SCENARIO)
     ladder = (4e-3, 2e-3, 1e-3)
@@ -89,11 +73,10 @@ def test_crosscheck_half_sine_lowers_the_order():
                     integrator="generalized-alpha", t_end=s.duration, ladder=ladder).order
               for s in (rough, smooth)]
     assert orders[1] > 1.9
-    if Source.MUJOCO in ENGINES_HERE:
-        rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
-                     integrator="rk4", t_end=s.duration, ladder=ladder).order
-               for s in (rough, smooth)]
-        assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
+    rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
+                 integrator="rk4", t_end=s.duration, ladder=ladder).order
+           for s in (rough, smooth)]
+    assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
 
 
 def test_response_csv_columns(capsys):

@@ -16,6 +16,7 @@ import numpy as np
 from harness.analysis.linear import ModalTable
 from harness.analysis.response import Response
 from harness.arrays import frozen
+from harness.check.error_model import response_tolerance
 from harness.check.tolerances import (
     EXACT_TOLERANCE,
     EXPECTED_ORDERS,
@@ -23,7 +24,6 @@ from harness.check.tolerances import (
     MODAL_TOLERANCES,
     OrderRange,
     Tolerance,
-    response_tolerance,
 )
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 

@@ -3,30 +3,22 @@
 A tolerance is a ``Tolerance``: a name (as reports and test failures print it), a value and one
 line saying where the error it bounds comes from. The fixed ones (matrices, exact derivations,
 modes, observed orders) are constants here; the time-response bound depends on the integrator,
-the step and the input and is made by ``response_tolerance``. The exact reference's own input
-sampling (``*_REFERENCE_SUBSTEPS``) lives here too, since it is part of every response's error
-budget.
+the step and the input and is made by ``harness.check.error_model.response_tolerance`` from
+fitted constants written down there.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
 __all__ = [
     "CONVERGENCE_REFERENCE_SUBSTEPS",
     "EXACT_TOLERANCE",
     "EXPECTED_ORDERS",
-    "GEOMETRIC_NONLINEARITY_FLOOR",
-    "INTEGRATOR_ORDER",
     "MATRIX_TOLERANCE",
     "MODAL_TOLERANCES",
-    "SCENARIO_REFERENCE_SUBSTEPS",
-    "STEP_ERROR_COEFFICIENT",
     "OrderRange",
     "Tolerance",
-    "response_tolerance",
 ]
 
 
@@ -80,68 +72,12 @@ MODAL_TOLERANCES = {
 }
 
 # -- the exact reference ----------------------------------------------------------------------
-#: Input samples per output step of the exact reference each nightly scenario is judged
-#: against (``harness.analysis.linear.exact_response``): its first-order hold errs by about
-#: (dt/substeps)^2 u''/8 between samples. At the scenarios' dt = 1e-3 s, 8 substeps keep that
-#: far below every engine's own error at the same step (the engines step at dt, the hold at
-#: dt/8); a finer hold costs time per scenario and changes no verdict.
-SCENARIO_REFERENCE_SUBSTEPS = 8
-#: The same for the convergence study, whose reference sits at the finest rung (2.5e-4 s) and
-#: must stay below the finest engine error (RK4: ~3e-8). Measured: with 8 the RK4 study floors
+#: Input samples per finest step of the convergence study's exact reference (at 2.5e-4 s), whose
+#: hold errs by O((dt/substeps)^2) and must stay below the finest engine error (RK4: ~3e-9).
+#: The nightly scenarios' references choose their substeps themselves, against the bound they
+#: serve (``harness.check.reference``). Measured: with 8 the RK4 study floors
 #: at 1.4e-7 (the reference's own error); with 64 the reference stays below 3e-9.
 CONVERGENCE_REFERENCE_SUBSTEPS = 64
-
-# -- time responses ---------------------------------------------------------------------------
-#: The order of the leading error term each engine's integrator shows on our inputs, as
-#: measured by the convergence study: MuJoCo's Euler (semi-implicit) and implicit(fast) are
-#: first order; RK4 with the road prescribed inside its sub-stages is capped near second order
-#: when u'' or u' jump (bumps); Exudyn's generalized-alpha and trapezoidal rule are second order.
-INTEGRATOR_ORDER = {
-    ("mujoco", "euler"): 1,
-    ("mujoco", "implicit"): 1,
-    ("mujoco", "implicitfast"): 1,
-    ("mujoco", "rk4"): 2,
-    ("exudyn", "generalized-alpha"): 2,
-    ("exudyn", "trapezoidal"): 2,
-}
-#: Coefficient C of the bound C (omega_max dt)^p: one-step methods of order p make a
-#: peak-normalised error of about (omega dt)^p per period at the highest excited frequency;
-#: damping keeps it from accumulating. Measured at dt = 1e-3: at most 0.26 of the bound
-#: (MuJoCo Euler on cleat-10), 0.30 (Exudyn generalized-alpha, cleat-10).
-STEP_ERROR_COEFFICIENT = 1.0
-#: The engines are geometric (pitch by rotation, tendons between moving sites), the reference
-#: linear: their difference grows with amplitude, measured 7.5e-5 peak-normalised at a 50 mm
-#: bump and 8.5e-7 at 5 mm. 2e-4 covers the shipped scenarios (road amplitudes <= 70 mm).
-GEOMETRIC_NONLINEARITY_FLOOR = 2e-4
-
-
-def response_tolerance(source: str, integrator: str, dt: float, smoothness,
-                       omega_max: float = 2 * np.pi * 11.7) -> Tolerance:
-    """The bound on an engine's peak-normalised error against the exact linear response.
-
-    Parameters
-    ----------
-    source, integrator : str
-    dt : float
-        The engine's step [s].
-    smoothness : harness.inputs.roads.Smoothness
-        Of the road input (only recorded: the orders above are those measured on the roughest
-        shipped inputs).
-    omega_max : float
-        Highest undamped natural frequency of the vehicle [rad/s] (default: the half_car's
-        wheel hop).
-    """
-    order = INTEGRATOR_ORDER.get((source, integrator))
-    if order is None:
-        return Tolerance(f"RESPONSE_{source}_{integrator}", float("nan"),
-                         "no measured order for this integrator", integrator, dt)
-    value = STEP_ERROR_COEFFICIENT * (omega_max * dt) ** order + GEOMETRIC_NONLINEARITY_FLOOR
-    reason = (f"order-{order} integrator: {STEP_ERROR_COEFFICIENT:g} (omega_max dt)^{order} "
-              f"with omega_max = {omega_max:.1f} rad/s, plus the geometric-nonlinearity floor "
-              f"{GEOMETRIC_NONLINEARITY_FLOOR:g}; input {getattr(smoothness, 'name', smoothness)}")
-    return Tolerance(f"RESPONSE_{source.upper()}_{integrator.upper().replace('-', '_')}",
-                     value, reason, integrator, dt)
-
 
 # -- convergence orders -----------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)

@@ -33,7 +33,7 @@ def write_atomic(path: Path, text: str) -> None:
 
 def json_safe(value):
     """``value`` with non-finite floats as strings (``"nan"``, ``"inf"``), numpy floats as
-    floats, tuples as lists: what ``json.dumps`` writes as strict JSON."""
+    floats, numpy booleans and integers as Python ones, tuples as lists: what ``json.dumps`` writes as strict JSON."""
     if isinstance(value, float) and not math.isfinite(value):
         return str(value)
     if isinstance(value, dict):
@@ -42,4 +42,6 @@ def json_safe(value):
         return [json_safe(v) for v in value]
     if isinstance(value, np.floating):
         return json_safe(float(value))
+    if isinstance(value, np.bool_ | np.integer):
+        return value.item()
     return value

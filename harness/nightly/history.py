@@ -6,15 +6,17 @@ its own with the last line's.
 
 from __future__ import annotations
 
+import dataclasses
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from harness.nightly.files import json_safe
 from harness.nightly.metrics import ORDER_PREFIX, key_metrics
 from harness.nightly.pipeline import RunResult
 
-__all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "append_history", "drift", "read_history"]
+__all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "Drift", "DriftCheck", "append_history", "check_drift",
+           "drift", "read_history"]
 
 #: A key error that grows by more than this factor since the previous run is flagged as drift
 #: even while within tolerance: errors of a deterministic computation on the same machine
@@ -37,6 +39,50 @@ def read_history(path: Path) -> list[dict]:
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class Drift:
+    """One key error that grew by more than ``DRIFT_FACTOR`` since the previous run."""
+
+    metric: str
+    previous: float
+    now: float
+    factor: float
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass(frozen=True)
+class DriftCheck:
+    """The drift check of a run against the last line of the history.
+
+    Parameters
+    ----------
+    checked : bool
+        False on a first run (no earlier line): drift was not checked.
+    previous_run : str or None
+        The run compared with.
+    drifted : tuple of Drift
+    """
+
+    checked: bool
+    previous_run: str | None
+    drifted: tuple[Drift, ...]
+
+    def to_json(self) -> dict:
+        return {"checked": self.checked, "previous_run": self.previous_run,
+                "drifted": [d.to_json() for d in self.drifted]}
+
+
+def check_drift(result: RunResult, previous: Sequence[dict]) -> DriftCheck:
+    """Drift of ``result``'s key metrics against the last run of ``previous``."""
+    last = previous[-1] if previous else None
+    if last is None:
+        return DriftCheck(False, None, ())
+    found = drift(key_metrics(result), last.get("metrics"))
+    return DriftCheck(True, last.get("run_id"), tuple(Drift(**d) for d in found))
+
+
 def drift(now: Mapping[str, float], previous: Mapping[str, float] | None) -> list[dict]:
     """Key errors that grew by more than ``DRIFT_FACTOR`` since the previous run."""
     if not previous:
@@ -56,14 +102,14 @@ def drift(now: Mapping[str, float], previous: Mapping[str, float] | None) -> lis
     return out
 
 
-def history_line(result: RunResult) -> dict:
+def history_line(result: RunResult, passed: bool) -> dict:
     """The line one run appends: id, start, commit, verdict and key metrics."""
     return json_safe({"run_id": result.run_id, "started": result.provenance["started"],
-                      "git_commit": result.provenance["git_commit"], "passed": result.passed,
+                      "git_commit": result.provenance["git_commit"], "passed": passed,
                       "metrics": key_metrics(result)})
 
 
-def append_history(path: Path, result: RunResult) -> None:
+def append_history(path: Path, result: RunResult, *, passed: bool) -> None:
     """Append one line for this run (O_APPEND: concurrent runs do not interleave lines)."""
     with open(path, "a", encoding="utf-8") as handle:
-        handle.write(json.dumps(history_line(result)) + "\n")
+        handle.write(json.dumps(history_line(result, passed)) + "\n")

@@ -1,8 +1,10 @@
 """The nightly job: run the cross-check, write recordings and the report, choose the exit status.
 
-Exit status 0 when everything is within tolerance, 1 when anything failed or drifted out of
-tolerance (an engine that raised, is missing or diverged included), 2 for bad input (raised
-as ``BadInput`` before anything is computed), 130 when interrupted (nothing half-written).
+Exit status 0 when everything is within tolerance, 1 when any check failed or erred (an engine
+that raised, is missing or diverged included), any stage failed, or a key error drifted since
+the previous run, 2 for bad input (raised as ``BadInput`` before anything is computed), 130
+when interrupted (nothing half-written). The stdout line is the verdict table's headline
+(``harness.nightly.verdicts``): ``FAILED: 3 failures (matrices mujoco K, S; ...)``.
 """
 
 from __future__ import annotations
@@ -95,17 +97,15 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True) -> in
             result = dataclasses.replace(result, failures=result.failures + tuple(failures),
                                          timings=timings)
         progress("report")
-        start = time.perf_counter()
-        write_report(result, folder, folder.parent / "history.jsonl", recordings)
+        report = write_report(result, folder, folder.parent / "history.jsonl", recordings)
     except KeyboardInterrupt:
         progress.done()
         print(f"crosscheck: interrupted; {folder} holds only complete files", file=sys.stderr)
         return 130
     progress.done()
-    verdict = "PASSED" if result.passed else "FAILED"
-    print(f"crosscheck run {run_id}: {verdict} ({len(result.failures)} failure(s)); "
-          f"report {folder / 'summary.md'}")
-    return 0 if result.passed else 1
+    unchecked = "" if report.drift.checked else "; drift not checked (first run)"
+    print(f"crosscheck run {run_id}: {report.verdict}{unchecked}; report {folder / 'summary.md'}")
+    return 0 if report.passed else 1
 
 
 def record_one(config: RunConfig, *, out: str | None = None) -> int:

@@ -15,7 +15,7 @@ import os
 import time
 from collections.abc import Callable, Mapping
 
-from harness.analysis.linear import ModalTable, exact_response, modes
+from harness.analysis.linear import ModalTable, modes
 from harness.analysis.response import Response
 from harness.check.compare import (
     MatrixComparison,
@@ -24,15 +24,10 @@ from harness.check.compare import (
     Verdict,
     compare_matrices,
     compare_modes,
-    compare_responses,
 )
 from harness.check.convergence import ConvergenceCheck, ConvergenceStudy, check_order, study
-from harness.check.tolerances import (
-    EXACT_TOLERANCE,
-    EXPECTED_ORDERS,
-    SCENARIO_REFERENCE_SUBSTEPS,
-    response_tolerance,
-)
+from harness.check.judgement import judge_responses
+from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
@@ -157,34 +152,39 @@ def _guard(source: str, stage: str, failures: list, action: Callable):
         return None
 
 
-def _scenario_task(config: RunConfig, name: str) -> ScenarioResult:
-    """One scenario on every engine (module-level: runs in worker processes too)."""
+def _scenario_task(config: RunConfig, name: str, omega_max: Mapping[str, float]
+                   ) -> ScenarioResult:
+    """One scenario on every engine (module-level: runs in worker processes too).
+
+    ``omega_max`` holds each engine's highest natural frequency from its own matrices [rad/s].
+    """
     start = time.perf_counter()
     model = config.model()
     scenario = get_scenario(name)
     if config.seed is not None and scenario.seed is not None:
         scenario = scenario.with_seed(config.seed)
     excitation = scenario.excitation(model)
-    matrices = assemble(model)
-    omega_max = 2 * math.pi * max(mode.frequency_hz for mode in modes(matrices).modes)
-    reference = exact_response(matrices, excitation, t_end=scenario.duration,
-                               dt=scenario.dt, substeps=SCENARIO_REFERENCE_SUBSTEPS)
-    responses: dict[str, Response] = {"linear": reference}
-    comparisons, failures = [], []
+    engines: dict[str, Response] = {}
+    failures: list[Failure] = []
     for engine in config.engines:
         response = _guard(engine.value, f"response {name}", failures, lambda e=engine: respond(
             e, model, excitation, t_end=scenario.duration, dt=scenario.dt))
-        if response is None:
-            continue
-        responses[engine.value] = response
-        tol = response_tolerance(engine.value, response.integrator, scenario.dt,
-                                 scenario.smoothness, omega_max)
-        comparisons.append(compare_responses(name, response, reference, tol))
-    engines = [e for e in responses if e != "linear"]
-    cross = tuple(compare_responses(name, responses[b], responses[a], None)
-                  for i, a in enumerate(engines) for b in engines[i + 1:])
-    return ScenarioResult(name, scenario.to_json(), responses, tuple(comparisons), cross,
-                          tuple(failures), time.perf_counter() - start)
+        if response is not None:
+            engines[engine.value] = response
+    judged = judge_responses(name, model, assemble(model), excitation,
+                             smoothness=scenario.smoothness, t_end=scenario.duration,
+                             dt=scenario.dt, responses=engines, omega_max=omega_max)
+    definition = {**scenario.to_json(), "reference": judged.reference.to_json(),
+                  "input_scale": judged.scale.to_json()}
+    return ScenarioResult(name, definition, {"linear": judged.reference.response, **engines},
+                          judged.comparisons, judged.cross, tuple(failures),
+                          time.perf_counter() - start)
+
+
+def _omega_max(modal: Mapping[str, ModalTable]) -> dict[str, float]:
+    """Each source's highest undamped natural frequency [rad/s], from its own modal table."""
+    return {name: 2 * math.pi * max(m.frequency_hz for m in table.modes)
+            for name, table in modal.items() if table.modes}
 
 
 def _matrices_stage(model: Model, config: RunConfig, failures: list):
@@ -260,7 +260,8 @@ def run(config: RunConfig, *, run_id: str | None = None,
     modal = stage("modes", lambda: _modes_stage(mats, failures))
     modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
                     if e.value in modal]
-    results = stage("scenarios", lambda: _run_scenarios(config, scenarios, progress))
+    omegas = _omega_max(modal)
+    results = stage("scenarios", lambda: _run_scenarios(config, scenarios, omegas, progress))
     for r in results:
         failures.extend(r.failures)
     studies, conv_checks = ((), ())
@@ -272,16 +273,17 @@ def run(config: RunConfig, *, run_id: str | None = None,
                      tuple(studies), tuple(conv_checks), tuple(failures), timings)
 
 
-def _run_scenarios(config: RunConfig, names, progress: Progress) -> list[ScenarioResult]:
+def _run_scenarios(config: RunConfig, names, omegas: Mapping[str, float],
+                   progress: Progress) -> list[ScenarioResult]:
     if config.jobs <= 1:
         out = []
         for name in names:
             progress(f"scenario {name}")
-            out.append(_scenario_task(config, name))
+            out.append(_scenario_task(config, name, omegas))
         return out
     workers = min(config.jobs, len(names), os.cpu_count() or 1)
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(_scenario_task, config, name) for name in names]
+        futures = [pool.submit(_scenario_task, config, name, omegas) for name in names]
         out = []
         for name, future in zip(names, futures, strict=True):
             out.append(future.result())

@@ -7,25 +7,45 @@ half-written summary. It computes no metric: every number is read from the compa
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 from harness.nightly import plots
 from harness.nightly.files import json_safe, write_atomic
-from harness.nightly.history import append_history, drift, read_history
+from harness.nightly.history import (
+    DRIFT_FACTOR,
+    DriftCheck,
+    append_history,
+    check_drift,
+    read_history,
+)
 from harness.nightly.metrics import key_metrics
 from harness.nightly.pipeline import RunResult
-from harness.nightly.verdicts import headline, markdown, number_text, verdict_rows
+from harness.nightly.verdicts import (
+    failure_count,
+    headline,
+    markdown,
+    number_text,
+    verdict_rows,
+)
 
-__all__ = ["summary_json", "summary_markdown", "write_report"]
+__all__ = ["Report", "summary_json", "summary_markdown", "write_report"]
 
 
-def summary_json(result: RunResult, drifted: list[dict], recordings: list[dict],
+def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
                  plots: list[str]) -> dict:
-    """Every metric, tolerance and verdict, with provenance and timings."""
+    """Every metric, tolerance and verdict, with provenance and timings.
+
+    ``passed`` is False when any check fails or errs, any stage fails, or any key error
+    drifted; ``verdict`` is the headline line, ``failure_count`` what it counts.
+    """
+    rows = verdict_rows(result, drift.drifted)
     return json_safe({
         "run_id": result.run_id,
-        "passed": result.passed,
+        "passed": not any(r.failed for r in rows),
+        "verdict": headline(rows),
+        "failure_count": failure_count(rows),
         "provenance": result.provenance,
         "timings_s": dict(result.timings),
         "failures": [f.to_json() for f in result.failures],
@@ -39,18 +59,18 @@ def summary_json(result: RunResult, drifted: list[dict], recordings: list[dict],
                       for s in result.scenarios],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
-        "drift": drifted,
+        "drift": drift.to_json(),
         "key_metrics": key_metrics(result),
         "recordings": recordings,
         "plots": plots,
     })
 
 
-def summary_markdown(result: RunResult, drifted: list[dict], plots: list[str],
-                     recordings: list[dict]) -> str:
+def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
+                     recordings: list[dict], history: Path) -> str:
     """A page a person reads in a minute: what passed, what failed, by how much."""
     p = result.provenance
-    rows = verdict_rows(result)
+    rows = verdict_rows(result, drift.drifted)
     lines = [f"# crosscheck run {result.run_id}: {headline(rows)}", "",
              f"Vehicle `{result.model.name}`, commit `{p['git_commit'][:12]}`, "
              f"mujoco {p['versions']['mujoco']}, exudyn {p['versions']['exudyn']}, "
@@ -58,11 +78,7 @@ def summary_markdown(result: RunResult, drifted: list[dict], plots: list[str],
     if result.failures:
         lines += ["## Failures", ""] + [f"- **{f.source}** ({f.stage}): {f.message}"
                                         for f in result.failures] + [""]
-    if drifted:
-        lines += ["## Drift since the previous run", "",
-                  "| metric | previous | now | factor |", "|---|---|---|---|"]
-        lines += [f"| {d['metric']} | {number_text(d['previous'])} | {number_text(d['now'])} | "
-                  f"{d['factor']:.2f} |" for d in drifted] + [""]
+    lines += _drift_lines(drift, history)
     lines += ["## Verdicts", "",
               "Every check: matrices and modes against the deformation method, time responses "
               "(worst peak-normalised coordinate error) against the exact linear response, "
@@ -82,6 +98,18 @@ def summary_markdown(result: RunResult, drifted: list[dict], plots: list[str],
     if plots:
         lines += ["", "## Plots", ""] + [f"![{p}]({p})" for p in plots]
     return "\n".join(lines) + "\n"
+
+
+def _drift_lines(drift: DriftCheck, history: Path) -> list[str]:
+    if not drift.checked:
+        return [f"Drift: **not checked** (first run: no earlier run in `{history}`).", ""]
+    if not drift.drifted:
+        return [f"Drift: none since run `{drift.previous_run}` (factor {DRIFT_FACTOR:g}).", ""]
+    lines = [f"## Drift since run `{drift.previous_run}`", "",
+             "| metric | previous | now | factor |", "|---|---|---|---|"]
+    lines += [f"| {d.metric} | {number_text(d.previous)} | {number_text(d.now)} | "
+              f"{d.factor:.2f} |" for d in drift.drifted]
+    return [*lines, ""]
 
 
 def _matrix_details(result: RunResult) -> list[str]:
@@ -120,18 +148,35 @@ def _convergence_details(result: RunResult) -> list[str]:
     return [*lines, ""]
 
 
-def write_report(result: RunResult, out: Path, history: Path,
-                 recordings: list[dict]) -> dict:
-    """Write plots, summary.json and summary.md into ``out`` and append to ``history``.
+@dataclasses.dataclass(frozen=True)
+class Report:
+    """What the report concluded, for the job's exit status and stdout line.
 
-    Returns the summary (as written to summary.json).
+    Parameters
+    ----------
+    passed : bool
+        No check failed or erred, no stage failed, nothing drifted.
+    verdict : str
+        The headline (``"PASSED"`` or ``"FAILED: 3 failures (...)"``).
+    drift : DriftCheck
+    summary : dict
+        As written to summary.json.
     """
+
+    passed: bool
+    verdict: str
+    drift: DriftCheck
+    summary: dict
+
+
+def write_report(result: RunResult, out: Path, history: Path,
+                 recordings: list[dict]) -> Report:
+    """Write plots, summary.json and summary.md into ``out`` and append to ``history``."""
     previous = read_history(history)
-    last = previous[-1]["metrics"] if previous else None
-    drifted = drift(key_metrics(result), last)
+    drift = check_drift(result, previous)
     made = plots.write_plots(result, out, previous)
-    summary = summary_json(result, drifted, recordings, made)
+    summary = summary_json(result, drift, recordings, made)
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
-    write_atomic(out / "summary.md", summary_markdown(result, drifted, made, recordings))
-    append_history(history, result)
-    return summary
+    write_atomic(out / "summary.md", summary_markdown(result, drift, made, recordings, history))
+    append_history(history, result, passed=summary["passed"])
+    return Report(summary["passed"], summary["verdict"], drift, summary)

@@ -20,6 +20,7 @@ from harness.check.compare import (
 )
 from harness.check.convergence import ConvergenceCheck
 from harness.check.tolerances import MODAL_TOLERANCES
+from harness.nightly.history import DRIFT_FACTOR, Drift
 from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
 
 __all__ = ["Check", "VerdictRow", "failure_count", "headline", "markdown", "number_text",
@@ -34,6 +35,7 @@ class Check(enum.Enum):
     RESPONSE = "response"
     ENGINE_PAIR = "engine-vs-engine"
     CONVERGENCE = "convergence"
+    DRIFT = "drift"  # a key error that grew since the previous run
     STAGE = "stage"  # a source or stage that raised: no check could be made
 
 
@@ -94,6 +96,8 @@ class VerdictRow:
         """``"matrices mujoco K, S"``, ``"response bump-10 exudyn"``, ``"convergence ..."``."""
         if self.check is Check.STAGE:
             return f"{self.stage} {self.source} (error)"
+        if self.check is Check.DRIFT:
+            return f"drift {self.source} x{self.measured:.1f}"
         parts = [self.check.value, self.scenario, self.source, self.integrator
                  if self.check is Check.CONVERGENCE else ""]
         text = " ".join(p for p in parts if p)
@@ -134,6 +138,12 @@ def convergence_row(c: ConvergenceCheck) -> VerdictRow:
                       bound_name="EXPECTED_ORDERS", verdict=c.verdict)
 
 
+def drift_row(d: Drift) -> VerdictRow:
+    return VerdictRow(Check.DRIFT, d.metric, measured=d.factor, bound=f"x{DRIFT_FACTOR:g}",
+                      bound_name="DRIFT_FACTOR", verdict=Verdict.FAIL,
+                      message=f"{number_text(d.previous)} -> {number_text(d.now)}")
+
+
 def failure_row(f: Failure) -> VerdictRow:
     return VerdictRow(Check.STAGE, f.source, verdict=Verdict.ERROR, message=f.message,
                       stage=f.stage)
@@ -151,19 +161,15 @@ def scenario_report(run_id: str, scenario: ScenarioResult) -> str:
     return "\n".join(lines)
 
 
-def verdict_rows(result: RunResult, extra_failures: Iterable[Failure] = ()) -> tuple[
-        VerdictRow, ...]:
-    """Every check of a run, then every failure of a stage (sources that raised).
-
-    ``result.failures`` already holds the scenarios' failures; ``extra_failures`` are those of
-    later stages (recordings) not yet in ``result``.
-    """
+def verdict_rows(result: RunResult, drifted: Iterable[Drift] = ()) -> tuple[VerdictRow, ...]:
+    """Every check of a run, every failure of a stage (sources that raised), every drift."""
     rows = [*(matrix_row(c) for c in result.matrix_checks),
             *(modal_row(c) for c in result.modal_checks)]
     for s in result.scenarios:
         rows += [response_row(c) for c in s.comparisons + s.cross]
     rows += [convergence_row(c) for c in result.convergence_checks]
-    rows += [failure_row(f) for f in (*result.failures, *extra_failures)]
+    rows += [failure_row(f) for f in result.failures]
+    rows += [drift_row(d) for d in drifted]
     return tuple(rows)
 
 
@@ -192,6 +198,8 @@ def _measured(row: VerdictRow) -> str:
         return f"{row.stage}: {row.message}"
     if row.check is Check.CONVERGENCE:
         return f"order {row.measured:.2f}"
+    if row.check is Check.DRIFT:
+        return f"x{row.measured:.2f} ({row.message})"
     return number_text(row.measured)
 
 
