@@ -2,7 +2,7 @@
 
 import pytest
 
-from harness.model.description import chain_model, load_vehicle, vehicle_names
+from harness.model.zoo import chain_model, load_vehicle, vehicle_names
 
 
 def zoo():

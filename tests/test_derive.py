@@ -10,7 +10,7 @@ from harness.analysis.linear import undamped_frequencies_hz
 from harness.equations.classical import Method, compare_methods, derive
 from harness.equations.deformation import assemble, assemble_symbolic
 from harness.equations.matrices import MATRIX_NAMES
-from harness.model.description import chain_model, load_vehicle
+from harness.model.zoo import chain_model, load_vehicle
 
 #: Numeric backend vs closed form evaluated in float64: both round each product once or twice,
 #: so they agree to a few ulps of the largest entry.

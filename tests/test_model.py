@@ -6,7 +6,8 @@ import pytest
 
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
-from harness.model.description import load_model, load_vehicle, parse_overrides, vehicle_names
+from harness.model.toml import load_model, parse_overrides
+from harness.model.zoo import load_vehicle, vehicle_names
 
 HALF_CAR = (load_vehicle().origin)
 

@@ -10,22 +10,19 @@ import pytest
 from scipy.signal import welch
 
 from harness.errors import BadInput
-from harness.inputs.roads import (
-    N0,
+from harness.inputs.iso8608 import N0, IsoClass, IsoRandomRoad
+from harness.inputs.profiles import (
     Cleat,
-    FadeIn,
     HalfSine,
-    IsoClass,
-    IsoRandomRoad,
     OneMinusCosine,
     Pothole,
     Profile,
     Smoothness,
     Step,
-    excitation,
 )
+from harness.inputs.road import FadeIn, excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import load_vehicle, vehicle_names
+from harness.model.zoo import load_vehicle, vehicle_names
 
 #: Relative finite-difference step, h = eps max(1, |s|): truncation (k h)^2/6 stays below 1e-8
 #: for the sharpest profile here (cleat edges, k ~ 1/edge), rounding eps_mach/eps ~ 1e-10.

@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 
 from harness.analysis.response import Response
-from harness.model.description import BodyKind, Model, Motion
+from harness.model.description import BodyKind, Model
+from harness.model.kinematics import body_point_motion
 
 __all__ = ["DerivedOutputs", "derived_outputs"]
 
@@ -32,12 +33,8 @@ class DerivedOutputs:
 
 
 def _motion(model: Model, response: Response, body: str, x: float, field: str) -> np.ndarray:
-    index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
     data = getattr(response, field)
-    out = data[:, index[(body, Motion.HEAVE)]].copy()
-    if model.body(body).kind is BodyKind.RIGID:
-        out += x * data[:, index[(body, Motion.PITCH)]]
-    return out
+    return np.array(body_point_motion(model, body, x, lambda j: data[:, j]), dtype=float)
 
 
 def _point(model: Model, response: Response, name: str, field: str) -> np.ndarray:

@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 
+from harness.arrays import frozen
+
 __all__ = ["Response"]
 
 
@@ -50,15 +52,12 @@ class Response:
     def __post_init__(self) -> None:
         nt, n, m = len(self.t), len(self.coordinates), len(self.inputs)
         for name, cols in (("q", n), ("qd", n), ("qdd", n), ("u", m), ("ud", m)):
-            value = np.array(getattr(self, name), dtype=float)
-            value.setflags(write=False)
+            value = frozen(getattr(self, name))
             object.__setattr__(self, name, value)
             if value.shape != (nt, cols):
                 raise ValueError(f"{self.source} response: {name} must be {(nt, cols)}, "
                                  f"got {value.shape}")
-        t = np.array(self.t, dtype=float)
-        t.setflags(write=False)
-        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "t", frozen(self.t))
 
     @property
     def finite(self) -> bool:

@@ -5,7 +5,8 @@
   acceleration is collected into the matrices.
 - ``Method.LAGRANGE`` (paper's B): kinetic energy T, dissipation function D and potential U;
   Lagrange's equations of the second kind by differentiation, then ordered the same way.
-- ``Method.DEFORMATION`` (paper's C): ``harness.equations.deformation``: the columns one after another.
+- ``Method.DEFORMATION`` (paper's C): ``harness.equations.deformation``: the columns one after
+  another.
 
 ``derive(model, method)`` returns ``SymbolicMatrices`` for any of them, so that tests can prove
 the three identical. ``compare_methods`` measures the paper's claim that C is cheapest.
@@ -21,8 +22,11 @@ from collections.abc import Callable
 import sympy
 from sympy.physics.mechanics import dynamicsymbols
 
-from harness.equations.deformation import SymbolicMatrices, assemble_symbolic
-from harness.model.description import BodyKind, Model, Motion, chain_model
+from harness.equations.deformation import assemble_symbolic
+from harness.equations.matrices import SymbolicMatrices
+from harness.model.description import BodyKind, Model, Motion
+from harness.model.kinematics import body_point_motion
+from harness.model.zoo import chain_model
 
 __all__ = ["Method", "MethodCost", "compare_methods", "derive"]
 
@@ -65,11 +69,7 @@ def _point_motion(model: Model, point_name: str, coords, inputs):
 
 
 def _body_motion(model: Model, body_name: str, x, coords):
-    index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
-    heave = coords[index[(body_name, Motion.HEAVE)]]
-    if model.body(body_name).kind is BodyKind.POINT_MASS:
-        return heave
-    return heave + x * coords[index[(body_name, Motion.PITCH)]]
+    return body_point_motion(model, body_name, x, coords.__getitem__)
 
 
 def _order(model: Model, equations: list, v: _Variables, tally) -> SymbolicMatrices:
@@ -92,16 +92,16 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
     """Method A: force balance of every body along each of its coordinates (d'Alembert)."""
     v = _Variables.of(model)
     equations = {j: 0 for j in range(len(v.q))}
-    index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
+    index = model.coordinate_index
 
     def apply(point_name: str, force) -> None:
         point = model.point(point_name)
         if point.body is None:
             return
-        equations[index[(point.body, Motion.HEAVE)]] += force
+        equations[index(point.body, Motion.HEAVE)] += force
         if model.body(point.body).kind is BodyKind.RIGID:
             # moment about the body's reference point
-            equations[index[(point.body, Motion.PITCH)]] += force * model.expression(point.x)
+            equations[index(point.body, Motion.PITCH)] += force * model.expression(point.x)
 
     for e in model.elements:
         stretch = _point_motion(model, e.b, v.q, v.u) - _point_motion(model, e.a, v.q, v.u)
@@ -120,10 +120,10 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
     for body in model.bodies:
         mass, cg = model.expression(body.mass), model.expression(body.cg)
         a_cg = _body_motion(model, body.name, cg, v.qdd)
-        jz = index[(body.name, Motion.HEAVE)]
+        jz = index(body.name, Motion.HEAVE)
         lhs[jz] += mass * a_cg
         if body.kind is BodyKind.RIGID:
-            jp = index[(body.name, Motion.PITCH)]
+            jp = index(body.name, Motion.PITCH)
             lhs[jp] += model.expression(body.inertia) * v.qdd[jp] + mass * a_cg * cg
     # m a = sum of forces  ->  m a - sum of forces = 0
     return _order(model, [lhs[j] - equations[j] for j in range(len(v.q))], v, tally)
@@ -143,8 +143,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
         cg = model.expression(body.cg)
         kinetic += model.expression(body.mass) * _body_motion(model, body.name, cg, qd) ** 2 / 2
         if body.kind is BodyKind.RIGID:
-            jp = model.coordinates.index(next(c for c in model.coordinates
-                                              if c.body == body.name and c.motion is Motion.PITCH))
+            jp = model.coordinate_index(body.name, Motion.PITCH)
             kinetic += model.expression(body.inertia) * qd[jp] ** 2 / 2
     dissipation, potential = sympy.Integer(0), sympy.Integer(0)
     for e in model.elements:

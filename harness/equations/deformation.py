@@ -33,13 +33,13 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import sympy
 
-from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.equations.matrices import MATRIX_NAMES, Matrices, SymbolicMatrices
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
+from harness.model.kinematics import body_point_motion
 
 __all__ = [
     "Backend",
-    "SymbolicMatrices",
     "UnitState",
     "assemble",
     "assemble_symbolic",
@@ -76,23 +76,6 @@ class UnitState:
     load: Mapping[int, float] = dataclasses.field(default_factory=dict)
 
 
-@dataclasses.dataclass(frozen=True)
-class SymbolicMatrices:
-    """The matrices in closed form (sympy), every parameter a symbol."""
-
-    coordinates: tuple[str, ...]
-    inputs: tuple[str, ...]
-    M: sympy.Matrix
-    K: sympy.Matrix
-    S: sympy.Matrix
-    G: sympy.Matrix
-    H: sympy.Matrix
-    F: sympy.Matrix
-
-    def matrix(self, name: str) -> sympy.Matrix:
-        return getattr(self, name)
-
-
 Tally = Callable[[object], None]
 
 
@@ -106,7 +89,6 @@ class _Kinematics:
     def __init__(self, model: Model, values: Mapping[str, object]) -> None:
         self.model = model
         self.values = values
-        self.index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
         self.input_index = {i.name: k for k, i in enumerate(model.inputs)}
         self._cache: dict[str, object] = {}
 
@@ -118,7 +100,8 @@ class _Kinematics:
 
     def coordinates_of(self, body_name: str) -> list[int]:
         """Indices of the coordinates that move a body (heave, and pitch if rigid)."""
-        return [j for (b, _motion), j in self.index.items() if b == body_name]
+        return [j for motion in Motion
+                if (j := self.model.coordinate_index(body_name, motion)) is not None]
 
     def point_motion(self, point_name: str, state: UnitState, field: str, input_field: str):
         """Vertical displacement (or its rate or acceleration) of a point in a unit state."""
@@ -129,10 +112,7 @@ class _Kinematics:
 
     def body_motion(self, body_name: str, x, coordinates: Mapping[int, float]):
         """Vertical motion of the point at offset ``x`` [m] of a body: heave + x * pitch."""
-        heave = coordinates.get(self.index[(body_name, Motion.HEAVE)], 0)
-        if self.model.body(body_name).kind is BodyKind.POINT_MASS:
-            return heave
-        return heave + x * coordinates.get(self.index[(body_name, Motion.PITCH)], 0)
+        return body_point_motion(self.model, body_name, x, lambda j: coordinates.get(j, 0))
 
     def coordinate_share(self, body_name: str, x, j: int):
         """How much the point at offset ``x`` of a body moves per unit of coordinate ``j``."""
@@ -210,7 +190,7 @@ def _kinetic_load(kin: _Kinematics, body, state: UnitState, values, forces: list
     if acceleration != 0:
         _distribute_body(kin, body.name, cg, -mass * acceleration, forces, tally)
     if body.kind is BodyKind.RIGID:
-        j_pitch = kin.index[(body.name, Motion.PITCH)]
+        j_pitch = kin.model.coordinate_index(body.name, Motion.PITCH)
         alpha = state.qdd.get(j_pitch, 0)
         if alpha != 0:
             moment = -kin.offset(body.inertia) * alpha

@@ -1,13 +1,20 @@
-"""The matrices of ``M q'' + K q' + S q = G u' + H u + f(t)``, as every source returns them."""
+"""The matrices of ``M q'' + K q' + S q = G u' + H u + f(t)``: numeric, as every source returns
+them, and symbolic (closed form), as the derivations return them."""
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-__all__ = ["MATRIX_NAMES", "Matrices"]
+from harness.arrays import frozen
+
+if TYPE_CHECKING:
+    import sympy
+
+__all__ = ["MATRIX_NAMES", "Matrices", "SymbolicMatrices"]
 
 #: The paper's letters: M inertia, K damping, S stiffness (free coordinates); G damping and
 #: H stiffness of the constraint coordinates (right-hand side).
@@ -47,8 +54,7 @@ class Matrices:
     def __post_init__(self) -> None:
         n, m = len(self.coordinates), len(self.inputs)
         for name in MATRIX_NAMES:
-            value = np.array(getattr(self, name), dtype=float)
-            value.setflags(write=False)
+            value = frozen(getattr(self, name))
             object.__setattr__(self, name, value)
             want = (n, n) if name in "MKS" else (n, m)
             if value.shape != want:
@@ -68,3 +74,20 @@ class Matrices:
             "parameters": dict(self.parameters),
             "matrices": {name: self.matrix(name).tolist() for name in MATRIX_NAMES},
         }
+
+
+@dataclasses.dataclass(frozen=True)
+class SymbolicMatrices:
+    """The matrices in closed form (sympy), every parameter a symbol."""
+
+    coordinates: tuple[str, ...]
+    inputs: tuple[str, ...]
+    M: sympy.Matrix
+    K: sympy.Matrix
+    S: sympy.Matrix
+    G: sympy.Matrix
+    H: sympy.Matrix
+    F: sympy.Matrix
+
+    def matrix(self, name: str) -> sympy.Matrix:
+        return getattr(self, name)

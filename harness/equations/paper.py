@@ -18,7 +18,7 @@ import dataclasses
 import sympy
 
 from harness.equations.deformation import assemble_symbolic
-from harness.model.description import load_vehicle
+from harness.model.zoo import load_vehicle
 
 __all__ = ["Finding", "PrintedEntry", "PrintedExpression", "audit"]
 

@@ -1,7 +1,7 @@
 """Named road scenarios: a profile, a speed, a duration and a step, in a registry.
 
 Every scenario starts on a flat road at rest: bumps lie a little ahead of the front wheel, and
-random roads are faded in over their first metres (``roads.FadeIn``), so u, u' and u'' are zero
+random roads are faded in over their first metres (``road.FadeIn``), so u, u' and u'' are zero
 at t = 0 for every wheel. ``convergence-10`` (a 10 um C2 plateau) is the convergence scenario.
 """
 
@@ -11,20 +11,11 @@ import dataclasses
 
 import numpy as np
 
-from harness.errors import BadInput
+from harness.errors import BadInput, positive_number
 from harness.inputs.excitation import Excitation
-from harness.inputs.roads import (
-    Cleat,
-    FadeIn,
-    HalfSine,
-    IsoClass,
-    IsoRandomRoad,
-    OneMinusCosine,
-    Pothole,
-    Profile,
-    Smoothness,
-    excitation,
-)
+from harness.inputs.iso8608 import IsoClass, IsoRandomRoad
+from harness.inputs.profiles import Cleat, HalfSine, OneMinusCosine, Pothole, Profile, Smoothness
+from harness.inputs.road import FadeIn, excitation
 from harness.model.description import Model
 
 __all__ = [
@@ -75,11 +66,7 @@ class Scenario:
     def __post_init__(self) -> None:
         where = f"scenario {self.name}"
         for field, unit in (("speed", "m/s"), ("duration", "s"), ("dt", "s")):
-            value = getattr(self, field)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise BadInput(f"{where}: {field} must be a number [{unit}], got {value!r}")
-            if not np.isfinite(value) or value <= 0:
-                raise BadInput(f"{where}: {field} must be finite and > 0 [{unit}], got {value!r}")
+            positive_number(f"{where}: {field}", getattr(self, field), unit)
         if self.dt > self.duration:
             raise BadInput(f"{where}: dt={self.dt!r} s exceeds duration={self.duration!r} s")
         if not isinstance(self.profile, Profile):

@@ -9,7 +9,11 @@ A point mass has no pitch (``pitch=None``).
 
 from __future__ import annotations
 
-__all__ = ["point_motion"]
+from collections.abc import Callable
+
+from harness.model.kinds import Motion
+
+__all__ = ["body_point_motion", "point_motion"]
 
 
 def point_motion(heave, x, pitch=None):
@@ -32,3 +36,23 @@ def point_motion(heave, x, pitch=None):
     if pitch is None:
         return heave
     return heave + x * pitch
+
+
+def body_point_motion(model, body: str, x, coordinate: Callable[[int], object]):
+    """Vertical motion of the point at offset ``x`` [m] of ``body`` of ``model``.
+
+    Parameters
+    ----------
+    model : harness.model.description.Model
+        The description; it says which coordinates move the body.
+    body : str
+        The body's name.
+    x : float or sympy expression
+        The point's offset from the body's reference point [m].
+    coordinate : callable
+        ``coordinate(j)``: the motion of free coordinate ``j`` (a number, an array column or an
+        expression) [m or rad, and their rates].
+    """
+    pitch = model.coordinate_index(body, Motion.PITCH)
+    return point_motion(coordinate(model.coordinate_index(body, Motion.HEAVE)), x,
+                        None if pitch is None else coordinate(pitch))

@@ -1,0 +1,132 @@
+"""The road under a moving vehicle: each wheel on the same profile, delayed; and the fade-in.
+
+A vehicle driving at speed ``v`` [m/s] with its front wheel at ``s = v t`` puts the wheel at
+longitudinal position ``x_k`` (positive rearwards) on ``s_k = v t - (x_k - x_lead)``, so every
+wheel sees the same road delayed by ``(x_k - x_lead) / v``; ``excitation`` builds that input.
+``FadeIn`` is a smooth window that lets any profile (a random road) start from a flat road.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import ClassVar
+
+import numpy as np
+
+from harness.errors import BadInput, finite_number, positive_number
+from harness.inputs.excitation import Excitation, InputSample
+from harness.inputs.profiles import Profile, ProfileSample, Smoothness, ramp
+from harness.model.description import Model
+
+__all__ = ["FadeIn", "excitation"]
+
+
+@dataclasses.dataclass(frozen=True)
+class FadeIn(Profile):
+    """Any profile faded in by a smoothstep window: 0 before ``start``, all of it after.
+
+    ``z = w(s) z0(s)`` with ``w`` the quintic smoothstep over ``start .. start + length``; the
+    derivatives follow by the product rule, exactly. A random road so faded starts flat, with
+    zero slope and curvature, so the vehicle starts from rest without a jump.
+
+    Parameters
+    ----------
+    profile : Profile
+        The profile faded in.
+    start : float
+        Distance where the window begins to open [m].
+    length : float
+        Length over which it opens [m], > 0.
+    """
+
+    profile: Profile
+    start: float = 0.0
+    length: float = 5.0
+
+    kind: ClassVar[str] = "fade-in"
+    _units: ClassVar[dict[str, str]] = {"start": "m", "length": "m"}
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.profile, Profile):
+            raise BadInput(f"{self.kind}.profile: must be a Profile, got {self.profile!r}")
+        finite_number(f"{self.kind}.start", self.start, "m")
+        positive_number(f"{self.kind}.length", self.length, "m")
+
+    @property
+    def smoothness(self) -> Smoothness:
+        return min(self.profile.smoothness, Smoothness.C2)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        inner = (b for b in self.profile.breakpoints if b > self.start)
+        return (self.start, self.start + self.length, *inner)
+
+    @property
+    def seed(self) -> int | None:
+        return self.profile.seed
+
+    def with_seed(self, seed: int) -> FadeIn:
+        return dataclasses.replace(self, profile=self.profile.with_seed(seed))
+
+    def describe(self) -> str:
+        end = self.start + self.length
+        return f"{self.profile.describe()} faded in over {self.start:g} .. {end:g} m"
+
+    def evaluate(self, s) -> ProfileSample:
+        s = np.asarray(s, dtype=float)
+        w = ramp(s, self.start, self.length, 1.0)
+        on = s > self.start
+        z, dz, ddz = (np.zeros(s.shape) for _ in range(3))
+        inner = self.profile.evaluate(s[on])
+        won, dwon, ddwon = w.z[on], w.dz[on], w.ddz[on]
+        z[on] = won * inner.z
+        dz[on] = dwon * inner.z + won * inner.dz
+        ddz[on] = ddwon * inner.z + 2.0 * dwon * inner.dz + won * inner.ddz
+        return ProfileSample(z, dz, ddz)
+
+
+# -- the road under a moving vehicle --------------------------------------------------------
+def excitation(profile: Profile, model: Model, speed: float, *,
+               start_offset: float = 0.0) -> Excitation:
+    """The road input of every wheel of ``model`` driving over ``profile`` at ``speed``.
+
+    The leading wheel (smallest ``x``) is at ``s = start_offset + v t``; wheel ``k`` at ``x_k``
+    is at ``s_k = start_offset + v t - (x_k - x_lead)``, so it sees the same road delayed by
+    ``(x_k - x_lead) / v``: ``u_k = z(s_k)``, ``u_k' = v z'(s_k)``, ``u_k'' = v^2 z''(s_k)``.
+
+    Parameters
+    ----------
+    profile : Profile
+        The road.
+    model : Model
+        The vehicle; its inputs' ``x`` expressions [m] (positive rearwards) place the wheels.
+    speed : float
+        Forward speed v [m/s], finite and > 0.
+    start_offset : float
+        Distance along the road of the leading wheel at t = 0 [m].
+
+    Returns
+    -------
+    Excitation
+        Inputs in the model's order; arrays of shape (nt, m).
+
+    Raises
+    ------
+    BadInput
+        For a speed that is not finite and positive, a non-finite offset, or a model without
+        road inputs.
+    """
+    v = positive_number("speed", speed, "m/s")
+    offset = finite_number("start_offset", start_offset, "m")
+    if not isinstance(profile, Profile):
+        raise BadInput(f"profile: must be a road Profile, got {profile!r}")
+    if not model.inputs:
+        raise BadInput(f"model {model.name}: has no road input to excite")
+    x = np.array([float(model.evaluate(i.x, model.values)) for i in model.inputs])
+    lag = x - x.min()
+
+    def function(t: np.ndarray) -> InputSample:
+        p = profile.evaluate(offset + v * t[:, None] - lag[None, :])
+        return InputSample(p.z, v * p.dz, v * v * p.ddz)
+
+    return Excitation(model.input_names, function, f"{profile.describe()} at {v:g} m/s")
