@@ -1,34 +1,91 @@
-"""The benchmark suite behind ``crosscheck bench``: each number pair is measured in one run."""
+"""The benchmark suite behind ``crosscheck bench``: each number pair is measured in one run.
+
+Every benchmark compares the harness's way with a baseline measured in the same process, and
+returns a ``Benchmark`` with both times and the ratio it aims to stay under. Nothing here is a
+timed test: the numbers are printed, the targets are what the issues ask for.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from harness.analysis.linear import exact_response, state_space
 from harness.analysis.response import Response
-from harness.bench import Benchmark
 from harness.check.compare import compare_responses
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
-from harness.model.description import load_vehicle
-from harness.sources import Source, engine_module
+from harness.inputs.excitation import Excitation
+from harness.inputs.roads import OneMinusCosine, excitation
+from harness.model.description import Model, load_vehicle
 
-__all__ = ["BENCHMARKS", "linear_response_benchmark", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "Benchmark", "exudyn_step_benchmark", "linear_response_benchmark",
+           "mujoco_step_benchmark", "run_benchmarks"]
 
 #: The exact response must beat solve_ivp by this factor at equal accuracy (issue target).
 LINEAR_TARGET_RATIO = 0.1
+#: simulate's loop against mujoco.rollout on the same model, per step (issue target).
+MUJOCO_TARGET_RATIO = 2.0
+#: simulate against Exudyn solving the same model without inputs or sensors (issue target).
+EXUDYN_TARGET_RATIO = 2.0
 
 
-def _best(action, repeat: int = 5) -> float:
-    best = float("inf")
+@dataclasses.dataclass(frozen=True)
+class Benchmark:
+    """One benchmark's result.
+
+    Parameters
+    ----------
+    name : str
+        ``"mujoco-step"``, ``"exudyn-step"``, ``"linear-response"``, ...
+    seconds : float
+        Time of the harness's way [s] (per step where the name says so).
+    baseline_seconds : float
+        Time of the baseline it is compared with, measured in the same run [s].
+    target_ratio : float
+        The ratio ``seconds / baseline_seconds`` the benchmark aims to stay under.
+    note : str
+        What was measured (model, steps, repetitions).
+    """
+
+    name: str
+    seconds: float
+    baseline_seconds: float
+    target_ratio: float
+    note: str = ""
+
+    @property
+    def ratio(self) -> float:
+        return self.seconds / self.baseline_seconds
+
+    @property
+    def met(self) -> bool:
+        return self.ratio <= self.target_ratio
+
+    def to_json(self) -> dict:
+        return {"seconds": self.seconds, "baseline_seconds": self.baseline_seconds,
+                "ratio": self.ratio, "target_ratio": self.target_ratio, "met": self.met,
+                "note": self.note}
+
+
+def _best(action: Callable[[], object], repeat: int = 5) -> float:
+    """The fastest of ``repeat`` runs of ``action`` [s]."""
+    best = math.inf
     for _ in range(repeat):
         start = time.perf_counter()
         action()
         best = min(best, time.perf_counter() - start)
     return best
+
+
+def _bump_road(model: Model) -> Excitation:
+    """A smooth 1-cos bump, 5 cm high and 2 m long, met by the front tyre at 0.5 s at 10 m/s."""
+    return excitation(OneMinusCosine(height=0.05, length=2.0, start=5.0), model, 10.0)
 
 
 def linear_response_benchmark() -> Benchmark:
@@ -72,15 +129,126 @@ def linear_response_benchmark() -> Benchmark:
                      "included in both")
 
 
-def _engine(source: Source):
-    def bench() -> Benchmark:
-        return engine_module(source).benchmark()
-    return bench
+def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int = 5,
+                          integrator: str = "rk4") -> Benchmark:
+    """Cost per step of MuJoCo's ``simulate`` loop against ``mujoco.rollout`` on one model.
+
+    Both run the default half car for ``round(t_end / dt)`` steps with the same integrator.
+    The harness's way is ``simulate`` without the model compilation: evaluating the road,
+    writing the road joints and drives each step, the forward pass, recording, integrating
+    and mapping to paper coordinates. The baseline is ``rollout.rollout`` on the same compiled
+    model, the roads driven by their actuators only (rollout cannot write qpos): controls =
+    the same drive rates and the static road load, prepared beforehand. Each is the best of
+    ``repeats`` runs after a warm-up, in the same process.
+
+    Parameters
+    ----------
+    t_end : float
+        Simulated time [s].
+    dt : float
+        Time step [s].
+    repeats : int
+        Timed runs of each [-].
+    integrator : str
+        The MuJoCo integrator of both.
+    """
+    import mujoco
+    from mujoco import rollout
+
+    from harness.engines.mujoco import compiled
+    from harness.engines.mujoco.integrate import Drives, Integrator, grid, integrate, road_plan
+
+    integrator = Integrator.parse(integrator)
+    model = load_vehicle("half_car")
+    engine = compiled(model)
+    steps = grid(t_end, dt)
+    road_input = _bump_road(model)
+    m = engine.m
+    m.opt.timestep, m.opt.integrator = dt, integrator.mjt
+
+    def ours():
+        integrate(engine, model, road_input, steps, dt, integrator)
+
+    road = road_plan(engine, road_input, steps, dt)
+    drives = Drives.of(m, engine.cmap)
+    spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
+    control = np.zeros((1, steps, m.nu + m.nv))
+    control[0][:, drives.ctrl] = road.ctrl[:-1]
+    control[0][:, m.nu + engine.cmap.road_dof] = road.static
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    native_data = mujoco.MjData(m)
+    native_data.act[drives.act] = road.act[0]
+    state0 = np.zeros((1, mujoco.mj_stateSize(m, full)))
+    mujoco.mj_getState(m, native_data, state0[0], full)
+
+    def native():
+        rollout.rollout(m, native_data, state0, control, control_spec=spec, nstep=steps)
+
+    ours()
+    native()
+    seconds = _best(ours, repeats) / steps
+    baseline = _best(native, repeats) / steps
+    return Benchmark(
+        name="mujoco-step", seconds=seconds, baseline_seconds=baseline,
+        target_ratio=MUJOCO_TARGET_RATIO,
+        note=(f"half_car, {steps} steps of {dt:g} s, {integrator.value}, best of {repeats}: "
+              "simulate's loop (road written each step, recorded, mapped) vs mujoco.rollout "
+              "on the same model, roads driven by their actuators"))
 
 
-BENCHMARKS = {
-    "mujoco-step": _engine(Source.MUJOCO),
-    "exudyn-step": _engine(Source.EXUDYN),
+def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
+                          dt: float = 1.0e-3, repeats: int = 5) -> Benchmark:
+    """Cost per step of Exudyn's ``simulate`` against Exudyn solving the model with no inputs.
+
+    Both are timed end to end in this run (building the system included; the harness also
+    samples the road, builds the symbolic road functions and reads its sensors back); the
+    best of ``repeats`` runs of each is kept, interleaved so that drifts of the machine hit
+    both alike.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The half_car (default: the shipped parameter set).
+    t_end : float, optional
+        Simulated duration [s].
+    dt : float, optional
+        Step [s].
+    repeats : int, optional
+        Runs of each; the fastest counts.
+    """
+    from harness.engines.exudyn import build, simulate
+    from harness.engines.exudyn.build import quiet
+    from harness.engines.exudyn.integrate import Integrator, integration_settings, solver_type
+
+    model = load_vehicle("half_car") if model is None else model
+    steps = round(t_end / dt)
+    road_input = _bump_road(model)
+    alpha = Integrator.GENERALIZED_ALPHA
+
+    def harness_run() -> None:
+        simulate(model, road_input, t_end=t_end, dt=dt)
+
+    def floor_run() -> None:
+        system = build(model)
+        with quiet():
+            system.mbs.SolveDynamic(integration_settings(alpha, steps, dt, sensors=False),
+                                    solverType=solver_type(alpha))
+
+    harness_best, floor_best = math.inf, math.inf
+    for _ in range(repeats):
+        harness_best = min(harness_best, _best(harness_run, 1))
+        floor_best = min(floor_best, _best(floor_run, 1))
+    return Benchmark("exudyn-step", harness_best / steps, floor_best / steps,
+                     EXUDYN_TARGET_RATIO,
+                     note=(f"{model.name}, generalized-alpha, {steps} steps of {dt} s, best of "
+                           f"{repeats}; harness: simulate() over a 1-cos bump (symbolic road "
+                           f"functions, sensors); floor: same model, road fixed, no user "
+                           f"functions, no sensors; both include building the system"))
+
+
+BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
+    "mujoco-step": mujoco_step_benchmark,
+    "exudyn-step": exudyn_step_benchmark,
     "linear-response": linear_response_benchmark,
 }
 

@@ -8,21 +8,21 @@ hold sources by this enum only; adding an engine means one adapter and one line 
 from __future__ import annotations
 
 import enum
-import importlib
 
 import numpy as np
 import sympy
 
 from harness.analysis.linear import exact_response
 from harness.analysis.response import Response
+from harness.engines import Engine, EngineUnavailable, engine
 from harness.equations.classical import Method, derive
 from harness.equations.deformation import assemble, check_rest_position
 from harness.equations.matrices import MATRIX_NAMES, Matrices
-from harness.errors import BadInput
+from harness.errors import BadInput, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_module", "matrices_of", "respond"]
+__all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_of", "matrices_of", "respond"]
 
 
 class Source(enum.Enum):
@@ -48,16 +48,11 @@ class Source(enum.Enum):
 ENGINES = (Source.MUJOCO, Source.EXUDYN)
 
 
-class EngineUnavailable(BadInput):
-    """An engine's adapter or library cannot be imported."""
-
-
-def engine_module(source: Source):
-    """The adapter module of an engine (``harness.engines.<name>``)."""
-    try:
-        return importlib.import_module(f"harness.engines.{source.value}")
-    except ImportError as exc:
-        raise EngineUnavailable(f"engine {source.value} is not available: {exc}") from None
+def engine_of(source: Source) -> Engine:
+    """The registered engine of an engine source (``EngineUnavailable`` if it cannot load)."""
+    if source not in ENGINES:
+        raise BadInput(f"--source {source.value}: not a simulation engine")
+    return engine(source.value)
 
 
 def _from_method(model: Model, method: Method) -> Matrices:
@@ -78,7 +73,7 @@ def matrices_of(source: Source, model: Model) -> Matrices:
         return _from_method(model, Method.NEWTON)
     if source is Source.LAGRANGE:
         return _from_method(model, Method.LAGRANGE)
-    return engine_module(source).matrices(model)
+    return engine_of(source).matrices(model)
 
 
 def respond(source: Source, model: Model, excitation: Excitation, *, t_end: float, dt: float,
@@ -96,17 +91,15 @@ def respond(source: Source, model: Model, excitation: Excitation, *, t_end: floa
     integrator : str, optional
         The engine's integrator by name (its default if None).
     """
-    if not (np.isfinite(dt) and dt > 0):
-        raise BadInput(f"--dt {dt}: the step must be positive")
+    dt = positive_number("--dt", dt, "s")
     if source is Source.LINEAR:
         if integrator not in (None, "foh-exact"):
             raise BadInput(f"--integrator {integrator}: the linear source is exact (foh-exact)")
         return exact_response(assemble(model), excitation, t_end=t_end, dt=dt)
     if source not in ENGINES:
         raise BadInput(f"--source {source.value}: gives matrices only, no time response")
-    module = engine_module(source)
-    kwargs = {} if integrator is None else {"integrator": integrator}
-    return module.simulate(model, excitation, t_end=t_end, dt=dt, **kwargs)
+    return engine_of(source).simulate(model, excitation, t_end=t_end, dt=dt,
+                                      integrator=integrator)
 
 
 def symbolic_text(model: Model, method: Method) -> dict[str, sympy.Matrix]:

@@ -1,6 +1,6 @@
 """The MuJoCo half car against the deformation-method assembler, and the adapter's contract.
 
-Cross-engine tests carry ``crosscheck`` in their names (``pytest -k crosscheck``).
+Tests that compare the engine with the assembler are marked ``crosscheck``.
 """
 
 from __future__ import annotations
@@ -15,48 +15,58 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from harness.analysis.linear import exact_response, state_space
+from harness.benchmarks import mujoco_step_benchmark
+from harness.check.compare import Tolerance, compare_matrices, relative_error
+from harness.engines import engine
 from harness.engines import mujoco as mj
+from harness.engines.mujoco import diagnostics
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.model.description import Parameter, load_vehicle
+from harness.testing import assert_close
 
-#: M is read from mj_fullM, no differencing: the same float64 sums as the assembler (measured 0).
-MASS_RTOL = 1e-14
-#: Central differences at FD_STEP: truncation (sin of the pitch) ~4e-11, round-off of the
-#: kN preloads over the step ~1e-11 (measured 3.5e-11 worst, S); the ceiling the issue allows.
-MATRIX_RTOL = 1e-8
-#: Eigenvalues of two matrix sets that agree to ~1e-10, by one eigensolver (measured 1e-11).
-EIGENVALUE_RTOL = 1e-8
-#: mjd_inverseFD differences the same forces with its own (partly one-sided) steps: M by
-#: differences of qacc (measured 4e-11), the rest 1e-12 or better.
-INVERSE_FD_RTOL = 1e-9
-#: A and B from qacc differences against M^-1 of the same engine's forces: round-off only
-#: (measured 2e-16).
-STATE_MATRIX_RTOL = 1e-10
-#: Residual acceleration at the reference pose: preloads solved to round-off of
-#: weight-sized forces over the masses (measured 1e-13 m/s^2).
-EQUILIBRIUM_QACC_ATOL = 1e-10
-#: Loaded and gravity-free linearisations differ only by the truncation of the same
-#: differences at slightly different tendon lengths (measured 1.4e-11).
-GRAVITY_FREE_RTOL = 1e-9
+MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
+                 "float64 sums as the assembler (measured 0)")
+MATRIX = Tolerance("MATRIX_RTOL", 1e-8, "central differences at FD_STEP: truncation (sin of "
+                   "the pitch) ~4e-11, round-off of the kN preloads over the step ~1e-11 "
+                   "(measured 3.5e-11 worst, S); the ceiling the issue allows")
+EIGENVALUE = Tolerance("EIGENVALUE_RTOL", 1e-8, "eigenvalues of two matrix sets that agree to "
+                       "~1e-10, by one eigensolver (measured 1e-11)")
+INVERSE_FD = Tolerance("INVERSE_FD_RTOL", 1e-9, "mjd_inverseFD differences the same forces "
+                       "with its own (partly one-sided) steps: M by differences of qacc "
+                       "(measured 4e-11), the rest 1e-12 or better")
+STATE_MATRIX = Tolerance("STATE_MATRIX_RTOL", 1e-10, "A and B from qacc differences against "
+                         "M^-1 of the same engine's forces: round-off only (measured 2e-16)")
+EQUILIBRIUM_QACC = Tolerance("EQUILIBRIUM_QACC_ATOL", 1e-10, "residual acceleration at the "
+                             "reference pose: preloads solved to round-off of weight-sized "
+                             "forces over the masses (measured 1e-13 m/s^2)")
+GRAVITY_FREE = Tolerance("GRAVITY_FREE_RTOL", 1e-9, "loaded and gravity-free linearisations "
+                         "differ only by the truncation of the same differences at slightly "
+                         "different tendon lengths (measured 1.4e-11)")
 #: Unit-state test: slides move by exactly their displacement; a 1e-6 rad pitch moves a point
 #: at x by sin(1e-6) x, which differs from 1e-6 x by 2e-13 relative.
 MAPPING_PITCH = 1e-6
-MAPPING_RTOL = 1e-9
-#: RK4 at dt = 1e-3 on a smooth 10 um road against the exact linear response: fourth order
-#: (measured 2e-9, floored by the reference's input hold at 1e-5 s); the amplitude is small
-#: enough that the engine's geometric nonlinearity (~theta^2) stays below 1e-10.
-RK4_RESPONSE_RTOL = 1e-7
+MAPPING = Tolerance("MAPPING_RTOL", 1e-9, "a 1e-6 rad pitch moves a point by sin(1e-6) x, "
+                    "2e-13 relative from 1e-6 x; slides move exactly")
+RK4_RESPONSE = Tolerance("RK4_RESPONSE_RTOL", 1e-7, "RK4 at dt = 1e-3 on a smooth 10 um road: "
+                         "fourth order (measured 2e-9, floored by the reference's input hold "
+                         "at 1e-5 s); geometric nonlinearity (~theta^2) below 1e-10")
 #: Error ratio for dt 4e-3 -> 2e-3: 16 for fourth order, 4 for second (measured 14.5; a
 #: constant road force per step gives 3-6).
 RK4_ORDER_RATIO = 10.0
-#: Explicit/semi-implicit first-order integrators at dt = 1e-3 on the same road: O(dt)
-#: (measured 5.6e-3 euler, 7.8e-3 implicitfast, 1.3e-2 discrete).
-FIRST_ORDER_RESPONSE_RTOL = 3e-2
-#: Zero road: the vehicle must not move from the equilibrium beyond round-off (m, rad).
-REST_ATOL = 1e-12
+FIRST_ORDER_RESPONSE = Tolerance("FIRST_ORDER_RESPONSE_RTOL", 3e-2, "explicit/semi-implicit "
+                                 "first-order integrators at dt = 1e-3 on the same road: O(dt) "
+                                 "(measured 5.6e-3 euler, 7.8e-3 implicitfast, 1.3e-2 "
+                                 "discrete)")
+REST = Tolerance("REST_ATOL", 1e-12, "zero road: the vehicle must not move from the "
+                 "equilibrium beyond round-off [m, rad]")
+PLAIN_MJCF_QACC = Tolerance("PLAIN_MJCF_QACC_ATOL", 1e-9, "the hand-written MJCF's "
+                            "springlengths are printed to 7-12 digits (measured 1.5e-10 m/s^2)")
+EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
+MJCF_DEFAULTS = Tolerance("MJCF_DEFAULTS_RTOL", 1e-11, "the shipped MJCF's numbers are the "
+                          "TOML defaults printed to 12 digits (springlengths)")
 
 
 @pytest.fixture(scope="module")
@@ -70,14 +80,19 @@ def reference(vehicle):
 
 
 def _assert_matrices(ours, reference, label: str) -> None:
-    errors = mj.matrix_errors(ours, reference)
-    assert errors["M"] <= MASS_RTOL, f"{label}: M relative error {errors['M']:.3e}"
+    assert_close(f"{label} M", ours.M, reference.M, MASS)
     for name in ("K", "S", "G", "H"):
-        assert errors[name] <= MATRIX_RTOL, f"{label}: {name} relative error {errors[name]:.3e}"
+        assert_close(f"{label} {name}", ours.matrix(name), reference.matrix(name), MATRIX)
 
 
 def _sorted_eigenvalues(matrices) -> np.ndarray:
     return np.sort_complex(np.linalg.eigvals(state_space(matrices).A))
+
+
+def _assert_eigenvalues(ours: np.ndarray, theirs: np.ndarray) -> None:
+    """Complex eigenvalues as (real, imaginary) pairs, relative to the largest."""
+    assert_close("eigenvalues", np.column_stack([ours.real, ours.imag]),
+                 np.column_stack([theirs.real, theirs.imag]), EIGENVALUE)
 
 
 def _smooth_road(amplitude: float, delay: float = 0.25) -> Excitation:
@@ -104,7 +119,8 @@ def test_mjcf_loads_in_plain_mujoco_at_equilibrium():
     assert {"body_shell", "front_wheel", "rear_wheel", "road_front", "road_rear"} <= names
     assert m.ntendon == 4 and m.nq == 6
     vehicle = [m.joint(a.joint).dofadr[0] for a in mj.COORDINATES]
-    assert np.max(np.abs(d.qacc[vehicle])) < 1e-9
+    assert_close("qacc at rest in the plain MJCF", d.qacc[vehicle], np.zeros(4),
+                 PLAIN_MJCF_QACC)
 
 
 def test_mjcf_defaults_are_the_toml_defaults(vehicle):
@@ -112,8 +128,7 @@ def test_mjcf_defaults_are_the_toml_defaults(vehicle):
     built = mj.build(vehicle)
     for field in ("body_mass", "body_inertia", "body_pos", "site_pos", "tendon_stiffness",
                   "tendon_damping", "tendon_lengthspring"):
-        np.testing.assert_allclose(getattr(built, field), getattr(plain, field), rtol=1e-11,
-                                   err_msg=field)
+        assert_close(field, getattr(built, field), getattr(plain, field), MJCF_DEFAULTS)
 
 
 # -- the mapping ---------------------------------------------------------------------------
@@ -121,13 +136,13 @@ def _site_z(m, d, name: str) -> float:
     return float(d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, name)][2])
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("index", range(4))
-def test_mapping_moves_the_paper_points(vehicle, index):
+def test_crosscheck_mapping_moves_the_paper_points(vehicle, index):
     """A unit state of one paper coordinate moves the attachment points as the paper says."""
     b1, b2 = vehicle.values["b1"], vehicle.values["b2"]
-    m = mj.build(vehicle)
-    d = mujoco.MjData(m)
-    cmap = mj.CoordinateMap.of(m)
+    engine_model = mj.compiled(vehicle)
+    m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
     mujoco.mj_kinematics(m, d)
     sites = ("hub_front", "hub_rear", "body_front", "body_rear", "road_front", "road_rear")
     rest = {s: _site_z(m, d, s) for s in sites}
@@ -135,20 +150,17 @@ def test_mapping_moves_the_paper_points(vehicle, index):
     q[index] = MAPPING_PITCH if index == 3 else 1.0
     d.qpos[:] = cmap.qpos_of(q, np.zeros(2))
     mujoco.mj_kinematics(m, d)
-    moved = {s: _site_z(m, d, s) - rest[s] for s in sites}
+    moved = np.array([_site_z(m, d, s) - rest[s] for s in sites])
     # paper: hub_i moves by q_i; body point at x moves by q3 + x q4 (front x = -b1, rear +b2)
-    want = {"hub_front": q[0], "hub_rear": q[1], "body_front": q[2] - b1 * q[3],
-            "body_rear": q[2] + b2 * q[3], "road_front": 0.0, "road_rear": 0.0}
-    for site in sites:
-        assert moved[site] == pytest.approx(want[site], rel=MAPPING_RTOL, abs=1e-15), site
-    np.testing.assert_allclose(cmap.q(d.qpos), q, rtol=1e-15)
+    want = np.array([q[0], q[1], q[2] - b1 * q[3], q[2] + b2 * q[3], 0.0, 0.0])
+    assert_close(f"site heights for q{index + 1}", moved, want, MAPPING)
+    assert_close("q read back", cmap.q(d.qpos), q, MAPPING)
 
 
 @pytest.mark.parametrize("index", range(2))
 def test_mapping_moves_the_road(vehicle, index):
-    m = mj.build(vehicle)
-    d = mujoco.MjData(m)
-    cmap = mj.CoordinateMap.of(m)
+    engine_model = mj.compiled(vehicle)
+    m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
     mujoco.mj_kinematics(m, d)
     site = ("road_front", "road_rear")[index]
     rest = _site_z(m, d, site)
@@ -156,8 +168,8 @@ def test_mapping_moves_the_road(vehicle, index):
     u[index] = 1.0
     d.qpos[:] = cmap.qpos_of(np.zeros(4), u)
     mujoco.mj_kinematics(m, d)
-    assert _site_z(m, d, site) - rest == pytest.approx(1.0, rel=1e-15)
-    np.testing.assert_array_equal(cmap.u(d.qpos), u)
+    assert_close(f"{site} height", _site_z(m, d, site) - rest, 1.0, MAPPING)
+    assert_close("u read back", cmap.u(d.qpos), u, EXACT)
 
 
 def test_integrator_enum_is_mujocos_list():
@@ -165,17 +177,35 @@ def test_integrator_enum_is_mujocos_list():
     assert mj.Integrator.parse("RK4") is mj.Integrator.RK4
 
 
+def test_engine_object_is_registered():
+    from harness.engines import Engine
+
+    assert engine("mujoco") is mj.ENGINE and isinstance(mj.ENGINE, Engine)
+    assert mj.ENGINE.default_integrator in mj.ENGINE.Integrator
+
+
 # -- matrices ------------------------------------------------------------------------------
+@pytest.mark.crosscheck
 def test_crosscheck_matrices_default(vehicle, reference):
-    ours = mj.matrices(vehicle)
+    ours = mj.ENGINE.matrices(vehicle)
     assert ours.source == "mujoco"
     assert ours.coordinates == reference.coordinates and ours.inputs == reference.inputs
     _assert_matrices(ours, reference, "default half_car")
 
 
+@pytest.mark.crosscheck
+def test_crosscheck_matrix_check_catches_a_stiffness_error(vehicle, reference):
+    """Negative control: one tyre stiffness x (1 + 1e-6) in the engine's model fails."""
+    wrong = mj.matrices(vehicle.with_values({"c1": vehicle.values["c1"] * (1 + 1e-6)}))
+    with pytest.raises(AssertionError, match="S"):
+        _assert_matrices(wrong, reference, "c1 x (1 + 1e-6)")
+    assert compare_matrices(wrong, reference).verdict.value == "fail"
+
+
 _FACTOR = st.floats(min_value=0.5, max_value=2.0, allow_nan=False)
 
 
+@pytest.mark.crosscheck
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(factors=st.lists(_FACTOR, min_size=14, max_size=14))
 def test_crosscheck_matrices_randomised(factors):
@@ -185,71 +215,86 @@ def test_crosscheck_matrices_randomised(factors):
     reference = assemble(model)
     ours = mj.matrices(model)
     _assert_matrices(ours, reference, f"randomised {model.values}")
-    np.testing.assert_allclose(_sorted_eigenvalues(ours), _sorted_eigenvalues(reference),
-                               rtol=EIGENVALUE_RTOL)
+    _assert_eigenvalues(_sorted_eigenvalues(ours), _sorted_eigenvalues(reference))
 
 
+@pytest.mark.crosscheck
 def test_crosscheck_eigenvalues(vehicle, reference):
     ours, theirs = _sorted_eigenvalues(mj.matrices(vehicle)), _sorted_eigenvalues(reference)
-    scale = np.max(np.abs(theirs))
-    assert np.max(np.abs(ours - theirs)) / scale <= EIGENVALUE_RTOL
+    _assert_eigenvalues(ours, theirs)
 
 
-def test_step_sweep_chooses_the_step(vehicle, reference):
+@pytest.mark.crosscheck
+def test_crosscheck_step_sweep_chooses_the_step(vehicle, reference):
     """Truncation above the chosen step, round-off below it: FD_STEP sits near the bottom."""
-    sweep = mj.step_sweep(vehicle, reference)
-    worst = dict(zip(sweep.steps.tolist(), sweep.worst.tolist(), strict=True))
-    assert worst[mj.FD_STEP] <= MATRIX_RTOL
-    assert worst[mj.FD_STEP] <= 10.0 * float(np.min(sweep.worst))
+    sweep = diagnostics.step_sweep(vehicle)
+    worst = {float(h): max(relative_error(mats.matrix(n), reference.matrix(n))
+                           for n in ("K", "S", "G", "H"))
+             for h, mats in zip(sweep.steps, sweep.matrices, strict=True)}
+    best = min(worst.values())
+    assert worst[mj.FD_STEP] <= MATRIX.value
+    assert worst[mj.FD_STEP] <= 10.0 * best
     assert worst[1e-2] > 100.0 * worst[mj.FD_STEP]  # truncation ~ h^2 is visible
     assert worst[1e-9] > 10.0 * worst[mj.FD_STEP]  # round-off ~ 1/h is visible
 
 
 def test_mjd_inverse_fd_agrees(vehicle):
-    agreement = mj.compare_inverse_fd(vehicle)
-    assert set(agreement.errors) == set(MATRIX_NAMES)
-    assert agreement.worst <= INVERSE_FD_RTOL, agreement
+    ours = mj.matrices(vehicle)
+    theirs = diagnostics.inverse_fd_matrices(vehicle)
+    for name in MATRIX_NAMES:
+        assert_close(f"mjd_inverseFD {name}", theirs.matrix(name), ours.matrix(name), INVERSE_FD)
 
 
 def test_qacc_state_matrix_agrees(vehicle):
-    agreement = mj.compare_state_matrix(vehicle)
-    assert agreement.worst <= STATE_MATRIX_RTOL, agreement
+    system = state_space(mj.matrices(vehicle))
+    fd = diagnostics.qacc_state_matrices(vehicle)
+    assert_close("A from qacc", fd.A, system.A, STATE_MATRIX)
+    assert_close("B from qacc", fd.B, system.B, STATE_MATRIX)
 
 
 def test_equilibrium_and_gravity_free_linearisation(vehicle):
-    eq = mj.equilibrium(vehicle)
-    assert np.max(np.abs(eq.qacc)) <= EQUILIBRIUM_QACC_ATOL, eq.qacc
-    assert max(eq.gravity_free.values()) <= GRAVITY_FREE_RTOL, eq.gravity_free
+    eq = diagnostics.equilibrium(vehicle)
+    assert_close("qacc at the reference pose", eq.qacc, np.zeros(4), EQUILIBRIUM_QACC)
+    loaded = mj.matrices(vehicle)
+    free = mj.matrices(vehicle, gravity=mj.Gravity.OFF)
+    for name in MATRIX_NAMES:
+        assert_close(f"{name} gravity-free vs loaded", free.matrix(name), loaded.matrix(name),
+                     GRAVITY_FREE)
 
 
 # -- simulation ----------------------------------------------------------------------------
 def test_simulation_starts_at_rest_and_is_finite(vehicle):
     road = _smooth_road(0.01)
-    r = mj.simulate(vehicle, road, t_end=0.5, dt=1e-3)
+    r = mj.ENGINE.simulate(vehicle, road, t_end=0.5, dt=1e-3)
     assert r.source == "mujoco" and r.integrator == "rk4" and r.finite
     assert r.t.shape == (501,) and r.t[-1] == pytest.approx(0.5)
-    np.testing.assert_array_equal(r.q[0], 0.0)
-    np.testing.assert_array_equal(r.qd[0], 0.0)
+    assert_close("q at t = 0", r.q[0], np.zeros(4), EXACT)
+    assert_close("q' at t = 0", r.qd[0], np.zeros(4), EXACT)
     sample = road(r.t)
-    np.testing.assert_allclose(r.u, sample.u, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(r.ud, sample.ud, rtol=0, atol=1e-15)
+    assert_close("u written", r.u, sample.u, REST)
+    assert_close("u' written", r.ud, sample.ud, REST)
     assert np.max(np.abs(r.q[:, 2])) > 1e-3  # the body does move
 
 
 def test_zero_road_stays_at_rest(vehicle):
     r = mj.simulate(vehicle, Excitation.zero(("u1", "u2")), t_end=1.0, dt=1e-3,
                     integrator=mj.Integrator.EULER)
-    assert np.max(np.abs(r.q)) <= REST_ATOL
+    assert_close("q on a flat road", r.q, np.zeros_like(r.q), REST)
 
 
+def _peak_relative(ours, exact) -> np.ndarray:
+    return np.abs(ours.q - exact.q) / np.max(np.abs(exact.q), axis=0)
+
+
+@pytest.mark.crosscheck
 def test_crosscheck_response_rk4(vehicle, reference):
     road = _smooth_road(1e-5)
     ours = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator="rk4")
     exact = exact_response(reference, road, t_end=1.0, dt=1e-3, substeps=100)
-    scale = np.max(np.abs(exact.q), axis=0)
-    assert np.max(np.abs(ours.q - exact.q) / scale) <= RK4_RESPONSE_RTOL
+    assert_close("rk4 q / peak", _peak_relative(ours, exact), 0.0 * ours.q, RK4_RESPONSE)
 
 
+@pytest.mark.crosscheck
 def test_crosscheck_rk4_is_fourth_order(vehicle, reference):
     """Halving dt divides the error by about 16: the road drives keep RK4's order."""
     road = _smooth_road(1e-5)
@@ -261,18 +306,19 @@ def test_crosscheck_rk4_is_fourth_order(vehicle, reference):
     assert errors[0] / errors[1] >= RK4_ORDER_RATIO, errors
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("integrator", ["euler", "implicitfast", "implicit", "discrete"])
 def test_crosscheck_response_first_order(vehicle, reference, integrator):
     road = _smooth_road(1e-5)
     ours = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator)
     exact = exact_response(reference, road, t_end=1.0, dt=1e-3, substeps=20)
-    scale = np.max(np.abs(exact.q), axis=0)
     assert ours.integrator == integrator
-    assert np.max(np.abs(ours.q - exact.q) / scale) <= FIRST_ORDER_RESPONSE_RTOL
+    assert_close(f"{integrator} q / peak", _peak_relative(ours, exact), 0.0 * ours.q,
+                 FIRST_ORDER_RESPONSE)
 
 
 def test_benchmark_measures_both():
-    b = mj.benchmark(t_end=0.2, repeats=1)
+    b = mujoco_step_benchmark(t_end=0.2, repeats=1)
     assert b.name == "mujoco-step" and b.target_ratio == 2.0
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
 

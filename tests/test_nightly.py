@@ -55,15 +55,15 @@ def test_crosscheck_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     import harness.nightly.pipeline as run_module
     from harness import sources
 
-    real = sources.engine_module
+    real = sources.engine_of
 
     def missing(source):
         if source.value == "exudyn":
             raise EngineUnavailable("engine exudyn is not available: No module named 'exudyn'")
         return real(source)
 
-    monkeypatch.setattr(sources, "engine_module", missing)
-    monkeypatch.setattr(run_module, "engine_module", missing)
+    monkeypatch.setattr(sources, "engine_of", missing)
+    monkeypatch.setattr(run_module, "engine_of", missing)
     real_matrices = mj.matrices
 
     def nan_matrices(model, **kw):

@@ -20,18 +20,8 @@ from harness.sources import ENGINES, Source, respond
 ENGINE_PAIR_FACTOR = 1.0
 
 
-def _available():
-    out = []
-    for engine in ENGINES:
-        try:
-            __import__(f"harness.engines.{engine.value}")
-            out.append(engine)
-        except ImportError:
-            pass
-    return out
-
-
-ENGINES_HERE = _available()
+#: Every engine: a missing engine is a failure of the tests, never a skip.
+ENGINES_HERE = ENGINES
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +32,7 @@ def vehicle():
     return model, mat, omega
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("name", scenario_names())
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
     model, mat, omega = vehicle
@@ -57,18 +48,17 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
         assert result.verdict is Verdict.PASS, (engine, result.worst, tol)
         np.testing.assert_array_equal(resp.t, ref.t)
         responses[engine], tolerances[engine] = resp, tol.value
-    if len(responses) == 2:
-        (a, ra), (b, rb) = responses.items()
-        pair = compare_responses(name, rb, ra, None).worst
-        bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
-        assert pair <= bound, (pair, bound)
+    assert len(responses) == 2
+    (a, ra), (b, rb) = responses.items()
+    pair = compare_responses(name, rb, ra, None).worst
+    bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
+    assert pair <= bound, (pair, bound)
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 @pytest.mark.parametrize(("source", "integrator"), list(EXPECTED_ORDERS))
 def test_crosscheck_convergence_order(source, integrator):
-    if Source(source) not in ENGINES_HERE:
-        pytest.skip(f"{source} not installed")
     model = load_vehicle()
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     result = study(model, scenario.excitation(model), scenario=scenario.name,
@@ -78,10 +68,9 @@ def test_crosscheck_convergence_order(source, integrator):
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 def test_crosscheck_half_sine_lowers_the_order():
     """u' jumps at the half-sine's ends: the input, not the engine, limits the order."""
-    if Source.EXUDYN not in ENGINES_HERE:
-        pytest.skip("exudyn not installed")
     model = load_vehicle()
     rough, smooth = get_scenario("bump-10"), get_scenario(CONVERGENCE_SCENARIO)
     ladder = (4e-3, 2e-3, 1e-3)
@@ -89,11 +78,10 @@ def test_crosscheck_half_sine_lowers_the_order():
                     integrator="generalized-alpha", t_end=s.duration, ladder=ladder).order
               for s in (rough, smooth)]
     assert orders[1] > 1.9
-    if Source.MUJOCO in ENGINES_HERE:
-        rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
-                     integrator="rk4", t_end=s.duration, ladder=ladder).order
-               for s in (rough, smooth)]
-        assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
+    rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
+                 integrator="rk4", t_end=s.duration, ladder=ladder).order
+           for s in (rough, smooth)]
+    assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
 
 
 def test_response_csv_columns(capsys):

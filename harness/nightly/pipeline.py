@@ -39,7 +39,7 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
 from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
-from harness.sources import ENGINES, Source, engine_module, matrices_of, respond
+from harness.sources import ENGINES, Source, engine_of, matrices_of, respond
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -263,7 +263,7 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, progress
     excitation = scenario.excitation(model)
     studies, checks = [], []
     for engine in config.engines:
-        module = _guard(engine.value, "convergence", failures, lambda e=engine: engine_module(e))
+        module = _guard(engine.value, "convergence", failures, lambda e=engine: engine_of(e))
         if module is None:
             continue
         for (source, name), expected in EXPECTED_ORDERS.items():

@@ -1,0 +1,163 @@
+"""Time integration of the Exudyn vehicle over a road input with a fixed step.
+
+The road is sampled on the grid and prescribed to the road nodes through Exudyn's symbolic
+user functions (``exudyn_models.half_car.RoadTable``); sensors stored in memory record the
+nodes' coordinates, rates and accelerations on the grid.
+"""
+
+from __future__ import annotations
+
+import enum
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from exudyn_models import half_car
+from harness.analysis.response import Response
+from harness.engines.exudyn.build import (
+    STANDARD_GRAVITY,
+    build,
+    check_model,
+    quiet,
+    silent_settings,
+)
+from harness.engines.exudyn.coordinates import COORDINATE_MAP, COORDINATES, INPUTS
+from harness.errors import BadInput, parse_enum, positive_number
+from harness.inputs.excitation import Excitation
+from harness.model.description import Model
+
+__all__ = ["GRID_TIME_RTOL", "SPECTRAL_RADIUS", "Integrator", "integration_settings",
+           "simulate", "solver_type"]
+
+SOURCE = "exudyn"
+#: Exudyn's default spectral radius at infinite frequency for generalized-alpha [-].
+SPECTRAL_RADIUS = 0.9
+#: Sensor times may differ from the grid k*dt by accumulated round-off only [fraction of dt].
+GRID_TIME_RTOL = 1.0e-6
+
+
+class Integrator(enum.Enum):
+    """Exudyn's implicit time integrators, all with index-3 road constraints unless named."""
+
+    #: Generalized-alpha (Chung-Hulbert), spectral radius ``SPECTRAL_RADIUS``.
+    GENERALIZED_ALPHA = "generalized-alpha"
+    #: Newmark beta = 1/4, gamma = 1/2 (the trapezoidal rule), index-3 constraints.
+    TRAPEZOIDAL = "trapezoidal"
+    #: Exudyn's ``TrapezoidalIndex2``: the same rule with velocity-level constraints (the road
+    #: position is then only as good as the integral of u').
+    TRAPEZOIDAL_INDEX2 = "trapezoidal-index2"
+
+
+def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
+             integrator: Integrator | str = Integrator.GENERALIZED_ALPHA,
+             gravity: float = STANDARD_GRAVITY) -> Response:
+    """Integrate the Exudyn vehicle over a road input with a fixed step.
+
+    Parameters
+    ----------
+    model : Model
+        The vehicle.
+    excitation : Excitation
+        Road inputs [m] with their rates [m/s]; sampled on the grid and prescribed to the road
+        nodes through Exudyn's symbolic user functions.
+    t_end : float
+        Duration [s]; the grid is ``t = k dt``, k = 0..round(t_end / dt).
+    dt : float
+        The step of the integrator and of the grid [s].
+    integrator : Integrator or str, optional
+        Exudyn's integrator (default generalized-alpha).
+    gravity : float, optional
+        Gravitational acceleration [m/s^2]; coordinates are returned relative to the static
+        equilibrium whatever its value.
+
+    Returns
+    -------
+    Response
+        Source ``"exudyn"``; q, qd, qdd in paper coordinates; u, ud as the road nodes moved.
+
+    Raises
+    ------
+    BadInput
+        For a model Exudyn cannot represent, an excitation of other inputs, a non-positive or
+        non-finite ``t_end`` or ``dt``, ``dt > t_end``, or an unknown integrator.
+    """
+    check_model(model)
+    integrator = parse_enum(Integrator, integrator, "exudyn: integrator")
+    t_end = positive_number("exudyn: t_end", t_end, "s")
+    dt = positive_number("exudyn: dt", dt, "s")
+    steps = round(t_end / dt)
+    if steps < 1:
+        raise BadInput(f"exudyn: dt = {dt} s is longer than t_end = {t_end} s")
+    if not isinstance(excitation, Excitation) or tuple(excitation.inputs) != INPUTS:
+        got = getattr(excitation, "inputs", type(excitation).__name__)
+        raise BadInput(f"exudyn: the excitation must drive inputs {INPUTS}, got {got}")
+    t = np.arange(steps + 1) * dt
+    sample = excitation(t)
+    road = half_car.RoadTable(dt, sample.u, sample.ud)
+    system = build(model, gravity=gravity, road=road)
+    recorder = _Recorder(system)
+    with quiet():
+        system.mbs.SolveDynamic(integration_settings(integrator, steps, dt),
+                                solverType=solver_type(integrator))
+    return recorder.response(t, integrator, dt)
+
+
+def solver_type(integrator: Integrator) -> exu.DynamicSolverType:
+    """Exudyn's solver for ``integrator``."""
+    if integrator is Integrator.TRAPEZOIDAL_INDEX2:
+        return exu.DynamicSolverType.TrapezoidalIndex2
+    return exu.DynamicSolverType.GeneralizedAlpha
+
+
+def integration_settings(integrator: Integrator, steps: int, dt: float, *,
+                         sensors: bool = True) -> exu.SimulationSettings:
+    """Silent settings for ``steps`` steps of ``dt`` [s] with ``integrator``."""
+    settings = silent_settings()
+    ti = settings.timeIntegration
+    ti.numberOfSteps = steps
+    ti.endTime = steps * dt
+    ti.generalizedAlpha.spectralRadius = SPECTRAL_RADIUS
+    if integrator is Integrator.TRAPEZOIDAL:
+        ti.generalizedAlpha.useNewmark = True
+        ti.generalizedAlpha.newmarkBeta = 0.25
+        ti.generalizedAlpha.newmarkGamma = 0.5
+    settings.solution.sensors.active = sensors
+    settings.solution.sensors.writePeriod = dt
+    return settings
+
+
+class _Recorder:
+    """Sensors (stored in memory) of position, velocity and acceleration of every node used."""
+
+    _KINDS = ("Coordinates", "Coordinates_t", "Coordinates_tt")
+
+    def __init__(self, system) -> None:
+        self._mbs = system.mbs
+        self._sensors = {}
+        for node in sorted({node for node, _, _ in COORDINATE_MAP.values()}):
+            for kind in self._KINDS:
+                self._sensors[node, kind] = system.mbs.AddSensor(eii.SensorNode(
+                    nodeNumber=getattr(system, node), storeInternal=True, writeToFile=False,
+                    outputVariableType=getattr(exu.OutputVariableType, kind)))
+        system.mbs.Assemble()
+
+    def _column(self, name: str, kind: str, t: np.ndarray) -> np.ndarray:
+        node, coordinate, sign = COORDINATE_MAP[name]
+        data = np.asarray(self._mbs.GetSensorStoredData(self._sensors[node, kind]))
+        if data.shape[0] != len(t) or not np.allclose(data[:, 0], t, rtol=0.0,
+                                                      atol=GRID_TIME_RTOL * (t[1] - t[0])):
+            raise RuntimeError(f"exudyn: sensor of {node} {kind} recorded {data.shape[0]} "
+                               f"samples off the grid of {len(t)}")
+        return sign * data[:, 1 + coordinate]
+
+    def response(self, t: np.ndarray, integrator: Integrator, dt: float) -> Response:
+        def block(names, kind):
+            return np.column_stack([self._column(name, kind, t) for name in names])
+
+        return Response(SOURCE, COORDINATES, INPUTS, t,
+                        q=block(COORDINATES, "Coordinates"),
+                        qd=block(COORDINATES, "Coordinates_t"),
+                        qdd=block(COORDINATES, "Coordinates_tt"),
+                        u=block(INPUTS, "Coordinates"), ud=block(INPUTS, "Coordinates_t"),
+                        integrator=integrator.value, dt=dt)

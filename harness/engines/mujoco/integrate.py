@@ -1,0 +1,283 @@
+"""Time integration of the MuJoCo vehicle over a prescribed road.
+
+Integrators and the tendon damping
+----------------------------------
+Every spring-damper is a tendon whose two ends lie on different kinematic trees (road <->
+axle, axle <-> body), so its damping couples degrees of freedom that MuJoCo's mass matrix does
+not couple. How each integrator treats that damping, and the agreement with the exact linear
+response it gives (measured on the half car with MuJoCo 4.0.1, dt = 1e-3 s, a smooth
+(1 - cos)^2 road of 10 um at 2 Hz, relative to each coordinate's peak):
+
+``rk4``
+    Classical Runge-Kutta, fully explicit: every stage re-evaluates the tendon damping, so the
+    damping is integrated to fourth order like everything else. The road joints are part of the
+    RK4 state; ``simulate`` drives them so that their sub-stages follow the road (see there),
+    which keeps the fourth order (error ratio 14.5 from dt 4e-3 to 2e-3). Agreement 2e-9,
+    floored by the reference's input hold; on a 1 cm road 2e-5, the engine's geometric
+    nonlinearity (sin of the pitch), which the linear model omits.
+``euler``
+    Semi-implicit Euler. Its implicit damping ("eulerdamp") covers joint damping only; tendon
+    damping is explicit. First order: 5.6e-3.
+``implicitfast``, ``implicit``
+    Implicit in velocity through ``qDeriv``, which keeps only the entries inside ``m.D_*``
+    sparsity: for this model each tree's own block. The diagonal terms of every tendon
+    damping and the body's heave-pitch coupling are implicit, the cross-tree couplings
+    (axle-body, road-axle) explicit. First order, with the extra numerical dissipation of the
+    implicit part: 7.8e-3 (``implicitfast``), 8.0e-3 (``implicit``, which adds only the RNE
+    velocity derivative, zero here). The recorded accelerations (forward ``qacc``) differ by
+    5e-2: the half-implicit damping excites the wheel-hop modes slightly.
+``discrete``
+    New in MuJoCo 4 ("discrete step map: constraint solve in the effective metric"). Measured
+    to be backward Euler linearised on the whole system: its ``qacc`` solves
+    (M + dt K + dt^2 S) a = f - dt S q', cross-tree tendon couplings included, so the damping
+    and the stiffness are both implicit; ``qacc`` after the forward pass is this step
+    acceleration, not the continuous one. First order and the most dissipative: 1.3e-2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from harness.analysis.response import Response
+from harness.engines.mujoco.build import Compiled, compiled
+from harness.engines.mujoco.coordinates import CoordinateMap
+from harness.errors import BadInput, parse_enum, positive_number
+from harness.inputs.excitation import Excitation
+from harness.model.description import Model
+
+__all__ = ["ROAD_DRIVES", "Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
+           "simulate"]
+
+SOURCE = "mujoco"
+
+
+class Integrator(enum.Enum):
+    """The integrators of MuJoCo 4 (``mujoco.mjtIntegrator``), by their MJCF names."""
+
+    EULER = "euler"
+    RK4 = "rk4"
+    IMPLICIT = "implicit"
+    IMPLICITFAST = "implicitfast"
+    DISCRETE = "discrete"
+
+    @property
+    def mjt(self) -> mujoco.mjtIntegrator:
+        """The ``mujoco.mjtIntegrator`` value."""
+        return getattr(mujoco.mjtIntegrator, f"mjINT_{self.name}")
+
+    @classmethod
+    def parse(cls, value: Integrator | str) -> Integrator:
+        """An integrator from itself or its name (any case); BadInput for another name."""
+        if not isinstance(value, cls):
+            value = str(value).strip().lower()
+        return parse_enum(cls, value, "--integrator: not a MuJoCo integrator")
+
+
+#: The integrator actuators that drive the road joints of ``INPUTS``, in the same order.
+ROAD_DRIVES = ("road_front_drive", "road_rear_drive")
+
+
+@dataclasses.dataclass(frozen=True)
+class Drives:
+    """Addresses of the road drives: ``act`` in ``d.act``, ``ctrl`` in ``d.ctrl``; gains [N]."""
+
+    act: np.ndarray
+    ctrl: np.ndarray
+    gain: np.ndarray
+
+    @classmethod
+    def of(cls, m: mujoco.MjModel, cmap: CoordinateMap) -> Drives:
+        act, ctrl, gain = [], [], []
+        for name, dof in zip(ROAD_DRIVES, cmap.road_dof, strict=True):
+            aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            if aid < 0 or m.actuator_actnum[aid] != 1 or m.actuator_gainprm[aid, 0] == 0.0:
+                raise BadInput(f"mujoco: no integrator actuator {name!r} with a gain")
+            if m.jnt_dofadr[m.actuator_trnid[aid, 0]] != dof:
+                raise BadInput(f"mujoco: actuator {name!r} must drive its road joint")
+            act.append(m.actuator_actadr[aid])
+            ctrl.append(aid)
+            gain.append(m.actuator_gainprm[aid, 0])
+        return cls(np.array(act), np.array(ctrl), np.array(gain))
+
+
+@dataclasses.dataclass(frozen=True)
+class RoadPlan:
+    """The road prescription on the grid, in MuJoCo's units of the road joints and drives.
+
+    ``qpos``, ``qvel``, ``act`` and ``ctrl`` (nt, m) are written before each step; ``static``
+    (m,) is the applied force that carries the tyres' static load, set once.
+    """
+
+    u: np.ndarray
+    ud: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    act: np.ndarray
+    ctrl: np.ndarray
+    static: np.ndarray
+
+
+def grid(t_end: float, dt: float) -> int:
+    """The number of steps of ``dt`` [s] to ``t_end`` [s]; BadInput unless both are > 0."""
+    t_end = positive_number("mujoco: t_end", t_end, "s")
+    dt = positive_number("mujoco: dt", dt, "s")
+    steps = round(t_end / dt)
+    if steps < 1:
+        raise BadInput(f"mujoco: t_end {t_end} s is shorter than one step dt {dt} s")
+    return steps
+
+
+def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -> RoadPlan:
+    """Evaluate the excitation once, on the grid and at the RK4 stage times, and plan the road.
+
+    The drive's act is the road acceleration at the start of the step and its ctrl the rate
+    that makes it the acceleration at mid-step when RK4 evaluates its stages 2 and 3 (act grows
+    by ctrl * dt / 2 by then): RK4 then integrates the road as the non-autonomous system it is.
+    """
+    cmap, m, d = engine.cmap, engine.m, engine.d
+    drives = Drives.of(m, cmap)
+    half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
+    u, ud, udd = half.u[::2], half.ud[::2], half.udd
+    start, mid = udd[::2], np.vstack([udd[1::2], udd[-1:]])
+    d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    per_accel = cmap.road_sign * full[cmap.road_dof, cmap.road_dof] / drives.gain
+    # The static load on the road joints (tyre preloads; the road's weight is compensated).
+    static = d.qfrc_bias[cmap.road_dof] - d.qfrc_passive[cmap.road_dof]
+    return RoadPlan(u=u, ud=ud,
+                 qpos=np.ascontiguousarray(cmap.qpos0[cmap.road_qpos] + cmap.road_sign * u),
+                 qvel=np.ascontiguousarray(cmap.road_sign * ud),
+                 act=np.ascontiguousarray(per_accel * start),
+                 ctrl=np.ascontiguousarray(per_accel * 2.0 * (mid - start) / dt),
+                 static=static)
+
+
+def _advance(integrator: Integrator) -> Callable[[mujoco.MjModel, mujoco.MjData], None]:
+    """The integration part of ``mj_step`` (the forward pass is done by the caller)."""
+    match integrator:
+        case Integrator.EULER:
+            return mujoco.mj_Euler
+        case Integrator.RK4:
+            return lambda m, d: mujoco.mj_RungeKutta(m, d, 4)
+        case Integrator.IMPLICIT | Integrator.IMPLICITFAST:
+            return mujoco.mj_implicit
+        case Integrator.DISCRETE:
+            return mujoco.mj_step  # no separate entry point; repeats the forward pass
+
+
+def _slice(addresses: np.ndarray) -> slice | np.ndarray:
+    """A slice for contiguous addresses (cheaper to assign through than an index array)."""
+    first = int(addresses[0])
+    if np.array_equal(addresses, np.arange(first, first + len(addresses))):
+        return slice(first, first + len(addresses))
+    return addresses
+
+
+@dataclasses.dataclass(frozen=True)
+class Trajectory:
+    """Raw MuJoCo state on the grid: qpos (nt, nq), qvel and qacc (nt, nv)."""
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qacc: np.ndarray
+
+
+def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
+    """Step through the grid: write the road, forward, record, integrate.
+
+    Everything per step is a write into a view cached before the loop; no array is allocated.
+    """
+    m, d, cmap = engine.m, engine.d, engine.cmap
+    drives = Drives.of(m, cmap)
+    nt = len(road.qpos)
+    out = Trajectory(np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv)))
+    mujoco.mj_resetData(m, d)
+    d.qfrc_applied[cmap.road_dof] = road.static
+    qpos, qvel, qacc, act, ctrl = d.qpos, d.qvel, d.qacc, d.act, d.ctrl
+    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, drives.act,
+                                           drives.ctrl))
+    road_q, road_v, road_a, road_c = road.qpos, road.qvel, road.act, road.ctrl
+    out_q, out_v, out_a = out.qpos, out.qvel, out.qacc
+    forward = mujoco.mj_forward
+    last = nt - 1
+    for k in range(nt):
+        qpos[rq] = road_q[k]
+        qvel[rv] = road_v[k]
+        act[ra] = road_a[k]
+        ctrl[rc] = road_c[k]
+        forward(m, d)
+        out_q[k] = qpos
+        out_v[k] = qvel
+        out_a[k] = qacc
+        if k < last:
+            advance(m, d)
+    return out
+
+
+def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int, dt: float,
+               integrator: Integrator) -> Response:
+    engine.m.opt.timestep = dt
+    engine.m.opt.integrator = integrator.mjt
+    road = road_plan(engine, excitation, steps, dt)
+    raw = step_loop(engine, road, _advance(integrator))
+    cmap = engine.cmap
+    return Response(source=SOURCE, coordinates=model.coordinate_names,
+                    inputs=model.input_names, t=np.arange(steps + 1) * dt,
+                    q=cmap.q(raw.qpos), qd=cmap.v(raw.qvel), qdd=cmap.v(raw.qacc),
+                    u=road.u, ud=road.ud, integrator=integrator.value, dt=dt)
+
+
+def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
+             integrator: Integrator | str = Integrator.RK4) -> Response:
+    """The MuJoCo vehicle's response to a prescribed road, from rest at the equilibrium.
+
+    The excitation is evaluated once, on the grid and at the half steps (RK4's stage times).
+    Before each step the road joints' position and velocity are written, and each road's
+    integrator actuator is set so that its force is ``m_road * u''`` at the stage times
+    (``act`` = u''(t), ``ctrl`` = 2 (u''(t + dt/2) - u''(t)) / dt, scaled by road mass / gain):
+    inside RK4's sub-stages the road joints then follow the road exactly as RK4 would follow
+    a prescribed u(t). The tyres' static load on the road bodies is cancelled by a constant
+    ``qfrc_applied``.
+
+    Parameters
+    ----------
+    model : Model
+        The half car [SI].
+    excitation : Excitation
+        The road inputs u1, u2 [m] with their rates [m/s] and accelerations [m/s^2].
+    t_end : float
+        End time [s]; the grid is ``t = k * dt``, ``k = 0 .. round(t_end / dt)``.
+    dt : float
+        The MuJoCo time step [s].
+    integrator : Integrator or str
+        ``euler``, ``rk4``, ``implicit``, ``implicitfast`` or ``discrete`` (see the module
+        docstring for what each does with the tendon damping).
+
+    Returns
+    -------
+    Response
+        Source ``"mujoco"``: q, q', q'' from the equilibrium (q'' is MuJoCo's ``qacc`` at each
+        grid time after the forward pass; for ``discrete`` that is the step's implicit
+        acceleration), and u, u' as written to the road joints.
+
+    Raises
+    ------
+    BadInput
+        For an unknown integrator, a non-positive ``t_end`` or ``dt``, or an excitation for
+        other inputs than the model's.
+    """
+    integrator = Integrator.parse(integrator)
+    steps = grid(t_end, dt)
+    if tuple(excitation.inputs) != model.input_names:
+        raise BadInput(f"mujoco: the excitation drives {excitation.inputs}, the vehicle has "
+                       f"inputs {model.input_names}")
+    return integrate(compiled(model), model, excitation, steps, float(dt), integrator)
+
+

@@ -1,0 +1,1 @@
+"""The shipped MJCF models (package data: ``importlib.resources.files("mjcf")``)."""
