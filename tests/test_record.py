@@ -1,10 +1,11 @@
 """Rerun recordings: written, verified by rerun's CLI, read back equal to what was computed.
 
-The recordings are read back with rerun's own reader (``harness.record.read_back`` wraps
-``rerun.chunk.RrdReader``) and checked by ``rerun rrd verify``. The responses are exact
-(``exact_response``) on the default vehicle; the "engines" are exact responses of slightly
-perturbed matrices on a coarser grid, renamed, so that the errors and their interpolation onto
-the reference grid are exercised without running an engine.
+The recordings are read back with rerun's own reader (``record.read_back`` wraps
+``rerun.chunk.RrdReader``) and checked by ``rerun rrd verify``; ``test_record_viewer.py`` opens
+them the way the viewer does. The responses are exact (``exact_response``) on the default
+vehicle; the "engines" are exact responses of slightly perturbed matrices on a coarser grid,
+renamed, so that the errors and their interpolation onto the reference grid are exercised
+without running an engine.
 """
 
 from __future__ import annotations
@@ -19,58 +20,33 @@ import numpy as np
 import pytest
 
 from harness.analysis.linear import exact_response, modes
-from harness.check.compare import Tolerance, compare_responses
+from harness.check.compare import Tolerance, compare_matrices, compare_responses
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
-from harness.inputs.excitation import Excitation, InputSample
+from harness.inputs.scenarios import get_scenario
 from harness.model.description import load_vehicle
 from harness.nightly import record
+from harness.nightly.record import vehicle
+from harness.nightly.record.signals import display_unit
+from harness.nightly.record.writer import ERROR_LOG_FLOOR
+from harness.testing import assert_close
 
 #: sim_time is stored as integer nanoseconds, the SDK truncating the float seconds it is given:
-#: one quantum (1e-9 s) plus the float64 round-off of k * dt.
-TIME_ATOL = 1.5e-9
-#: Scalars are stored as float64, exactly as sent: the series the recorder computed itself
-#: (coordinates, inputs) must come back bit for bit. Signals the test forms on its own
-#: (heave'' + x pitch'', engine - reference) may differ by the round-off of one multiply-add
-#: and one interpolation, relative to the signal's peak.
-DERIVED_RTOL = 1e-12
-#: Matrices and their error maps are float64 tensors: exact, but for the test's own division.
-TENSOR_RTOL = 1e-15
+#: one quantum (1e-9 s) plus the float64 round-off of k * dt, relative to the 3 s duration.
+TIME = Tolerance("TIME_RTOL", 1.5e-9 / 3.0, "one nanosecond quantum of the timeline over 3 s")
+#: Signals the test forms on its own (heave'' + x pitch'', engine - reference) may differ from
+#: the recorder's by the round-off of one multiply-add and one interpolation.
+DERIVED = Tolerance("DERIVED_RTOL", 1e-12, "a few float64 roundings of the same arithmetic")
+#: A test bound for the fake engines, which are 1e-3 off: not a claim about any engine.
+TEST_TOLERANCE = Tolerance("TEST_RTOL", 1e-2, "a test bound, not a claim")
 
 SCENARIO = "smooth-bump-10"
 RUN_PROPERTIES = {"run_id": "test-run-0001", "git_commit": "0123456789abcdef",
                   "versions": {"mujoco": "4.0.1", "exudyn": "1.13.6", "numpy": np.__version__},
                   "parameters": {"m3": 650.0, "b1": 1.2}, "seeds": [8608], "empty": [],
-                  "nothing": None}
-
-
-def _one_minus_cosine(model, *, height=0.05, length=1.0, start=1.0, speed=10.0) -> Excitation:
-    """A 1-cos bump at ``speed``, each wheel delayed by its distance behind the front one."""
-    x = np.array([model.evaluate(i.x, model.values) for i in model.inputs])
-    lag = x - x.min()
-    k = 2 * np.pi / length
-
-    def function(t: np.ndarray) -> InputSample:
-        phase = k * (speed * t[:, None] - lag[None, :] - start)
-        on = (phase > 0) & (phase < 2 * np.pi)
-        half = height / 2
-        return InputSample(np.where(on, half * (1 - np.cos(phase)), 0.0),
-                           np.where(on, half * k * speed * np.sin(phase), 0.0),
-                           np.where(on, half * (k * speed) ** 2 * np.cos(phase), 0.0))
-
-    return Excitation(model.input_names, function, "1-cos bump 50 mm x 1 m at 10 m/s")
-
-
-def _scenario(model):
-    """The registry's smooth bump if there is a registry, else the same bump made here."""
-    try:
-        from harness.inputs.scenarios import get_scenario
-    except ImportError:
-        info = {"name": SCENARIO, "speed_m_s": 10.0, "duration_s": 3.0, "dt_s": 1e-3}
-        return _one_minus_cosine(model), info, 3.0, 1e-3
-    scenario = get_scenario(SCENARIO)
-    return scenario.excitation(model), scenario.to_json(), scenario.duration, scenario.dt
+                  "nothing": None,
+                  "model": {"name": "half_car", "origin": "harness/model/vehicles/x.toml"}}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,42 +55,52 @@ class Case:
 
     model: object
     responses: dict
+    comparisons: list
     matrices: dict
+    matrix_checks: list
     info: record.RecordingInfo
     contents: record.RecordingContents
     report_text: str
 
 
-def _record(path: Path, sources: tuple[str, ...]) -> Case:
+def record_case(path: Path, sources: tuple[str, ...]) -> Case:
+    """Record the smooth bump with the exact reference and fake engines ``sources``."""
     model = load_vehicle()
-    exc, info, duration, dt = _scenario(model)
+    scenario = get_scenario(SCENARIO)
+    exc = scenario.excitation(model)
     mats = assemble(model)
     perturbed = {"mujoco": dataclasses.replace(mats, source="mujoco", K=mats.K * 1.001),
                  "exudyn": dataclasses.replace(mats, source="exudyn", S=mats.S * (1 - 1e-4))}
-    responses = {"linear": exact_response(mats, exc, t_end=duration, dt=dt, substeps=2)}
+    responses = {"linear": exact_response(mats, exc, t_end=scenario.duration, dt=scenario.dt,
+                                          substeps=2)}
     for source in sources:
-        coarse = exact_response(perturbed[source], exc, t_end=duration, dt=2 * dt)
+        coarse = exact_response(perturbed[source], exc, t_end=scenario.duration,
+                                dt=2 * scenario.dt)
         responses[source] = dataclasses.replace(coarse, source=source)
+    comparisons = [compare_responses(SCENARIO, responses[s], responses["linear"],
+                                     TEST_TOLERANCE) for s in sources]
+    if len(sources) == 2:
+        comparisons.append(compare_responses(SCENARIO, responses[sources[1]],
+                                             responses[sources[0]], None))
     matrices = {"deformation": mats, **{s: perturbed[s] for s in sources}}
-    tolerance = Tolerance("TEST_RTOL", 1e-2, "a test bound, not a claim")
-    comparisons = [compare_responses(SCENARIO, responses[s], responses["linear"], tolerance)
-                   for s in sources]
+    checks = [compare_matrices(perturbed[s], mats) for s in sources]
     text = f"# Cross-check of {SCENARIO}\n\nA test recording."
     written = record.record_scenario(
-        path, scenario_name=SCENARIO, scenario_info=info, model=model, responses=responses,
-        comparisons=comparisons, matrices=matrices,
+        path, scenario_name=SCENARIO, scenario_info=scenario.to_json(), model=model,
+        responses=responses, comparisons=comparisons, matrices=matrices, matrix_checks=checks,
         modal={name: modes(m) for name, m in matrices.items()}, report_text=text,
         properties=RUN_PROPERTIES)
-    return Case(model, responses, matrices, written, record.read_back(path), text)
+    return Case(model, responses, comparisons, matrices, checks, written,
+                record.read_back(path), text)
 
 
 @pytest.fixture(scope="module")
 def case(tmp_path_factory) -> Case:
-    return _record(tmp_path_factory.mktemp("rrd") / f"{SCENARIO}.rrd", ("mujoco",))
+    return record_case(tmp_path_factory.mktemp("rrd") / f"{SCENARIO}.rrd", ("mujoco",))
 
 
-def _acceleration_points(model) -> dict[str, tuple[str, dict[str, float]]]:
-    """Entity suffix -> (body, weights over coordinate names), formed from the geometry."""
+def _acceleration_points(model) -> dict[str, dict[str, float]]:
+    """Entity suffix -> weights over coordinate names, formed from the geometry."""
     out = {}
     for body in model.bodies:
         heave = next(c.name for c in model.coordinates
@@ -126,8 +112,8 @@ def _acceleration_points(model) -> dict[str, tuple[str, dict[str, float]]]:
             places |= {p.name: model.evaluate(p.x, model.values)
                        for p in model.points if p.body == body.name}
         for where, x in places.items():
-            weights = {heave: 1.0} | ({pitch: x} if pitch is not None else {})
-            out[f"acceleration/{body.name}/{where}"] = (body.name, weights)
+            out[f"acceleration/{body.name}/{where}"] = {heave: 1.0} | (
+                {pitch: x} if pitch is not None else {})
     return out
 
 
@@ -142,16 +128,11 @@ def _expected_entities(case: Case) -> set[str]:
         root = f"/vehicle/{source}"
         out |= {root, f"{root}/road", f"{root}/elements", f"{root}/points", f"{root}/axles",
                 f"{root}/body", f"{root}/body/box"}
-    out |= {f"/errors/{s}/{e}" for s in signals for e in engines}
-    out |= {f"/matrices/{m}/{n}" for m in case.matrices for n in MATRIX_NAMES}
-    out |= {f"/matrix_errors/{m}/{n}" for m in case.matrices if m != "deformation"
-            for n in MATRIX_NAMES}
+    out |= {f"/errors/{q}/{e}" for q in model.coordinate_names for e in engines}
+    out |= {f"/errors/{q}/tolerance/{e}" for q in model.coordinate_names for e in engines}
+    out |= {f"/matrices/{m}/{n}" for m in case.matrices for n in [*MATRIX_NAMES, "values"]}
+    out |= {f"/matrix_errors/{m}/{n}" for m in engines for n in [*MATRIX_NAMES, "values"]}
     return out
-
-
-def _assert_close(name: str, actual: np.ndarray, expected: np.ndarray, rtol: float) -> None:
-    scale = max(float(np.abs(expected).max()), np.finfo(float).tiny)
-    np.testing.assert_allclose(actual, expected, rtol=0, atol=rtol * scale, err_msg=name)
 
 
 def _signal(response, weights: dict[str, float], field: str) -> np.ndarray:
@@ -171,8 +152,7 @@ def test_crosscheck_recording_is_written(case):
 def test_crosscheck_recording_passes_rerun_verify(case):
     cli = Path(sys.executable).with_name("rerun")
     command = str(cli) if cli.exists() else shutil.which("rerun")
-    if command is None:
-        pytest.skip("the rerun command is not installed")
+    assert command is not None, "the rerun command ships with rerun-sdk"
     done = subprocess.run([command, "rrd", "verify", str(case.info.path)], capture_output=True,
                           text=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -189,45 +169,69 @@ def test_crosscheck_recording_holds_every_expected_entity(case):
 
 
 # -- the series -------------------------------------------------------------------------------
+def test_display_units_read_between_one_and_a_thousand():
+    assert display_unit("m", 0.05) == record.signals.DisplayUnit("mm", 1e3)
+    assert display_unit("m", 8e-5) == record.signals.DisplayUnit("um", 1e6)
+    assert display_unit("m/s^2", 81.0) == record.signals.DisplayUnit("m/s^2", 1.0)
+    assert display_unit("rad", 0.0) == record.signals.DisplayUnit("rad", 1.0)
+    for peak in (3e-13, 2e-7, 0.9, 1.0, 999.0, 4e4):
+        unit = display_unit("m", peak)
+        assert 1.0 <= unit.factor * peak < 1000.0, (peak, unit)
+
+
 def test_crosscheck_coordinates_and_inputs_read_back_exactly(case):
     for source, response in case.responses.items():
         for j, q in enumerate(response.coordinates):
             series = case.contents.series[f"/timeseries/{q}/{source}"]
-            np.testing.assert_allclose(series.t, response.t, rtol=0, atol=TIME_ATOL,
-                                       err_msg=f"{source} {q} time")
-            np.testing.assert_array_equal(series.values, response.q[:, j],
+            assert_close(f"{source} {q} time", series.t, response.t, TIME)
+            peak = max(np.abs(r.q[:, j]).max() for r in case.responses.values())
+            unit = case.model.coordinates[j].unit
+            assert (series.unit, series.factor) == dataclasses.astuple(display_unit(unit, peak))
+            np.testing.assert_array_equal(series.values, series.factor * response.q[:, j],
                                           err_msg=f"{source} {q}")
         for k, u in enumerate(response.inputs):
             series = case.contents.series[f"/inputs/{u}/{source}"]
-            np.testing.assert_array_equal(series.values, response.u[:, k],
+            assert series.unit == "mm" and series.factor == 1e3  # a 50 mm bump
+            np.testing.assert_array_equal(series.values, 1e3 * response.u[:, k],
                                           err_msg=f"{source} {u}")
 
 
 def test_crosscheck_body_accelerations_read_back(case):
     points = _acceleration_points(case.model)
     assert {"acceleration/body/cg", "acceleration/body/body_front",
-            "acceleration/body/body_rear"} <= set(points)
+            "acceleration/body/body_rear", "acceleration/front_axle/cg"} <= set(points)
     for source, response in case.responses.items():
-        for suffix, (_body, weights) in points.items():
+        for suffix, weights in points.items():
             series = case.contents.series[f"/timeseries/{suffix}/{source}"]
-            _assert_close(f"{source} {suffix}", series.values,
-                          _signal(response, weights, "qdd"), DERIVED_RTOL)
+            assert_close(f"{source} {suffix}", series.values / series.factor,
+                         _signal(response, weights, "qdd"), DERIVED)
 
 
-def test_crosscheck_errors_are_engine_minus_reference_on_its_grid(case):
+def test_crosscheck_errors_are_the_comparisons_on_the_reference_grid(case):
     ref = case.responses["linear"]
-    signals = {q: ({q: 1.0}, "q") for q in case.model.coordinate_names}
-    signals |= {s: (w, "qdd") for s, (_b, w) in _acceleration_points(case.model).items()}
-    for source, response in case.responses.items():
-        if source == "linear":
-            continue
+    for c in case.comparisons:
+        response = case.responses[c.source]
         assert len(response.t) < len(ref.t)  # the fake engine's grid is coarser
-        for name, (weights, field) in signals.items():
-            series = case.contents.series[f"/errors/{name}/{source}"]
-            np.testing.assert_allclose(series.t, ref.t, rtol=0, atol=TIME_ATOL)
-            expected = (np.interp(ref.t, response.t, _signal(response, weights, field))
-                        - _signal(ref, weights, field))
-            _assert_close(f"{source} - linear, {name}", series.values, expected, DERIVED_RTOL)
+        for j, q in enumerate(ref.coordinates):
+            series = case.contents.series[f"/errors/{q}/{c.source}"]
+            assert_close(f"{c.source} {q} error time", series.t, ref.t, TIME)
+            np.testing.assert_array_equal(series.values, series.factor * c.error[:, j])
+            # and the comparison's error is engine - reference, formed here independently
+            expected = np.interp(ref.t, response.t, response.q[:, j]) - ref.q[:, j]
+            assert_close(f"{c.source} - linear, {q}", series.values / series.factor,
+                         expected, DERIVED)
+            assert 1.0 <= np.abs(series.values).max() < 1000.0, series.unit
+
+
+def test_crosscheck_tolerance_lines_are_the_bound_on_the_error(case):
+    for c in case.comparisons:
+        for j, q in enumerate(c.t is not None and case.model.coordinate_names):
+            lines = case.contents.series[f"/errors/{q}/tolerance/{c.source}"]
+            error = case.contents.series[f"/errors/{q}/{c.source}"]
+            bound = c.tolerance.value * np.abs(case.responses["linear"].q[:, j]).max()
+            assert lines.unit == error.unit
+            assert_close(f"{c.source} {q} tolerance", lines.values / lines.factor,
+                         np.array([[bound, -bound], [bound, -bound]]), DERIVED)
 
 
 def test_crosscheck_animation_is_decimated_to_100_hz(case):
@@ -240,43 +244,66 @@ def test_crosscheck_animation_is_decimated_to_100_hz(case):
             assert case.contents.rows[f"/vehicle/{source}/{part}"] == frames, part
 
 
-def test_road_surface_passes_through_every_contact_point(case):
+# -- the 3D drawing ---------------------------------------------------------------------------
+def test_road_surface_passes_through_every_contact_point_drawn_front_forward(case):
     model, response = case.model, case.responses["linear"]
-    frames = record._frames(response.t)
+    at = vehicle.frames(response.t)
     xk = [model.evaluate(i.x, model.values) for i in model.inputs]
     for speed in (10.0, None):
-        road = record._road(model, response, frames, 5.0, speed)
+        road = vehicle.road_surface(model, response, at, 5.0, speed)
         for k, x in enumerate(xk):
-            column = int(np.flatnonzero(road[0, :, 0] == x)[0])
-            _assert_close(f"road at {model.inputs[k].name}, speed {speed}", road[:, column, 2],
-                          5.0 * response.u[frames, k], DERIVED_RTOL)
+            column = int(np.flatnonzero(road[0, :, 0] == -x)[0])  # drawn x = -model x
+            assert_close(f"road at {model.inputs[k].name}, speed {speed}", road[:, column, 2],
+                         5.0 * response.u[at, k], DERIVED)
+    front, rear = (-model.evaluate(i.x, model.values) for i in model.inputs)  # u1, u2
+    assert front > 0 > rear  # u1 is the front wheel: x points to the front in the drawing
+    assert vehicle.view_span(model) == (rear, front)
+
+
+def test_pitch_rotation_raises_the_rear_for_positive_pitch():
+    x, y, z, w = vehicle.pitch_quaternion(np.array([0.1]))[0]
+    rear = np.array([-1.0, 0.0, 0.0])  # drawn x of a point 1 m behind the centre
+    u = np.array([x, y, z])
+    rotated = rear + 2 * w * np.cross(u, rear) + 2 * np.cross(u, np.cross(u, rear))
+    assert rotated[2] > 0, "positive pitch (the paper's sign) must raise the rear"
+    assert_close("rise of a point 1 m behind", rotated[2], np.sin(np.arctan(0.1)), DERIVED)
 
 
 # -- matrices, text, properties, layout -------------------------------------------------------
 def test_crosscheck_matrices_and_error_heatmaps_read_back(case):
-    ref = case.matrices["deformation"]
     for source, mats in case.matrices.items():
         for name in MATRIX_NAMES:
             np.testing.assert_array_equal(case.contents.tensors[f"/matrices/{source}/{name}"],
                                           mats.matrix(name), err_msg=f"{source} {name}")
-            if source == "deformation":
-                continue
-            expected = (np.abs(mats.matrix(name) - ref.matrix(name))
-                        / np.abs(ref.matrix(name)).max())
-            np.testing.assert_allclose(case.contents.tensors[f"/matrix_errors/{source}/{name}"],
-                                       expected, rtol=TENSOR_RTOL, atol=0,
-                                       err_msg=f"{source} {name} error")
-    assert case.contents.tensors["/matrix_errors/mujoco/K"].max() == pytest.approx(1e-3)
+        assert f"{mats.matrix('S')[0, 0]:.4g}" in case.contents.texts[f"/matrices/{source}/values"]
+    for c in case.matrix_checks:
+        for name in MATRIX_NAMES:
+            shown = case.contents.tensors[f"/matrix_errors/{c.source}/{name}"]
+            with np.errstate(divide="ignore"):
+                want = np.maximum(np.log10(c.entry_errors[name]), ERROR_LOG_FLOOR)
+            np.testing.assert_array_equal(shown, want, err_msg=f"{c.source} {name}")
+    k_error = case.contents.tensors["/matrix_errors/mujoco/K"]
+    assert_close("largest K error of the fake mujoco", 10 ** k_error.max(), 1e-3, DERIVED)
+    assert k_error.min() == ERROR_LOG_FLOOR  # K's zero entries are exact
 
 
-def test_crosscheck_report_holds_verdicts_and_modal_table(case):
+def test_crosscheck_report_holds_coherent_verdicts_and_modal_table(case):
     text = case.contents.texts["/report"]
     assert text.startswith(case.report_text)
-    assert "| mujoco | linear |" in text and "**pass**" in text
+    assert "| mujoco | linear | foh-exact/1 | 0.002 |" in text and "**pass**" in text
+    assert "1.0e-03" in text  # the matrix comparison's K error, read from the check
     table = modes(case.matrices["deformation"])
     for mode in table.modes:
-        assert f"{mode.frequency_hz:.4f} / {mode.damping_ratio:.4f}" in text
+        assert f"{mode.frequency_hz:.3f} / {mode.damping_ratio:.3f}" in text
+    assert "|lambda|/2pi" in text and "undamped frequency" not in text
     assert f"x{record.DEFAULT_VERTICAL_SCALE:g}" in text
+
+
+def test_informative_rows_carry_no_verdict(tmp_path):
+    case = record_case(tmp_path / "three.rrd", ("mujoco", "exudyn"))
+    row = next(line for line in case.contents.texts["/report"].splitlines()
+               if line.startswith("| exudyn | mujoco |"))
+    assert "informative" in row and "pass" not in row
 
 
 def test_crosscheck_properties_say_what_produced_the_file(case):
@@ -286,27 +313,34 @@ def test_crosscheck_properties_say_what_produced_the_file(case):
     assert run["git_commit"] == "0123456789abcdef"
     assert run["versions.mujoco"] == "4.0.1"
     assert run["parameters.m3"] == 650.0
+    assert run["model.origin"] == "harness/model/vehicles/x.toml"
     assert run["seeds"] == 8608.0  # a one-element list comes back unwrapped
-    assert run["empty"] == "[]" and "nothing" not in run  # None is left out (see _flatten)
+    assert run["empty"] == "[]" and "nothing" not in run  # None is left out (see flatten)
     assert props["recorder"]["rerun_version"].startswith("0.41")
     assert props["recorder"]["response_sources"] == list(case.responses)
     assert props["scenario"]["speed_m_s"] == 10.0
     assert '"run_id": "test-run-0001"' in case.contents.texts["/provenance"]
 
 
-def test_crosscheck_blueprint_lays_out_every_view(case):
+def test_crosscheck_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
     want = {"/vehicle", "/report", "/provenance", "/inputs/u1", "/timeseries/q1", "/errors/q1",
             "/timeseries/acceleration/body/cg", "/matrices/deformation/M",
-            "/matrix_errors/mujoco/H"}
+            "/matrices/deformation/values", "/matrix_errors/mujoco/H",
+            "/matrix_errors/mujoco/values"}
     want |= {f"/vehicle/{s}" for s in case.responses}
     assert want <= origins, sorted(want - origins)
+    names = case.contents.view_names
+    assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
+    assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
+    assert sum(n.startswith("ERROR of mujoco: log10(|K - K_deformation|") for n in names) == 1
+    assert "K of mujoco, blue < 0 < yellow" in names
 
 
 # -- whatever sources exist -------------------------------------------------------------------
 @pytest.mark.parametrize("sources", [(), ("mujoco", "exudyn")], ids=["reference-only", "three"])
 def test_crosscheck_records_whatever_sources_exist(tmp_path, sources):
-    case = _record(tmp_path / "run.rrd", sources)
+    case = record_case(tmp_path / "run.rrd", sources)
     missing = _expected_entities(case) - case.contents.entity_paths
     assert not missing, sorted(missing)
     extra = {p for p in case.contents.entity_paths
@@ -321,11 +355,15 @@ def test_crosscheck_records_whatever_sources_exist(tmp_path, sources):
 def test_bad_input_is_refused(tmp_path):
     model = load_vehicle()
     common = dict(scenario_name="x", scenario_info={}, model=model, comparisons=[],
-                  matrices={}, modal={}, report_text="", properties={})
+                  matrices={}, matrix_checks=[], modal={}, report_text="", properties={})
     with pytest.raises(BadInput, match="no response"):
         record.record_scenario(tmp_path / "a.rrd", responses={}, **common)
-    response = exact_response(assemble(model), Excitation.zero(model.input_names),
-                              t_end=0.01, dt=1e-3)
+    response = exact_response(assemble(model), _zero(model), t_end=0.01, dt=1e-3)
     with pytest.raises(BadInput, match="vertical_scale"):
         record.record_scenario(tmp_path / "b.rrd", responses={"linear": response},
                                vertical_scale=0.0, **common)
+
+
+def _zero(model):
+    from harness.inputs.excitation import Excitation
+    return Excitation.zero(model.input_names)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -28,6 +29,7 @@ __all__ = [
     "compare_matrices",
     "compare_modes",
     "compare_responses",
+    "entry_errors",
     "relative_error",
 ]
 
@@ -93,10 +95,17 @@ def relative_error(a: np.ndarray, b: np.ndarray) -> float:
 
     A zero reference compares absolutely.
     """
+    errors = entry_errors(a, b)
+    return float(errors.max()) if errors.size else 0.0
+
+
+def entry_errors(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``|a - b| / max|b|`` entry by entry (``relative_error`` is its maximum), read-only."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     scale = np.abs(b).max() if b.size else 0.0
-    diff = np.abs(a - b).max() if b.size else 0.0
-    return float(diff / scale) if scale > 0 else float(diff)
+    out = np.abs(a - b) / (scale if scale > 0 else 1.0)
+    out.setflags(write=False)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,6 +118,9 @@ class MatrixComparison:
     tolerance: Tolerance
     verdict: Verdict
     message: str = ""
+    #: Entry by entry ``|A - A_ref| / max|A_ref|`` of each matrix (``errors`` is its maximum),
+    #: for the sinks to draw; empty when the matrices cannot be compared.
+    entry_errors: Mapping[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     @property
     def worst(self) -> float:
@@ -126,13 +138,14 @@ def compare_matrices(candidate: Matrices, reference: Matrices,
     if (candidate.coordinates, candidate.inputs) != (reference.coordinates, reference.inputs):
         return MatrixComparison(candidate.source, reference.source, {}, tolerance,
                                 Verdict.ERROR, "coordinates or inputs differ")
-    errors = {name: relative_error(candidate.matrix(name), reference.matrix(name))
-              for name in MATRIX_NAMES}
+    entries = {name: entry_errors(candidate.matrix(name), reference.matrix(name))
+               for name in MATRIX_NAMES}
+    errors = {name: float(e.max()) if e.size else 0.0 for name, e in entries.items()}
     finite = all(np.isfinite(v) for v in errors.values())
     ok = finite and max(errors.values()) <= tolerance.value
     verdict = Verdict.PASS if ok else (Verdict.FAIL if finite else Verdict.ERROR)
     return MatrixComparison(candidate.source, reference.source, errors, tolerance, verdict,
-                            "" if finite else "non-finite matrix entries")
+                            "" if finite else "non-finite matrix entries", entries)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -234,6 +247,11 @@ class ResponseComparison:
     tolerance: Tolerance | None
     verdict: Verdict
     message: str = ""
+    #: The reference's time grid [s], shape (nt,), and ``candidate - reference`` on it per
+    #: coordinate (candidate interpolated linearly), shape (nt, n) [m or rad]: what the metrics
+    #: were computed from, kept for the sinks to draw. None for a non-finite response.
+    t: np.ndarray | None = None
+    error: np.ndarray | None = None
 
     @property
     def worst(self) -> float:
@@ -259,15 +277,18 @@ def compare_responses(scenario: str, candidate: Response, reference: Response,
         return ResponseComparison(scenario, candidate.source, reference.source,
                                   candidate.integrator, candidate.dt, (), tolerance,
                                   Verdict.ERROR, "non-finite response")
-    metrics = []
+    metrics, errors = [], []
     for j, name in enumerate(reference.coordinates):
         x = np.interp(reference.t, candidate.t, candidate.q[:, j])
         metrics.append(signal_metrics(name, reference.t, x, reference.q[:, j]))
+        errors.append(x - reference.q[:, j])
     worst = max(m.peak_normalised_error for m in metrics)
     ok = tolerance is None or worst <= tolerance.value
+    error = np.column_stack(errors) if errors else np.zeros((len(reference.t), 0))
+    error.setflags(write=False)
     return ResponseComparison(scenario, candidate.source, reference.source,
                               candidate.integrator, candidate.dt, tuple(metrics), tolerance,
-                              Verdict.PASS if ok else Verdict.FAIL)
+                              Verdict.PASS if ok else Verdict.FAIL, "", reference.t, error)
 
 
 # -- time-response tolerances ---------------------------------------------------------------

@@ -82,7 +82,8 @@ def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Fai
             info = record.record_scenario(
                 path, scenario_name=s.name, scenario_info=s.definition, model=result.model,
                 responses=s.responses, comparisons=s.comparisons + s.cross,
-                matrices=result.matrices, modal=result.modal,
+                matrices=result.matrices, matrix_checks=result.matrix_checks,
+                modal=result.modal,
                 report_text=_report_text(result, s), properties=_properties(result, s))
             infos.append({"file": path.name, "bytes": info.bytes, "seconds": info.seconds})
         except Exception as exc:  # noqa: BLE001 - the report must still be written

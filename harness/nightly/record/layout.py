@@ -1,0 +1,161 @@
+"""The default blueprint of a recording: what ``rerun FILE.rrd`` shows when it opens.
+
+Tabs: Overview, Coordinates, Accelerations, Errors, Road inputs, Vehicle, Matrices, Matrix
+errors, Report (few views per tab: the viewer labels its y axis in steps of a power of ten,
+and a short plot shows only "0"). The
+side panels start collapsed (the views get the whole window; a click on the panel buttons at
+the top right opens them), legends sit in the top-right corner (the bumps are at the start of
+each scenario), every view title names its quantity and unit, and error views are titled as
+errors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+import rerun as rr
+import rerun.blueprint as rrb
+
+from harness.equations.matrices import MATRIX_NAMES
+from harness.model.description import Model
+from harness.nightly.record.signals import Signal, join
+from harness.nightly.record.vehicle import BODY_HEIGHT, view_span
+
+__all__ = ["TIMELINE", "Layout", "without_properties"]
+
+#: The timeline: simulation time as a duration.
+TIMELINE = "sim_time"
+_LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)
+#: Colour maps of the heatmaps: diverging for signed entries (zero in the middle of a
+#: symmetric range), sequential for log10 errors.
+_SIGNED = rr.components.Colormap.CyanToYellow
+_ERROR = rr.components.Colormap.Viridis
+
+
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """What the blueprint shows.
+
+    Parameters
+    ----------
+    model : Model
+    responses : tuple of str
+        Response sources recorded, the reference first.
+    matrix_sources : tuple of str
+        Matrix sources recorded, the reference first.
+    reference, matrix_reference : str
+    signals : tuple of Signal
+    error_units : mapping of str to str
+        Display unit of each ``/errors/{q}`` view that has data.
+    units : mapping of str to str
+        Display unit of each ``/timeseries/...`` and ``/inputs/{u}`` view.
+    scale : float
+        Vertical exaggeration of the 3D views [-].
+    """
+
+    model: Model
+    responses: tuple[str, ...]
+    matrix_sources: tuple[str, ...]
+    reference: str
+    matrix_reference: str
+    signals: tuple[Signal, ...]
+    error_units: Mapping[str, str]
+    units: Mapping[str, str]
+    scale: float
+
+    def blueprint(self) -> rrb.Blueprint:
+        """The tabs, with the blueprint and selection panels collapsed."""
+        tabs = [self._overview(),
+                rrb.Grid(*[self._series(s) for s in self.signals if s.field == "q"],
+                         name="Coordinates"),
+                rrb.Grid(*[self._series(s) for s in self.signals if s.field == "qdd"],
+                         name="Accelerations")]
+        if self.error_units:
+            tabs.append(rrb.Grid(*self._error_views(), name=f"Errors vs {self.reference}"))
+        tabs += [rrb.Grid(*[rrb.TimeSeriesView(
+                     origin=join("inputs", i.name), plot_legend=_LEGEND,
+                     name=f"road input {i.name} {i.description or ''} "
+                          f"[{self.units.get(join('inputs', i.name), 'm')}]")
+                     for i in self.model.inputs], name="Road inputs"),
+                 self._vehicle(), *self._matrix_tabs(),
+                 rrb.Horizontal(rrb.TextDocumentView(origin="/report", name="Report"),
+                                rrb.TextDocumentView(origin="/provenance", name="Provenance"),
+                                column_shares=[3, 2], name="Report")]
+        return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=0),
+                             rrb.BlueprintPanel(state=rrb.PanelState.Collapsed),
+                             rrb.SelectionPanel(state=rrb.PanelState.Collapsed),
+                             rrb.TimePanel(timeline=TIMELINE, state=rrb.PanelState.Collapsed))
+
+    def _series(self, signal: Signal) -> rrb.TimeSeriesView:
+        unit = self.units.get(signal.path, signal.unit)
+        return rrb.TimeSeriesView(origin=signal.path, plot_legend=_LEGEND,
+                                  name=f"{signal.label} [{unit}]")
+
+    def _error_views(self) -> list[rrb.TimeSeriesView]:
+        out = []
+        for s in self.signals:
+            path = s.path.replace("/timeseries", "/errors", 1)
+            if path in self.error_units:
+                out.append(rrb.TimeSeriesView(
+                    origin=path, plot_legend=_LEGEND,
+                    name=f"ERROR of {s.label} vs {self.reference} [{self.error_units[path]}]"))
+        return out
+
+    def _eye(self) -> rrb.EyeControls3D:
+        """From the vehicle's right side (-y), a little above, framing the wheelbase."""
+        rear, front = view_span(self.model)
+        mid, span = (rear + front) / 2, front - rear + 2.0
+        return rrb.EyeControls3D(position=[mid, -0.95 * span, 0.55 * BODY_HEIGHT + 0.15 * span],
+                                 look_target=[mid, 0.0, 0.55 * BODY_HEIGHT],
+                                 eye_up=[0.0, 0.0, 1.0])
+
+    def _vehicle_views(self) -> list[rrb.Spatial3DView]:
+        return [rrb.Spatial3DView(origin=join("vehicle", s), eye_controls=self._eye(),
+                                  name=f"{s}: 3D, x to the front, vertical x{self.scale:g}")
+                for s in self.responses]
+
+    def _overview(self) -> rrb.Vertical:
+        accel = [s for s in self.signals if s.field == "qdd"]
+        lower = [self._series(accel[0] if accel else self.signals[0])]
+        errors = self._error_views()
+        if errors:
+            lower.append(errors[0])
+        lower.append(rrb.TextDocumentView(origin="/report", name="Report"))
+        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), rrb.Horizontal(*lower),
+                            row_shares=[1, 1], name="Overview")
+
+    def _vehicle(self) -> rrb.Vertical:
+        overlaid = rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
+                                     name=f"all sources overlaid: 3D, x to the front, "
+                                          f"vertical x{self.scale:g}")
+        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), overlaid, name="Vehicle")
+
+    def _matrix_tabs(self) -> list[rrb.Tabs]:
+        def heatmaps(root: str, source: str, title: str, colormap,
+                     name: str | None = None) -> rrb.Grid:
+            mapping = rrb.TensorScalarMapping(colormap=colormap)
+            return rrb.Grid(*[rrb.TensorView(origin=join(root, source, n), scalar_mapping=mapping,
+                                             name=title.format(n=n, s=source))
+                              for n in MATRIX_NAMES], grid_columns=3, name=name)
+
+        tabs = [rrb.Tabs(*[rrb.Horizontal(
+            rrb.TextDocumentView(origin=join("matrices", s, "values"), name=f"{s}: values"),
+            heatmaps("matrices", s, "{n} of {s}, blue < 0 < yellow", _SIGNED),
+            column_shares=[2, 3], name=s) for s in self.matrix_sources], name="Matrices")]
+        others = [s for s in self.matrix_sources if s != self.matrix_reference]
+        if others and self.matrix_reference in self.matrix_sources:
+            ref = self.matrix_reference
+            title = f"ERROR of {{s}}: log10(|{{n}} - {{n}}_{ref}| / max|{{n}}_{ref}|)"
+            tabs.append(rrb.Tabs(*[rrb.Horizontal(
+                rrb.TextDocumentView(origin=join("matrix_errors", s, "values"),
+                                     name=f"ERROR of {s}: values"),
+                heatmaps("matrix_errors", s, title, _ERROR), column_shares=[2, 3], name=s)
+                for s in others], name=f"Matrix errors vs {ref}"))
+        return tabs
+
+
+def without_properties(items) -> frozenset[str]:
+    """Entity paths, recording properties left out."""
+    return frozenset(e for e in items if not e.startswith("/__properties"))
+

@@ -1,0 +1,89 @@
+"""Recording properties: what produced a recording, as rerun properties and as markdown.
+
+Each group (``crosscheck``, ``scenario``, ``recorder``) is one recording property whose nested
+mappings are flattened to dotted field names. rerun 0.41's viewer opens a local file through
+its catalog server, which turns every ``.`` of a field name into ``_`` and merges the fields
+of all groups into one schema: two names that become equal there (``model.origin`` in one
+group, ``model_origin`` in another) make the file open as an empty viewer. ``catalog_clashes``
+finds them, and the recorder refuses to write such a file.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+
+import numpy as np
+import rerun as rr
+
+__all__ = ["catalog_clashes", "flatten", "log_properties", "provenance_markdown"]
+
+
+def flatten(values: Mapping, prefix: str = "") -> dict[str, object]:
+    """Nested mappings to dotted names; values rerun cannot hold become JSON text.
+
+    None is left out (rerun fixes a field's type process-wide: None would clash with
+    numbers), numbers become float (one numeric type per field name, for the same reason).
+    """
+    out: dict[str, object] = {}
+    for key, value in values.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, np.generic):
+            value = value.item()
+        if value is None:
+            continue
+        if isinstance(value, Mapping):
+            out.update(flatten(value, f"{name}."))
+        elif isinstance(value, bool | str):
+            out[name] = value
+        elif isinstance(value, int | float):
+            out[name] = float(value)
+        elif (isinstance(value, list | tuple) and value
+              and all(isinstance(v, str) for v in value)):
+            out[name] = list(value)
+        elif (isinstance(value, list | tuple) and value
+              and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)):
+            out[name] = [float(v) for v in value]
+        else:
+            out[name] = json.dumps(value, default=str)
+    return out
+
+
+def catalog_clashes(groups: Mapping[str, Mapping[str, object]]) -> list[str]:
+    """Field names of flattened groups that the viewer's catalog would merge into one.
+
+    Returns one line per catalog name that two different field names map to (``.`` -> ``_``),
+    naming each ``group:field``; empty when the file opens.
+    """
+    seen: dict[str, set[str]] = {}
+    where: dict[str, list[str]] = {}
+    for group, fields in groups.items():
+        for name in fields:
+            key = name.replace(".", "_")
+            seen.setdefault(key, set()).add(name)
+            where.setdefault(key, []).append(f"{group}:{name}")
+    return [f"{key}: {', '.join(where[key])}" for key in sorted(seen) if len(seen[key]) > 1]
+
+
+def log_properties(rec: rr.RecordingStream, groups: Mapping[str, Mapping]) -> None:
+    """Each group as one recording property of flattened fields.
+
+    Raises
+    ------
+    ValueError
+        If two field names clash in the viewer's catalog (see ``catalog_clashes``).
+    """
+    flat = {name: flatten(values) for name, values in groups.items()}
+    clashes = catalog_clashes(flat)
+    if clashes:
+        raise ValueError("recording properties the viewer cannot open (its catalog maps '.' "
+                         "to '_'): " + "; ".join(clashes))
+    for name, fields in flat.items():
+        if fields:
+            rec.send_property(name, rr.AnyValues(**fields))
+
+
+def provenance_markdown(groups: Mapping[str, Mapping]) -> str:
+    """Every property group as one JSON block, for the Provenance view."""
+    body = json.dumps(dict(groups), indent=2, default=str, sort_keys=True)
+    return f"# What produced this recording\n\n```json\n{body}\n```\n"

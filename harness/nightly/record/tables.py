@@ -1,0 +1,104 @@
+"""The markdown of a recording's Report and Matrices views, read from the comparison results.
+
+Nothing here computes a metric: verdicts, errors and tolerances come from the comparisons
+(``ResponseComparison``, ``MatrixComparison``), modes from the ``ModalTable`` s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from harness.analysis.linear import ModalTable
+from harness.check.compare import MatrixComparison, ResponseComparison
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+
+__all__ = ["matrix_values", "report_markdown"]
+
+
+def report_markdown(*, scenario: str, report_text: str,
+                    comparisons: Sequence[ResponseComparison],
+                    matrix_checks: Sequence[MatrixComparison],
+                    modal: Mapping[str, ModalTable], scale: float) -> str:
+    """The Report view: the caller's text, then verdicts, matrix errors and modes."""
+    parts = [report_text.rstrip(), "", f"## Recording of `{scenario}`", "",
+             f"3D views: x to the front, vertical motion exaggerated **x{scale:g}**, drawing "
+             "heights nominal. Errors are `engine - reference` on the reference's grid, in the "
+             "unit each view names; click `+tolerance` / `-tolerance` in a legend to show the "
+             "engine's bound (tolerance x the reference's peak).", ""]
+    parts += _verdict_table(comparisons)
+    parts += _matrix_table(matrix_checks)
+    parts += _modal_table(modal)
+    return "\n".join(parts) + "\n"
+
+
+def _verdict_table(comparisons: Sequence[ResponseComparison]) -> list[str]:
+    rows = ["### Time responses", ""]
+    if not comparisons:
+        return [*rows, "(no engine response)", ""]
+    rows += ["| source | reference | integrator | dt [s] | worst peak-norm. error | tolerance "
+             "| verdict |", "|---|---|---|---|---|---|---|"]
+    for c in comparisons:
+        if c.tolerance is None:
+            tol, verdict = "none (informative)", "-"
+        else:
+            tol, verdict = f"{c.tolerance.value:.2e}", f"**{c.verdict.value}**"
+        note = f" ({c.message})" if c.message else ""
+        rows.append(f"| {c.source} | {c.reference} | {c.integrator} | {c.dt:g} | "
+                    f"{c.worst:.2e} | {tol} | {verdict}{note} |")
+    return [*rows, ""]
+
+
+def _matrix_table(checks: Sequence[MatrixComparison]) -> list[str]:
+    if not checks:
+        return []
+    rows = [f"### Matrices: max|A - A_ref| / max|A_ref|, reference `{checks[0].reference}`", "",
+            "| source | " + " | ".join(MATRIX_NAMES) + " | tolerance | verdict |",
+            "|---|" + "---|" * (len(MATRIX_NAMES) + 2)]
+    for c in checks:
+        cells = " | ".join(f"{c.errors[n]:.1e}" if n in c.errors else "n/a"
+                           for n in MATRIX_NAMES)
+        note = f" ({c.message})" if c.message else ""
+        rows.append(f"| {c.source} | {cells} | {c.tolerance.value:.0e} | "
+                    f"**{c.verdict.value}**{note} |")
+    return [*rows, ""]
+
+
+def _modal_table(modal: Mapping[str, ModalTable]) -> list[str]:
+    if not modal:
+        return []
+    sources = list(modal)
+    rows = ["### Modes of the damped system: |lambda|/2pi [Hz] / damping ratio [-]", "",
+            "| mode | dominant coordinate | " + " | ".join(sources) + " |",
+            "|---|---|" + "---|" * len(sources)]
+    first = modal[sources[0]]
+    count = max(len(t.modes) for t in modal.values())
+    for k in range(count):
+        dominant = ""
+        if k < len(first.modes):
+            dominant = first.coordinates[int(np.argmax(np.abs(first.modes[k].shape)))]
+        cells = [f"{modal[s].modes[k].frequency_hz:.3f} / {modal[s].modes[k].damping_ratio:.3f}"
+                 if k < len(modal[s].modes) else "-" for s in sources]
+        rows.append(f"| {k + 1} | {dominant} | " + " | ".join(cells) + " |")
+    return [*rows, "", "|lambda|/2pi is the modulus of the damped eigenvalue; the damped "
+            "frequency Im(lambda)/2pi and the undamped frequencies of S v = w^2 M v differ "
+            "from it where the damping couples the modes.", ""]
+
+
+def matrix_values(title: str, matrices: Matrices, values: Mapping[str, np.ndarray],
+                  fmt: str = ".4g") -> str:
+    """Matrices shaped like ``matrices``' as markdown tables under ``title``.
+
+    ``values`` maps a matrix name (``M``...) to its entries; rows are the coordinates,
+    columns the coordinates (M, K, S) or the inputs (G, H).
+    """
+    parts = [f"# {title}", ""]
+    for name, value in values.items():
+        columns = matrices.coordinates if name in "MKS" else matrices.inputs
+        parts += [f"**{name}**", "", "| | " + " | ".join(columns) + " |",
+                  "|---|" + "---|" * len(columns)]
+        parts += [f"| {row} | " + " | ".join(f"{v + 0.0:{fmt}}" for v in value[i]) + " |"
+                  for i, row in enumerate(matrices.coordinates)]
+        parts.append("")
+    return "\n".join(parts) + "\n"

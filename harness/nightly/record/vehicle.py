@@ -1,0 +1,237 @@
+"""The 3D vehicle of one source over time: road, springs, axles, points, rigid bodies.
+
+Drawing frame: **x points to the front** (the direction of travel, as in ``mjcf/half_car.xml``),
+z up, y to the left: a model offset ``x`` (positive rearwards, the paper's convention) is drawn
+at ``-x``. The camera looks from the vehicle's right side (-y), so the vehicle drives to the
+right of the screen, as in MuJoCo's viewer of the MJCF. Drawing heights are nominal, not model
+data: road at 0, point-mass bodies (axles) at ``AXLE_HEIGHT``, rigid bodies at
+``BODY_HEIGHT``. Vertical motion is exaggerated by the recording's vertical scale.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import rerun as rr
+
+from harness.analysis.response import Response
+from harness.model.description import BodyKind, Model, Motion
+from harness.model.kinematics import point_motion
+from harness.nightly.record.signals import join
+
+__all__ = ["ANIMATION_RATE_HZ", "AXLE_HEIGHT", "BODY_HEIGHT", "drawable", "frames",
+           "log_vehicle", "pitch_quaternion", "road_surface", "view_span"]
+
+#: Largest frame rate of the 3D animation [1/s]: enough to follow wheel hop (~12 Hz) by eye,
+#: a tenth of the frames of a 1 kHz response.
+ANIMATION_RATE_HZ = 100.0
+#: Nominal drawing heights [m] (not model data): hubs of point-mass bodies and rigid bodies.
+AXLE_HEIGHT = 0.35
+BODY_HEIGHT = 0.9
+#: Drawing sizes [m]: box height and width of a rigid body, axle ball radius, road overhang
+#: beyond the outermost wheels (a wheelbase of road either side would shrink the vehicle).
+_BOX_HEIGHT = 0.35
+_BOX_WIDTH = 0.8
+_AXLE_RADIUS = 0.12
+_ROAD_OVERHANG = 1.0
+_ROAD_SAMPLES = 61
+_ZIGZAG_TURNS = 6
+_ZIGZAG_WIDTH = 0.06
+_ROAD_COLOUR = (128, 128, 128)
+
+
+def frames(t: np.ndarray) -> np.ndarray:
+    """Indices of the animation frames: every sample, decimated to <= ANIMATION_RATE_HZ."""
+    if len(t) < 2:
+        return np.arange(len(t))
+    step = float(t[1] - t[0])
+    stride = max(1, math.ceil(1.0 / (ANIMATION_RATE_HZ * step) - 1e-9))
+    return np.arange(0, len(t), stride)
+
+
+def view_span(model: Model) -> tuple[float, float]:
+    """Drawn x of the rearmost and the foremost wheel [m]."""
+    xs = [-model.evaluate(i.x, model.values) for i in model.inputs] or [0.0]
+    return min(xs), max(xs)
+
+
+class _Geometry:
+    """Where the model's points are drawn, per frame, for one response."""
+
+    def __init__(self, model: Model, response: Response, at: np.ndarray, scale: float) -> None:
+        self.model = model
+        self.scale = scale
+        index = {name: j for j, name in enumerate(response.coordinates)}
+        coords = {(c.body, c.motion): c.name for c in model.coordinates}
+        q = response.q[at]
+        self.heave = {b.name: q[:, index[coords[(b.name, Motion.HEAVE)]]] for b in model.bodies}
+        self.pitch = {b.name: (q[:, index[coords[(b.name, Motion.PITCH)]]]
+                               if b.kind is BodyKind.RIGID else None) for b in model.bodies}
+        u_index = {name: k for k, name in enumerate(response.inputs)}
+        self.u = {i.name: response.u[at, u_index[i.name]] for i in model.inputs}
+        self.input_x = {i.name: model.evaluate(i.x, model.values) for i in model.inputs}
+        self.body_x = {b.name: model.evaluate(b.x, model.values) for b in model.bodies}
+
+    def point(self, name: str) -> np.ndarray:
+        """Drawn positions of a point, shape (nframes, 3)."""
+        p = self.model.point(name)
+        offset = self.model.evaluate(p.x, self.model.values)
+        if p.input is not None:
+            x, z = self.input_x[p.input] + offset, self.scale * self.u[p.input]
+        else:
+            body = self.model.body(p.body)
+            x = self.body_x[body.name] + offset
+            base = BODY_HEIGHT if body.kind is BodyKind.RIGID else AXLE_HEIGHT
+            z = base + self.scale * point_motion(self.heave[body.name], offset,
+                                                 self.pitch[body.name])
+        out = np.zeros((len(z), 3))
+        out[:, 0], out[:, 2] = -x, z
+        return out
+
+
+def _zigzags(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Springs drawn from ``a`` to ``b`` (shape (..., 3)): straight ends, a zigzag between.
+
+    Returns shape (..., k, 3).
+    """
+    n = 2 * _ZIGZAG_TURNS
+    s = np.concatenate([[0.0], np.linspace(0.2, 0.8, n + 1), [1.0]])
+    pts = a[..., None, :] + s[:, None] * (b - a)[..., None, :]
+    k = np.arange(n + 1)
+    side = np.where((k == 0) | (k == n), 0.0, _ZIGZAG_WIDTH * (-1.0) ** (k + 1))
+    pts[..., 1:-1, 0] += side
+    return pts
+
+
+def road_surface(model: Model, response: Response, at: np.ndarray, scale: float,
+                 speed: float | None) -> np.ndarray:
+    """The road surface under the vehicle per frame, shape (nframes, k, 3), drawn x.
+
+    With a forward ``speed`` [m/s] the road point now at x passed (or will pass) wheel k at
+    ``t - (x - x_k) / v``: it is read from the nearest wheel whose history covers that time.
+    Without one it is the polyline through the contact points, flat fore and aft.
+    """
+    u_index = {name: k for k, name in enumerate(response.inputs)}
+    wheels = sorted((model.evaluate(i.x, model.values), u_index[i.name])
+                    for i in model.inputs if i.name in u_index)
+    xs_all = [x for x, _ in wheels] or [0.0]
+    x = np.union1d(np.linspace(min(xs_all) - _ROAD_OVERHANG, max(xs_all) + _ROAD_OVERHANG,
+                               _ROAD_SAMPLES), xs_all)  # through every contact point
+    t = response.t[at]
+    z = np.zeros((len(at), len(x)))
+    if wheels and speed is not None:
+        best = np.full(z.shape, np.inf)
+        for xk, k in wheels:
+            tau = t[:, None] - (x[None, :] - xk) / speed
+            covered = (tau >= response.t[0]) & (tau <= response.t[-1])
+            dist = np.where(covered, np.abs(x - xk)[None, :], np.inf)
+            take = dist < best
+            z = np.where(take, np.interp(tau, response.t, response.u[:, k]), z)
+            best = np.where(take, dist, best)
+    elif wheels:
+        xk = np.array([xw for xw, _ in wheels])
+        uk = response.u[at][:, [k for _, k in wheels]]
+        z = np.stack([np.interp(x, xk, row) for row in uk])
+    out = np.zeros((len(at), len(x), 3))
+    out[:, :, 0] = -x[None, :]
+    out[:, :, 2] = scale * z
+    return out
+
+
+def drawable(model: Model, response: Response) -> bool:
+    """Whether ``response`` has every coordinate and input of ``model``."""
+    return (set(model.coordinate_names) <= set(response.coordinates)
+            and set(model.input_names) <= set(response.inputs))
+
+
+def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Response,
+                colour, scale: float, speed: float | None, written: set[str]) -> None:
+    """The vehicle of one source under ``/vehicle/{source}``, one frame per animation step."""
+    if not drawable(model, response):
+        return  # a source that lacks a coordinate or input cannot be drawn
+    at = frames(response.t)
+    geo = _Geometry(model, response, at, scale)
+    times = [rr.TimeColumn("sim_time", duration=response.t[at])]
+    nf = len(at)
+    root = join("vehicle", source)
+    for entity in ("/vehicle", root):
+        rec.log(entity, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        written.add(entity)
+
+    road = road_surface(model, response, at, scale, speed)
+    rec.send_columns(root + "/road", indexes=times,
+                     columns=rr.LineStrips3D.columns(strips=list(road)))
+    rec.log(root + "/road", rr.LineStrips3D.from_fields(colors=[_ROAD_COLOUR], radii=[0.012]),
+            static=True)
+    written.add(root + "/road")
+
+    if model.elements:
+        a = np.stack([geo.point(e.a) for e in model.elements], axis=1)  # (nf, ne, 3)
+        b = np.stack([geo.point(e.b) for e in model.elements], axis=1)
+        strips = _zigzags(a, b).reshape(nf * len(model.elements), -1, 3)
+        rec.send_columns(root + "/elements", indexes=times,
+                         columns=rr.LineStrips3D.columns(strips=list(strips))
+                         .partition([len(model.elements)] * nf))
+        rec.log(root + "/elements", rr.LineStrips3D.from_fields(colors=[colour], radii=[0.01]),
+                static=True)
+        written.add(root + "/elements")
+
+    if model.points:
+        pts = np.stack([geo.point(p.name) for p in model.points], axis=1)  # (nf, np, 3)
+        rec.send_columns(root + "/points", indexes=times,
+                         columns=rr.Points3D.columns(positions=pts.reshape(-1, 3))
+                         .partition([len(model.points)] * nf))
+        rec.log(root + "/points", rr.Points3D.from_fields(colors=[colour], radii=[0.03]),
+                static=True)
+        written.add(root + "/points")
+
+    axles = [b for b in model.bodies if b.kind is BodyKind.POINT_MASS]
+    if axles:
+        pos = np.zeros((nf, len(axles), 3))
+        for k, body in enumerate(axles):
+            pos[:, k, 0] = -geo.body_x[body.name]
+            pos[:, k, 2] = AXLE_HEIGHT + scale * geo.heave[body.name]
+        rec.send_columns(root + "/axles", indexes=times,
+                         columns=rr.Points3D.columns(positions=pos.reshape(-1, 3))
+                         .partition([len(axles)] * nf))
+        rec.log(root + "/axles", rr.Points3D.from_fields(
+            colors=[colour], radii=[_AXLE_RADIUS], labels=[b.name for b in axles],
+            show_labels=False), static=True)
+        written.add(root + "/axles")
+
+    for body in model.bodies:
+        if body.kind is BodyKind.RIGID:
+            _log_rigid_body(rec, model, root, body, geo, times, source, colour, scale, written)
+
+
+def pitch_quaternion(pitch: np.ndarray) -> np.ndarray:
+    """The drawn rotation of a body pitched by ``pitch`` [rad] (positive: rear up), xyzw.
+
+    A point at model offset x (drawn at X = -x) rises by x pitch = -X pitch; a rotation by
+    phi about +y moves it by -X sin(phi): phi = atan(pitch). Shape (n, 4).
+    """
+    phi = np.arctan(np.asarray(pitch, dtype=float))
+    zero = np.zeros_like(phi)
+    return np.column_stack([zero, np.sin(phi / 2), zero, np.cos(phi / 2)])
+
+
+def _log_rigid_body(rec, model: Model, root: str, body, geo: _Geometry, times, source: str,
+                    colour, scale: float, written: set[str]) -> None:
+    """A rigid body: a ``Transform3D`` per frame (heave and pitch) and a static box."""
+    entity = root + join(body.name)
+    translation = np.zeros((len(geo.heave[body.name]), 3))
+    translation[:, 0] = -geo.body_x[body.name]
+    translation[:, 2] = BODY_HEIGHT + scale * geo.heave[body.name]
+    quaternion = pitch_quaternion(scale * geo.pitch[body.name])
+    rec.send_columns(entity, indexes=times,
+                     columns=rr.Transform3D.columns(translation=translation,
+                                                    quaternion=quaternion))
+    xs = [-model.evaluate(p.x, model.values) for p in model.points if p.body == body.name]
+    xs = xs or [-0.5, 0.5]
+    lo, hi = min(xs) - 0.3, max(xs) + 0.3
+    rec.log(entity + "/box", rr.Boxes3D(
+        centers=[((lo + hi) / 2, 0.0, _BOX_HEIGHT / 2)],
+        half_sizes=[((hi - lo) / 2, _BOX_WIDTH / 2, _BOX_HEIGHT / 2)], colors=[colour],
+        labels=[f"{source} {body.name}"], show_labels=False), static=True)
+    written.update({entity, entity + "/box"})

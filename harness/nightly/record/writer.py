@@ -1,0 +1,335 @@
+"""``record_scenario``: one scenario's results as a ``.rrd`` file with its layout, no viewer.
+
+A sink: it draws what the result objects hold and computes no metric. Errors come from the
+comparisons (``ResponseComparison.error``, ``MatrixComparison.entry_errors``), verdicts and
+tolerances too. See the package docstring for the entity layout.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import uuid
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+
+from harness.analysis.linear import ModalTable
+from harness.analysis.response import Response
+from harness.check.compare import MatrixComparison, ResponseComparison
+from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.errors import BadInput
+from harness.model.description import Model
+from harness.nightly.record.layout import TIMELINE, Layout
+from harness.nightly.record.properties import log_properties, provenance_markdown
+from harness.nightly.record.signals import (
+    DisplayUnit,
+    Signal,
+    colour,
+    display_unit,
+    join,
+    signals,
+)
+from harness.nightly.record.tables import matrix_values, report_markdown
+from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, log_vehicle
+
+__all__ = ["APPLICATION_ID", "DEFAULT_VERTICAL_SCALE", "ERROR_LOG_FLOOR", "RecordingInfo",
+           "record_scenario"]
+
+#: The application id of every recording (the viewer groups recordings by it).
+APPLICATION_ID = "crosscheck"
+#: Default exaggeration of vertical motion in the 3D views [-]: a few centimetres of body
+#: motion against a 3 m wheelbase are invisible unscaled.
+DEFAULT_VERTICAL_SCALE = 5.0
+#: Line width of the reference's series [points]: wider than the engines' 1.5, so that it shows
+#: around an engine that agrees with it to the line width instead of vanishing beneath it.
+REFERENCE_WIDTH = 4.0
+#: Matrix error maps are drawn as log10 of the relative error; an exact entry (0) is drawn at
+#: this floor, just below float64's relative resolution (2.2e-16).
+ERROR_LOG_FLOOR = -16.0
+
+
+@dataclasses.dataclass(frozen=True)
+class RecordingInfo:
+    """What ``record_scenario`` wrote.
+
+    Parameters
+    ----------
+    path : Path
+        The ``.rrd`` file.
+    bytes : int
+        Its size [B].
+    seconds : float
+        Wall time to build and write it [s].
+    entity_paths : tuple of str
+        Every entity path logged, sorted (recording properties excluded).
+    recording_id : str
+        The recording id inside the file.
+    """
+
+    path: Path
+    bytes: int
+    seconds: float
+    entity_paths: tuple[str, ...]
+    recording_id: str
+
+
+@dataclasses.dataclass
+class _Writer:
+    """One open recording and what has been written to it."""
+
+    rec: rr.RecordingStream
+    order: Sequence[str]
+    written: set[str] = dataclasses.field(default_factory=set)
+
+    def scalars(self, entity: str, t: np.ndarray, values: np.ndarray, names: Sequence[str],
+                colours: Sequence, unit: DisplayUnit, *, widths: Sequence[float] = (1.5,),
+                visible: Sequence[bool] | None = None) -> None:
+        """A series (or several, ``values`` of shape (nt, k)) shown in ``unit``."""
+        shown = unit.factor * np.asarray(values, dtype=np.float64)
+        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=t)],
+                              columns=rr.Scalars.columns(scalars=shown))
+        self.rec.log(entity, rr.SeriesLines(colors=colours, names=names, widths=widths,
+                                            visible_series=visible), static=True)
+        self.rec.log(entity, rr.AnyValues(display_unit=unit.label,
+                                          display_factor=unit.factor), static=True)
+        self.written.add(entity)
+
+    def text(self, entity: str, text: str) -> None:
+        self.rec.log(entity, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN),
+                     static=True)
+        self.written.add(entity)
+
+    def tensor(self, entity: str, value: np.ndarray, dims: Sequence[str],
+               value_range: tuple[float, float]) -> None:
+        self.rec.log(entity, rr.Tensor(value, dim_names=dims, value_range=value_range),
+                     static=True)
+        self.written.add(entity)
+
+
+def _check(scenario_name: str, responses, vertical_scale: float, speed, scenario_info):
+    if not responses:
+        raise BadInput(f"record {scenario_name}: no response to record")
+    if not (math.isfinite(vertical_scale) and vertical_scale > 0):
+        raise BadInput(f"record {scenario_name}: vertical_scale must be finite and > 0, "
+                       f"got {vertical_scale!r}")
+    if speed is None and isinstance(scenario_info.get("speed_m_s"), int | float):
+        speed = float(scenario_info["speed_m_s"])
+    if speed is not None and not (math.isfinite(speed) and speed > 0):
+        raise BadInput(f"record {scenario_name}: speed must be finite and > 0 [m/s], "
+                       f"got {speed!r}")
+    return speed
+
+
+def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapping,
+                    model: Model, responses: Mapping[str, Response],
+                    comparisons: Sequence[ResponseComparison],
+                    matrices: Mapping[str, Matrices],
+                    matrix_checks: Sequence[MatrixComparison],
+                    modal: Mapping[str, ModalTable], report_text: str, properties: Mapping,
+                    reference: str = "linear", matrix_reference: str = "deformation",
+                    speed: float | None = None,
+                    vertical_scale: float = DEFAULT_VERTICAL_SCALE,
+                    recording_id: str | None = None) -> RecordingInfo:
+    """Write one scenario's recording to ``path`` with a default blueprint, no viewer.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.rrd`` file to write (its folder is created; an existing file is replaced).
+    scenario_name : str
+        Shown as the recording's name.
+    scenario_info : mapping
+        The scenario's definition (road, speed, duration, step...), JSON-like; recorded as
+        the property ``scenario``.
+    model : Model
+        The vehicle: coordinates, bodies and points give the signals and the 3D drawing.
+    responses : mapping of str to Response
+        By source; ``responses[reference]`` is the exact reference, the others engines. Any
+        set of sources, at least one.
+    comparisons : sequence of ResponseComparison
+        Of the responses: those against ``reference`` give the error views (their ``error``)
+        and the tolerance lines; all are rows of the Report's verdict table.
+    matrices : mapping of str to Matrices
+        By source, shown with their values and as signed heatmaps.
+    matrix_checks : sequence of MatrixComparison
+        Their comparisons: those against ``matrix_reference`` give the error heatmaps (their
+        ``entry_errors``); all are rows of the Report's matrix table.
+    modal : mapping of str to ModalTable
+        Modes by source, a table in ``/report``.
+    report_text : str
+        Markdown that opens ``/report``.
+    properties : mapping
+        What produced the file (run id, git commit, versions, parameters, seeds, scenario
+        definitions), JSON-like; recorded as the property ``crosscheck``.
+    reference, matrix_reference : str
+        The keys of the reference response and matrices.
+    speed : float or None
+        Forward speed [m/s]; when None, ``scenario_info["speed_m_s"]`` if present. With a
+        speed the 3D road is rebuilt from the wheels' input histories.
+    vertical_scale : float
+        Exaggeration of vertical motion in the 3D views [-], > 0.
+    recording_id : str or None
+        The recording id; a random UUID when None.
+
+    Returns
+    -------
+    RecordingInfo
+
+    Raises
+    ------
+    BadInput
+        For no responses, a non-positive or non-finite ``vertical_scale`` or ``speed``.
+    """
+    speed = _check(scenario_name, responses, vertical_scale, speed, scenario_info)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    recording_id = recording_id or str(uuid.uuid4())
+    sigs = signals(model)
+    against = [c for c in comparisons
+               if c.reference == reference and c.error is not None and c.source in responses]
+    units = _units(sigs, responses, model)
+    error_units = _error_units(sigs, against)
+    layout = Layout(model, tuple(responses), tuple(matrices), reference, matrix_reference,
+                    sigs, {p: u.label for p, u in error_units.items()},
+                    {p: u.label for p, u in units.items()}, vertical_scale)
+    recorder = {"rerun_version": rr.__version__, "timeline": TIMELINE,
+                "vertical_scale": vertical_scale, "animation_rate_hz": ANIMATION_RATE_HZ,
+                "response_sources": list(responses), "matrix_sources": list(matrices),
+                "reference": reference, "matrix_reference": matrix_reference,
+                "speed_m_s": speed, "vehicle": model.name, "vehicle_file": model.origin,
+                "drawing_frame": "x to the front (model x negated), z up"}
+    groups = {"crosscheck": properties, "scenario": scenario_info, "recorder": recorder}
+    strict = rr.strict_mode()
+    rr.set_strict_mode(True)  # a rerun misuse raises here instead of dropping data
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+    out = _Writer(rec, list(dict.fromkeys([*responses, *matrices])))
+    try:
+        rec.save(path, default_blueprint=layout.blueprint())
+        rec.send_recording_name(f"crosscheck {scenario_name}")
+        log_properties(rec, groups)
+        for source, response in responses.items():
+            _log_series(out, sigs, source, response, units, reference)
+            log_vehicle(rec, model, source, response, colour(source, out.order),
+                        vertical_scale, speed, out.written)
+        _log_errors(out, sigs, against, error_units)
+        _log_matrices(out, matrices, [c for c in matrix_checks
+                                      if c.reference == matrix_reference])
+        out.text("/report", report_markdown(
+            scenario=scenario_name, report_text=report_text, comparisons=comparisons,
+            matrix_checks=matrix_checks, modal=modal, scale=vertical_scale))
+        out.text("/provenance", provenance_markdown(groups))
+        rec.flush()
+    finally:
+        rec.disconnect()  # closes the file and writes its footer
+        rr.set_strict_mode(strict)
+    return RecordingInfo(path, path.stat().st_size, time.perf_counter() - start,
+                         tuple(sorted(out.written)), recording_id)
+
+
+def _peak(arrays) -> float:
+    peaks = [float(np.abs(a).max()) for a in arrays if a is not None and np.size(a)]
+    return max(peaks, default=0.0)
+
+
+def _units(sigs: Sequence[Signal], responses: Mapping[str, Response],
+           model: Model) -> dict[str, DisplayUnit]:
+    """One display unit per signal and input, from its peak over every source."""
+    out = {s.path: display_unit(s.unit, _peak(s.of(r) for r in responses.values()))
+           for s in sigs}
+    for name in model.input_names:
+        peak = _peak(r.u[:, r.inputs.index(name)] for r in responses.values()
+                     if name in r.inputs)
+        out[join("inputs", name)] = display_unit("m", peak)
+    return out
+
+
+def _error_units(sigs: Sequence[Signal],
+                 against: Sequence[ResponseComparison]) -> dict[str, DisplayUnit]:
+    """One display unit per coordinate error view, from the worst engine's error."""
+    out = {}
+    for s in sigs:
+        cols = [c.error[:, j] for c in against
+                if (j := _column(c, s.coordinate)) is not None]
+        if cols:
+            out[s.path.replace("/timeseries", "/errors", 1)] = display_unit(s.unit, _peak(cols))
+    return out
+
+
+def _column(c: ResponseComparison, coordinate: str | None) -> int | None:
+    """The column of ``coordinate`` in ``c.error`` (None if not compared)."""
+    names = [m.signal for m in c.metrics]
+    return names.index(coordinate) if coordinate in names else None
+
+
+def _log_series(out: _Writer, sigs: Sequence[Signal], source: str, response: Response,
+                units: Mapping[str, DisplayUnit], reference: str) -> None:
+    """Every signal of one source under ``/timeseries``, its inputs under ``/inputs``."""
+    c = colour(source, out.order)
+    width = (REFERENCE_WIDTH,) if source == reference else (1.5,)
+    for s in sigs:
+        values = s.of(response)
+        if values is not None:
+            out.scalars(s.path + join(source), response.t, values, [source], [c], units[s.path],
+                        widths=width)
+    for k, name in enumerate(response.inputs):
+        entity = join("inputs", name)
+        out.scalars(entity + join(source), response.t, response.u[:, k], [source], [c],
+                    units.get(entity, DisplayUnit("m", 1.0)), widths=width)
+
+
+def _log_errors(out: _Writer, sigs: Sequence[Signal], against: Sequence[ResponseComparison],
+                units: Mapping[str, DisplayUnit]) -> None:
+    """Each engine's error per coordinate, and its tolerance as hidden +-lines."""
+    for s in sigs:
+        path = s.path.replace("/timeseries", "/errors", 1)
+        if path not in units:
+            continue
+        for c in against:
+            j = _column(c, s.coordinate)
+            if j is None:
+                continue
+            rgb = colour(c.source, out.order)
+            out.scalars(path + join(c.source), c.t, c.error[:, j], [f"{c.source} - {c.reference}"],
+                        [rgb], units[path])
+            if c.tolerance is not None and math.isfinite(c.tolerance.value):
+                bound = c.tolerance.value * c.metrics[j].reference_peak
+                t = np.array([c.t[0], c.t[-1]])
+                out.scalars(join("errors", s.coordinate, "tolerance", c.source), t,
+                            np.array([[bound, -bound], [bound, -bound]]),
+                            [f"{c.source} +tolerance", f"{c.source} -tolerance"], [rgb, rgb],
+                            units[path], widths=(0.75, 0.75), visible=(False, False))
+
+
+def _log_matrices(out: _Writer, matrices: Mapping[str, Matrices],
+                  checks: Sequence[MatrixComparison]) -> None:
+    """Every source's matrices (values and signed heatmaps), and the checks' error maps."""
+    for source, mats in matrices.items():
+        out.text(join("matrices", source, "values"), matrix_values(
+            f"Matrices of `{source}` [SI]", mats, {n: mats.matrix(n) for n in MATRIX_NAMES}))
+        for name in MATRIX_NAMES:
+            value = mats.matrix(name)
+            top = float(np.abs(value).max()) if value.size else 0.0
+            out.tensor(join("matrices", source, name), value, _dims(mats, name),
+                       (-top, top) if top > 0 else (-1.0, 1.0))
+    for c in checks:
+        mats = matrices.get(c.source)
+        if mats is None:
+            continue
+        out.text(join("matrix_errors", c.source, "values"), matrix_values(
+            f"|A - A_{c.reference}| / max|A_{c.reference}| of `{c.source}` [-]", mats,
+            c.entry_errors, ".1e"))
+        for name, entries in c.entry_errors.items():
+            with np.errstate(divide="ignore"):
+                shown = np.maximum(np.log10(entries), ERROR_LOG_FLOOR)
+            out.tensor(join("matrix_errors", c.source, name), shown, _dims(mats, name),
+                       (ERROR_LOG_FLOOR, 0.0))
+
+
+def _dims(mats: Matrices, name: str) -> list[str]:
+    columns = mats.coordinates if name in "MKS" else mats.inputs
+    return [" ".join(mats.coordinates), " ".join(columns)]
