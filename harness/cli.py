@@ -275,6 +275,20 @@ def _cmd_record(args: argparse.Namespace) -> int:
     return record_one(config, out=args.out)
 
 
+def _cmd_screenshot(args: argparse.Namespace) -> int:
+    from harness.nightly.record.screenshot import screenshot
+
+    try:
+        shots = screenshot(args.file, args.out, time_s=args.time, only=args.tab)
+    except RuntimeError as exc:
+        print(f"crosscheck: screenshot failed: {exc} (see {args.out}/viewer.log)",
+              file=sys.stderr)
+        return 1
+    for shot in shots:
+        print(f"{shot.path}: {shot.tab}")
+    return 0
+
+
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosscheck", description=__doc__.splitlines()[0])
@@ -341,6 +355,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engines", nargs="+", default=None)
     _model_options(p)
     p.set_defaults(func=_cmd_record)
+
+    p = sub.add_parser("screenshot", help="one PNG per tab of a recording, in rerun's viewer")
+    p.add_argument("file", help="the .rrd file")
+    p.add_argument("--out", default="screenshots", help="folder for the PNGs")
+    p.add_argument("--time", type=float, default=None, help="time cursor [s] (default: end)")
+    p.add_argument("--tab", action="append", default=None, metavar="NAME",
+                   help="only tabs whose name contains NAME (repeatable)")
+    p.set_defaults(func=_cmd_screenshot)
     return parser
 
 

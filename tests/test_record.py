@@ -333,7 +333,7 @@ def test_crosscheck_blueprint_lays_out_every_view_with_distinct_titles(case):
     names = case.contents.view_names
     assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
     assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
-    assert sum(n.startswith("ERROR of mujoco: log10(|K - K_deformation|") for n in names) == 1
+    assert sum(n == "K ERROR of mujoco, log10 of relative" for n in names) == 1
     assert "K of mujoco, blue < 0 < yellow" in names
 
 

@@ -1,7 +1,16 @@
-"""PNG plots of a run (matplotlib, no display): overlays, errors, convergence, eigenvalues."""
+"""PNG plots of a run (matplotlib, no display): responses and errors, convergence, eigenvalues,
+history.
+
+A sink: the errors drawn are the comparisons' own (``ResponseComparison.error``), tolerances
+and expected orders are the checks', history metrics the report's. Every axis names its
+quantity and unit; legends sit outside the data. Figures use matplotlib's constrained layout
+(a fraction of ``tight_layout``'s cost) at ``DPI``.
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -10,89 +19,197 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator, NullFormatter  # noqa: E402
 
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 
-__all__ = ["write_plots"]
+__all__ = ["DPI", "write_plots"]
+
+#: Resolution of the PNGs [dots per inch]: 80 keeps 7-point labels legible at the sizes below.
+DPI = 80
+#: Zero and negative history values are drawn at this floor (a log axis has no zero).
+HISTORY_FLOOR = 1e-17
+_REFERENCE = "linear"
+_COLOURS = {"linear": "0.45", "mujoco": "tab:orange", "exudyn": "tab:blue", "drake": "tab:green"}
+_PREFIX = {0: "", -1: "m", -2: "u", -3: "n", -4: "p", -5: "f"}
+
+
+def _colour(source: str, k: int) -> str:
+    return _COLOURS.get(source, f"C{(k + 3) % 10}")
+
+
+def _scaled(unit: str, peak: float) -> tuple[float, str]:
+    """(factor, unit) so that ``peak`` reads between 1 and 1000."""
+    if not (math.isfinite(peak) and peak > 0):
+        return 1.0, unit
+    power = max(min(math.floor(math.log10(peak) / 3), 0), min(_PREFIX))
+    return 1000.0 ** (-power), f"{_PREFIX[power]}{unit}"
 
 
 def _save(fig, out: Path, name: str) -> str:
-    fig.tight_layout()
-    fig.savefig(out / name, dpi=90)
+    fig.savefig(out / name, dpi=DPI)
     plt.close(fig)
     return name
 
 
-def _scenario(s: ScenarioResult, out: Path) -> str:
-    ref = s.responses["linear"]
+def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
+    ref = s.responses[_REFERENCE]
+    coords = {c.name: c for c in result.model.coordinates}
+    against = [c for c in s.comparisons if c.reference == _REFERENCE and c.error is not None]
     n = len(ref.coordinates)
-    fig, axes = plt.subplots(n, 2, figsize=(11, 2.0 * n), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n, 2, figsize=(11, 1.9 * n + 0.8), sharex=True, squeeze=False,
+                             layout="constrained")
     for j, name in enumerate(ref.coordinates):
         ax, ax_err = axes[j]
+        unit = coords[name].unit if name in coords else "m"
+        factor, shown = _scaled(unit, max(np.abs(r.q[:, j]).max() for r in s.responses.values()))
         for k, (source, resp) in enumerate(s.responses.items()):
-            colour = f"C{k}"  # one colour per source in both columns
-            ax.plot(resp.t, resp.q[:, j], lw=1.0 if source == "linear" else 0.8,
-                    ls="-" if source == "linear" else "--", label=source, color=colour)
-            if source != "linear":
-                ax_err.plot(ref.t, np.interp(ref.t, resp.t, resp.q[:, j]) - ref.q[:, j],
-                            lw=0.8, label=source, color=colour)
-        ax.set_ylabel(name)
-        ax_err.set_ylabel(f"{name} - linear")
-    axes[0, 0].legend(fontsize=7)
-    axes[0, 0].set_title(f"{s.name}: response")
-    axes[0, 1].set_title("error against the exact linear response")
-    axes[-1, 0].set_xlabel("t [s]")
-    axes[-1, 1].set_xlabel("t [s]")
+            ref_line = source == _REFERENCE
+            ax.plot(resp.t, factor * resp.q[:, j], lw=2.4 if ref_line else 1.0,
+                    ls="-" if ref_line else "--", color=_colour(source, k), label=source)
+        what = coords[name].description if name in coords else name
+        ax.set_ylabel(f"{name} {what}\n[{shown}]", fontsize=7)
+        _errors(ax_err, against, j, unit, list(s.responses))
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper left", ncol=4,
+               fontsize=7, title="response", title_fontsize=7)
+    handles, labels = axes[0, 1].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside upper right", ncol=2, fontsize=7,
+                   title="error against the exact linear response", title_fontsize=7)
+    fig.suptitle(f"{s.name}: {s.definition.get('description', '')}", fontsize=9)
+    for ax in axes[-1]:
+        ax.set_xlabel("time t [s]")
     return _save(fig, out, f"scenario-{s.name}.png")
 
 
+def _errors(ax, against, j: int, unit: str, order: Sequence[str]) -> None:
+    """Each engine's error of coordinate ``j`` and its tolerance (dashed, or noted)."""
+    if not against:
+        ax.set_axis_off()
+        return
+    peak = max(float(np.abs(c.error[:, j]).max()) for c in against)
+    factor, shown = _scaled(unit, peak)
+    notes = []
+    for c in against:
+        colour = _colour(c.source, order.index(c.source) if c.source in order else 0)
+        ax.plot(c.t, factor * c.error[:, j], lw=0.9, color=colour,
+                label=f"{c.source} - {c.reference}")
+        if c.tolerance is None or not math.isfinite(c.tolerance.value):
+            continue
+        bound = c.tolerance.value * c.metrics[j].reference_peak
+        if bound <= 1.5 * peak:
+            for sign in (1, -1):
+                ax.axhline(sign * factor * bound, color=colour, ls=":", lw=1.0,
+                           label=f"{c.source} tolerance" if sign > 0 else None)
+        else:
+            notes.append(f"{c.source} tolerance +-{factor * bound:.3g} {shown} "
+                         f"({bound / peak:.0f}x the largest error)")
+    if notes:
+        ax.text(0.99, 0.03, "\n".join(notes), transform=ax.transAxes, ha="right", va="bottom",
+                fontsize=6, color="0.3")
+    ax.set_ylabel(f"error [{shown}]", fontsize=7)
+
+
 def _convergence(result: RunResult, out: Path) -> str:
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for c in result.convergence:
-        ax.loglog(c.dts, c.errors, "o-", label=f"{c.source} {c.integrator} (p={c.order:.2f})")
-    ax.set_xlabel("dt [s]")
-    ax.set_ylabel("max peak-normalised error")
-    ax.set_title("convergence on the smooth scenario")
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
+    markers = "osD^v<>"
+    styles = ["-", "--", "-.", ":"]
+    for k, (c, check) in enumerate(zip(result.convergence, result.convergence_checks,
+                                       strict=True)):
+        colour = f"C{k}"
+        dts, errors = np.array(c.dts) * 1e3, np.array(c.errors)
+        low, high = check["expected"]["low"], check["expected"]["high"]
+        ax.loglog(dts, errors, marker=markers[k % len(markers)], ls=styles[k % len(styles)],
+                  ms=7 - k, mfc="none", color=colour, lw=1.2,
+                  label=f"{c.source} {c.integrator}: p = {c.order:.2f} "
+                        f"(expected {low:g}..{high:g}, {check['verdict']})")
+        # the expected orders as a wedge through the finest point
+        ratio = dts / dts[-1]
+        ax.fill_between(dts, errors[-1] * ratio ** low, errors[-1] * ratio ** high,
+                        color=colour, alpha=0.12, lw=0)
+    ax.set_xticks(np.array(result.convergence[0].dts) * 1e3 if result.convergence else [])
+    ax.xaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("step dt [ms]")
+    ax.set_ylabel("largest peak-normalised coordinate error [-]")
+    ax.set_title("convergence on the smooth scenario; shaded: the expected orders", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=7)
     return _save(fig, out, "convergence.png")
 
 
 def _eigenvalues(result: RunResult, out: Path) -> str:
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
     for k, (source, table) in enumerate(result.modal.items()):
         lam = np.array([m.eigenvalue for m in table.modes])
-        ax.plot(lam.real, lam.imag, "ox+*sd"[k % 6], mfc="none", label=source)
-    ax.set_xlabel("Re lambda [1/s]")
-    ax.set_ylabel("Im lambda [1/s]")
-    ax.set_title("eigenvalues of each source")
+        ax.plot(lam.real, lam.imag, "ox+*sd"[k % 6], mfc="none", ms=10 - k, label=source,
+                color=f"C{k}")
+    ax.set_xlabel("real part of the eigenvalue, -zeta w [1/s]")
+    ax.set_ylabel("imaginary part, damped w [rad/s]")
+    ax.set_title("eigenvalues of each source (upper half plane)", fontsize=9)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    fig.legend(loc="outside right upper", fontsize=7)
     return _save(fig, out, "eigenvalues.png")
 
 
-def _history(result: RunResult, previous: list[dict], out: Path) -> str:
-    from harness.nightly.report import key_metrics
-
-    runs = previous + [{"run_id": result.run_id, "metrics": key_metrics(result)}]
-    names = sorted({k for r in runs for k in r["metrics"] if not k.startswith("order/")})
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for name in names:
-        ys = [r["metrics"].get(name) for r in runs]
-        ys = [y if isinstance(y, float) and y > 0 else np.nan for y in ys]
-        ax.semilogy(range(len(runs)), ys, ".-", lw=0.8, label=name)
-    ax.set_xlabel("run (oldest first)")
-    ax.set_ylabel("worst error")
-    ax.set_title("key errors over runs")
-    ax.legend(fontsize=5, ncol=2)
+def _history(result: RunResult, previous: Sequence[Mapping], now: Mapping[str, float],
+             drifted: Sequence[Mapping], out: Path) -> str:
+    runs = [*previous, {"run_id": result.run_id, "metrics": dict(now)}]
+    names = sorted({k for r in runs for k in r.get("metrics", {}) if not k.startswith("order/")})
+    drift = {d["metric"]: d["factor"] for d in drifted}
+    fig, ax = plt.subplots(figsize=(10, 5), layout="constrained")
+    colours = plt.get_cmap("tab20").colors
+    x = np.arange(len(runs))
+    for k, name in enumerate(names):
+        ys = np.array([_value(r.get("metrics", {}).get(name)) for r in runs])
+        style = dict(color=colours[k % len(colours)], ls=["-", "--", ":"][k // len(colours) % 3])
+        if name in drift:
+            ax.semilogy(x, ys, "o-", lw=2.8, ms=6, color="red", zorder=5,
+                        label=f"DRIFT x{drift[name]:.1f}: {name}")
+        else:
+            ax.semilogy(x, ys, ".", lw=0.9, alpha=0.8, label=name, **style)
+    ax.axhline(HISTORY_FLOOR, color="0.5", lw=0.8, ls=":")
+    ax.text(0, HISTORY_FLOOR * 2, "exactly 0 (drawn at the floor)", fontsize=6, color="0.4")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlim(-0.3, max(len(runs) - 0.7, 0.3))
+    ax.set_xlabel("run number (oldest first; the last is this run)")
+    ax.set_ylabel("worst error of each check [-]")
+    ax.set_title(f"key errors over {len(runs)} runs; {len(drift)} drifted since the previous",
+                 fontsize=9)
+    ax.grid(True, which="major", alpha=0.3)
+    fig.legend(loc="outside right upper", fontsize=6, ncol=1 + len(names) // 30)
     return _save(fig, out, "history.png")
 
 
-def write_plots(result: RunResult, out: Path, previous: list[dict]) -> list[str]:
-    """Write every plot into ``out``; return the file names."""
-    made = [_scenario(s, out) for s in result.scenarios]
+def _value(y) -> float:
+    if isinstance(y, int | float) and math.isfinite(y):
+        return max(float(y), HISTORY_FLOOR)
+    return np.nan
+
+
+def write_plots(result: RunResult, out: Path, previous: list[dict], *,
+                metrics: Mapping[str, float] | None = None,
+                drifted: Sequence[Mapping] = ()) -> list[str]:
+    """Write every plot into ``out``; return the file names.
+
+    Parameters
+    ----------
+    result : RunResult
+    out : Path
+        The run's folder.
+    previous : list of dict
+        Earlier runs from the history (``{"run_id", "metrics"}``), oldest first.
+    metrics : mapping of str to float, optional
+        This run's key metrics (default: the report's ``key_metrics(result)``).
+    drifted : sequence of mapping
+        The report's drift records (``{"metric", "factor", ...}``), highlighted.
+    """
+    if metrics is None:
+        from harness.nightly.report import key_metrics
+        metrics = key_metrics(result)
+    made = [_scenario(result, s, out) for s in result.scenarios]
     if result.convergence:
         made.append(_convergence(result, out))
     made.append(_eigenvalues(result, out))
-    made.append(_history(result, previous, out))
+    made.append(_history(result, previous, metrics, drifted, out))
     return made

@@ -146,7 +146,7 @@ class Layout:
         others = [s for s in self.matrix_sources if s != self.matrix_reference]
         if others and self.matrix_reference in self.matrix_sources:
             ref = self.matrix_reference
-            title = f"ERROR of {{s}}: log10(|{{n}} - {{n}}_{ref}| / max|{{n}}_{ref}|)"
+            title = "{n} ERROR of {s}, log10 of relative"
             tabs.append(rrb.Tabs(*[rrb.Horizontal(
                 rrb.TextDocumentView(origin=join("matrix_errors", s, "values"),
                                      name=f"ERROR of {s}: values"),

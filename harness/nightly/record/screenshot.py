@@ -19,6 +19,7 @@ import re
 import socket
 import subprocess
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 from harness.errors import BadInput
@@ -127,7 +128,7 @@ def _slug(text: str) -> str:
 
 
 def screenshot(path: str | Path, out: str | Path, *, width: int = 1600, height: int = 1000,
-               time_s: float | None = None) -> list[Shot]:
+               time_s: float | None = None, only: Sequence[str] | None = None) -> list[Shot]:
     """Open ``path`` in the real viewer, headless, and write one PNG per tab into ``out``.
 
     Parameters
@@ -140,10 +141,19 @@ def screenshot(path: str | Path, out: str | Path, *, width: int = 1600, height: 
         Window size [logical points].
     time_s : float or None
         Where to put the time cursor [s]; None leaves it where the viewer puts it (the end).
+    only : sequence of str or None
+        Only the tabs whose name path contains one of these (case-insensitive); all if None.
 
     Returns
     -------
     list of Shot
+
+    Raises
+    ------
+    BadInput
+        If ``path`` is not a file or the viewer binary is missing.
+    RuntimeError
+        If the viewer does not start, load the file or take a screenshot in time.
     """
     path, out = Path(path).resolve(), Path(out).resolve()
     if not path.is_file():
@@ -169,6 +179,8 @@ def screenshot(path: str | Path, out: str | Path, *, width: int = 1600, height: 
                                                        recording={"store_id": store}))["json"])
             shots = []
             for k, (tab, sets) in enumerate(_tabs(blueprint)):
+                if only and not any(o.lower() in tab.lower() for o in only):
+                    continue
                 change = {f"/{ref}": {"ContainerBlueprint": {"active_tab": child}}
                           for ref, child in sets}
                 mcp.call("rerun_set_blueprint", json=json.dumps(change), mode="partial",
