@@ -26,7 +26,7 @@ from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
 from harness.model.description import load_vehicle
-from harness.nightly import record
+from harness.nightly import record, verdicts
 from harness.nightly.record import vehicle
 from harness.nightly.record.signals import display_unit
 from harness.nightly.record.writer import ERROR_LOG_FLOOR
@@ -84,7 +84,8 @@ def record_case(path: Path, sources: tuple[str, ...]) -> Case:
                                              responses[sources[0]], None))
     matrices = {"deformation": mats, **{s: perturbed[s] for s in sources}}
     checks = [compare_matrices(perturbed[s], mats) for s in sources]
-    text = f"# Cross-check of {SCENARIO}\n\nA test recording."
+    rows = verdicts.markdown([verdicts.response_row(c) for c in comparisons])
+    text = "\n".join([f"# Cross-check of {SCENARIO}", "", *rows])
     written = record.record_scenario(
         path, scenario_name=SCENARIO, scenario_info=scenario.to_json(), model=model,
         responses=responses, comparisons=comparisons, matrices=matrices, matrix_checks=checks,
@@ -215,7 +216,7 @@ def test_crosscheck_errors_are_the_comparisons_on_the_reference_grid(case):
         for j, q in enumerate(ref.coordinates):
             series = case.contents.series[f"/errors/{q}/{c.source}"]
             assert_close(f"{c.source} {q} error time", series.t, ref.t, TIME)
-            np.testing.assert_array_equal(series.values, series.factor * c.error[:, j])
+            np.testing.assert_array_equal(series.values, series.factor * c.errors[:, j])
             # and the comparison's error is engine - reference, formed here independently
             expected = np.interp(ref.t, response.t, response.q[:, j]) - ref.q[:, j]
             assert_close(f"{c.source} - linear, {q}", series.values / series.factor,
@@ -225,7 +226,7 @@ def test_crosscheck_errors_are_the_comparisons_on_the_reference_grid(case):
 
 def test_crosscheck_tolerance_lines_are_the_bound_on_the_error(case):
     for c in case.comparisons:
-        for j, q in enumerate(c.t is not None and case.model.coordinate_names):
+        for j, q in enumerate(case.model.coordinate_names):
             lines = case.contents.series[f"/errors/{q}/tolerance/{c.source}"]
             error = case.contents.series[f"/errors/{q}/{c.source}"]
             bound = c.tolerance.value * np.abs(case.responses["linear"].q[:, j]).max()
@@ -280,7 +281,7 @@ def test_crosscheck_matrices_and_error_heatmaps_read_back(case):
         for name in MATRIX_NAMES:
             shown = case.contents.tensors[f"/matrix_errors/{c.source}/{name}"]
             with np.errstate(divide="ignore"):
-                want = np.maximum(np.log10(c.entry_errors[name]), ERROR_LOG_FLOOR)
+                want = np.maximum(np.log10(c.error_maps[name]), ERROR_LOG_FLOOR)
             np.testing.assert_array_equal(shown, want, err_msg=f"{c.source} {name}")
     k_error = case.contents.tensors["/matrix_errors/mujoco/K"]
     assert_close("largest K error of the fake mujoco", 10 ** k_error.max(), 1e-3, DERIVED)
@@ -289,9 +290,11 @@ def test_crosscheck_matrices_and_error_heatmaps_read_back(case):
 
 def test_crosscheck_report_holds_coherent_verdicts_and_modal_table(case):
     text = case.contents.texts["/report"]
-    assert text.startswith(case.report_text)
-    assert "| mujoco | linear | foh-exact/1 | 0.002 |" in text and "**pass**" in text
-    assert "1.0e-03" in text  # the matrix comparison's K error, read from the check
+    assert text.startswith(case.report_text)  # the scenario's shared verdict rows
+    assert "| response | smooth-bump-10 | mujoco | foh-exact/1 | 0.002 |" in text
+    for row in verdicts.markdown([verdicts.matrix_row(c) for c in case.matrix_checks]):
+        assert row in text  # the rows summary.md shows for the matrices
+    assert "| mujoco | 0.00e+00 | 1.00e-03 |" in text  # the check's K error, as it holds it
     table = modes(case.matrices["deformation"])
     for mode in table.modes:
         assert f"{mode.frequency_hz:.3f} / {mode.damping_ratio:.3f}" in text
@@ -302,8 +305,8 @@ def test_crosscheck_report_holds_coherent_verdicts_and_modal_table(case):
 def test_informative_rows_carry_no_verdict(tmp_path):
     case = record_case(tmp_path / "three.rrd", ("mujoco", "exudyn"))
     row = next(line for line in case.contents.texts["/report"].splitlines()
-               if line.startswith("| exudyn | mujoco |"))
-    assert "informative" in row and "pass" not in row
+               if "exudyn vs mujoco" in line)
+    assert "informative" in row and "PASS" not in row.upper()
 
 
 def test_crosscheck_properties_say_what_produced_the_file(case):

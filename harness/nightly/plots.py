@@ -21,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator, NullFormatter  # noqa: E402
 
+from harness.nightly.metrics import key_metrics  # noqa: E402
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 
 __all__ = ["DPI", "write_plots"]
@@ -55,7 +56,7 @@ def _save(fig, out: Path, name: str) -> str:
 def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
     ref = s.responses[_REFERENCE]
     coords = {c.name: c for c in result.model.coordinates}
-    against = [c for c in s.comparisons if c.reference == _REFERENCE and c.error is not None]
+    against = [c for c in s.comparisons if c.reference == _REFERENCE and c.errors.size]
     n = len(ref.coordinates)
     fig, axes = plt.subplots(n, 2, figsize=(11, 1.9 * n + 0.8), sharex=True, squeeze=False,
                              layout="constrained")
@@ -69,7 +70,7 @@ def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
                     ls="-" if ref_line else "--", color=_colour(source, k), label=source)
         what = coords[name].description if name in coords else name
         ax.set_ylabel(f"{name} {what}\n[{shown}]", fontsize=7)
-        _errors(ax_err, against, j, unit, list(s.responses))
+        _errors(ax_err, ref.t, against, j, unit, list(s.responses))
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper left", ncol=4,
                fontsize=7, title="response", title_fontsize=7)
     handles, labels = axes[0, 1].get_legend_handles_labels()
@@ -82,17 +83,17 @@ def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
     return _save(fig, out, f"scenario-{s.name}.png")
 
 
-def _errors(ax, against, j: int, unit: str, order: Sequence[str]) -> None:
+def _errors(ax, t: np.ndarray, against, j: int, unit: str, order: Sequence[str]) -> None:
     """Each engine's error of coordinate ``j`` and its tolerance (dashed, or noted)."""
     if not against:
         ax.set_axis_off()
         return
-    peak = max(float(np.abs(c.error[:, j]).max()) for c in against)
+    peak = max(float(np.abs(c.errors[:, j]).max()) for c in against)
     factor, shown = _scaled(unit, peak)
     notes = []
     for c in against:
         colour = _colour(c.source, order.index(c.source) if c.source in order else 0)
-        ax.plot(c.t, factor * c.error[:, j], lw=0.9, color=colour,
+        ax.plot(t, factor * c.errors[:, j], lw=0.9, color=colour,
                 label=f"{c.source} - {c.reference}")
         if c.tolerance is None or not math.isfinite(c.tolerance.value):
             continue
@@ -118,11 +119,11 @@ def _convergence(result: RunResult, out: Path) -> str:
                                        strict=True)):
         colour = f"C{k}"
         dts, errors = np.array(c.dts) * 1e3, np.array(c.errors)
-        low, high = check["expected"]["low"], check["expected"]["high"]
+        low, high = check.expected.low, check.expected.high
         ax.loglog(dts, errors, marker=markers[k % len(markers)], ls=styles[k % len(styles)],
                   ms=7 - k, mfc="none", color=colour, lw=1.2,
                   label=f"{c.source} {c.integrator}: p = {c.order:.2f} "
-                        f"(expected {low:g}..{high:g}, {check['verdict']})")
+                        f"(expected {low:g}..{high:g}, {check.verdict.value})")
         # the expected orders as a wedge through the finest point
         ratio = dts / dts[-1]
         ax.fill_between(dts, errors[-1] * ratio ** low, errors[-1] * ratio ** high,
@@ -200,12 +201,11 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
     previous : list of dict
         Earlier runs from the history (``{"run_id", "metrics"}``), oldest first.
     metrics : mapping of str to float, optional
-        This run's key metrics (default: the report's ``key_metrics(result)``).
+        This run's key metrics (default: ``key_metrics(result)``).
     drifted : sequence of mapping
         The report's drift records (``{"metric", "factor", ...}``), highlighted.
     """
     if metrics is None:
-        from harness.nightly.report import key_metrics
         metrics = key_metrics(result)
     made = [_scenario(result, s, out) for s in result.scenarios]
     if result.convergence:

@@ -1,7 +1,8 @@
 """The markdown of a recording's Report and Matrices views, read from the comparison results.
 
-Nothing here computes a metric: verdicts, errors and tolerances come from the comparisons
-(``ResponseComparison``, ``MatrixComparison``), modes from the ``ModalTable`` s.
+Nothing here computes a metric: verdicts come as the run's shared verdict rows
+(``harness.nightly.verdicts``, the rows summary.md shows), errors and tolerances from the
+comparisons, modes from the ``ModalTable`` s.
 """
 
 from __future__ import annotations
@@ -11,57 +12,40 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from harness.analysis.linear import ModalTable
-from harness.check.compare import MatrixComparison, ResponseComparison
+from harness.check.compare import MatrixComparison
 from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.nightly.verdicts import markdown as verdict_markdown
+from harness.nightly.verdicts import matrix_row, number_text
 
 __all__ = ["matrix_values", "report_markdown"]
 
 
 def report_markdown(*, scenario: str, report_text: str,
-                    comparisons: Sequence[ResponseComparison],
                     matrix_checks: Sequence[MatrixComparison],
                     modal: Mapping[str, ModalTable], scale: float) -> str:
-    """The Report view: the caller's text, then verdicts, matrix errors and modes."""
+    """The Report view: the caller's text (the scenario's verdicts), then the matrix checks
+    (shared verdict rows and the error of each matrix) and the modes."""
     parts = [report_text.rstrip(), "", f"## Recording of `{scenario}`", "",
              f"3D views: x to the front, vertical motion exaggerated **x{scale:g}**, drawing "
              "heights nominal. Errors are `engine - reference` on the reference's grid, in the "
              "unit each view names; click `+tolerance` / `-tolerance` in a legend to show the "
              "engine's bound (tolerance x the reference's peak).", ""]
-    parts += _verdict_table(comparisons)
     parts += _matrix_table(matrix_checks)
     parts += _modal_table(modal)
     return "\n".join(parts) + "\n"
 
 
-def _verdict_table(comparisons: Sequence[ResponseComparison]) -> list[str]:
-    rows = ["### Time responses", ""]
-    if not comparisons:
-        return [*rows, "(no engine response)", ""]
-    rows += ["| source | reference | integrator | dt [s] | worst peak-norm. error | tolerance "
-             "| verdict |", "|---|---|---|---|---|---|---|"]
-    for c in comparisons:
-        if c.tolerance is None:
-            tol, verdict = "none (informative)", "-"
-        else:
-            tol, verdict = f"{c.tolerance.value:.2e}", f"**{c.verdict.value}**"
-        note = f" ({c.message})" if c.message else ""
-        rows.append(f"| {c.source} | {c.reference} | {c.integrator} | {c.dt:g} | "
-                    f"{c.worst:.2e} | {tol} | {verdict}{note} |")
-    return [*rows, ""]
-
-
 def _matrix_table(checks: Sequence[MatrixComparison]) -> list[str]:
     if not checks:
         return []
-    rows = [f"### Matrices: max|A - A_ref| / max|A_ref|, reference `{checks[0].reference}`", "",
-            "| source | " + " | ".join(MATRIX_NAMES) + " | tolerance | verdict |",
-            "|---|" + "---|" * (len(MATRIX_NAMES) + 2)]
+    rows = [f"### Matrices against `{checks[0].reference}`", "",
+            *verdict_markdown([matrix_row(c) for c in checks]), "",
+            "max|A - A_ref| / max|A_ref| of each matrix:", "",
+            "| source | " + " | ".join(MATRIX_NAMES) + " |",
+            "|---|" + "---|" * len(MATRIX_NAMES)]
     for c in checks:
-        cells = " | ".join(f"{c.errors[n]:.1e}" if n in c.errors else "n/a"
-                           for n in MATRIX_NAMES)
-        note = f" ({c.message})" if c.message else ""
-        rows.append(f"| {c.source} | {cells} | {c.tolerance.value:.0e} | "
-                    f"**{c.verdict.value}**{note} |")
+        rows.append(f"| {c.source} | " + " | ".join(
+            number_text(c.errors[n]) if n in c.errors else "n/a" for n in MATRIX_NAMES) + " |")
     return [*rows, ""]
 
 

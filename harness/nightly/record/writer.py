@@ -1,7 +1,7 @@
 """``record_scenario``: one scenario's results as a ``.rrd`` file with its layout, no viewer.
 
 A sink: it draws what the result objects hold and computes no metric. Errors come from the
-comparisons (``ResponseComparison.error``, ``MatrixComparison.entry_errors``), verdicts and
+comparisons (``ResponseComparison.errors``, ``MatrixComparison.error_maps``), verdicts and
 tolerances too. See the package docstring for the entity layout.
 """
 
@@ -151,17 +151,18 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
         By source; ``responses[reference]`` is the exact reference, the others engines. Any
         set of sources, at least one.
     comparisons : sequence of ResponseComparison
-        Of the responses: those against ``reference`` give the error views (their ``error``)
-        and the tolerance lines; all are rows of the Report's verdict table.
+        Of the responses: those against ``reference`` give the error views (their ``errors``)
+        and the tolerance lines.
     matrices : mapping of str to Matrices
         By source, shown with their values and as signed heatmaps.
     matrix_checks : sequence of MatrixComparison
         Their comparisons: those against ``matrix_reference`` give the error heatmaps (their
-        ``entry_errors``); all are rows of the Report's matrix table.
+        ``error_maps``); all are rows of the Report's matrix table (the shared verdict rows).
     modal : mapping of str to ModalTable
         Modes by source, a table in ``/report``.
     report_text : str
-        Markdown that opens ``/report``.
+        Markdown that opens ``/report``: the job gives the scenario's verdict table
+        (``harness.nightly.verdicts.scenario_report``, the rows summary.md shows).
     properties : mapping
         What produced the file (run id, git commit, versions, parameters, seeds, scenario
         definitions), JSON-like; recorded as the property ``crosscheck``.
@@ -191,7 +192,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     recording_id = recording_id or str(uuid.uuid4())
     sigs = signals(model)
     against = [c for c in comparisons
-               if c.reference == reference and c.error is not None and c.source in responses]
+               if c.reference == reference and c.errors.size and c.source in responses]
+    grid = responses[reference].t if reference in responses else np.empty(0)
     units = _units(sigs, responses, model)
     error_units = _error_units(sigs, against)
     layout = Layout(model, tuple(responses), tuple(matrices), reference, matrix_reference,
@@ -216,12 +218,12 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
             _log_series(out, sigs, source, response, units, reference)
             log_vehicle(rec, model, source, response, colour(source, out.order),
                         vertical_scale, speed, out.written)
-        _log_errors(out, sigs, against, error_units)
+        _log_errors(out, sigs, grid, against, error_units)
         _log_matrices(out, matrices, [c for c in matrix_checks
                                       if c.reference == matrix_reference])
         out.text("/report", report_markdown(
-            scenario=scenario_name, report_text=report_text, comparisons=comparisons,
-            matrix_checks=matrix_checks, modal=modal, scale=vertical_scale))
+            scenario=scenario_name, report_text=report_text, matrix_checks=matrix_checks,
+            modal=modal, scale=vertical_scale))
         out.text("/provenance", provenance_markdown(groups))
         rec.flush()
     finally:
@@ -253,7 +255,7 @@ def _error_units(sigs: Sequence[Signal],
     """One display unit per coordinate error view, from the worst engine's error."""
     out = {}
     for s in sigs:
-        cols = [c.error[:, j] for c in against
+        cols = [c.errors[:, j] for c in against
                 if (j := _column(c, s.coordinate)) is not None]
         if cols:
             out[s.path.replace("/timeseries", "/errors", 1)] = display_unit(s.unit, _peak(cols))
@@ -261,7 +263,7 @@ def _error_units(sigs: Sequence[Signal],
 
 
 def _column(c: ResponseComparison, coordinate: str | None) -> int | None:
-    """The column of ``coordinate`` in ``c.error`` (None if not compared)."""
+    """The column of ``coordinate`` in ``c.errors`` (None if not compared)."""
     names = [m.signal for m in c.metrics]
     return names.index(coordinate) if coordinate in names else None
 
@@ -282,9 +284,10 @@ def _log_series(out: _Writer, sigs: Sequence[Signal], source: str, response: Res
                     units.get(entity, DisplayUnit("m", 1.0)), widths=width)
 
 
-def _log_errors(out: _Writer, sigs: Sequence[Signal], against: Sequence[ResponseComparison],
-                units: Mapping[str, DisplayUnit]) -> None:
-    """Each engine's error per coordinate, and its tolerance as hidden +-lines."""
+def _log_errors(out: _Writer, sigs: Sequence[Signal], grid: np.ndarray,
+                against: Sequence[ResponseComparison], units: Mapping[str, DisplayUnit]) -> None:
+    """Each engine's error per coordinate on the reference's grid ``grid`` [s], and its
+    tolerance as hidden +-lines."""
     for s in sigs:
         path = s.path.replace("/timeseries", "/errors", 1)
         if path not in units:
@@ -294,11 +297,11 @@ def _log_errors(out: _Writer, sigs: Sequence[Signal], against: Sequence[Response
             if j is None:
                 continue
             rgb = colour(c.source, out.order)
-            out.scalars(path + join(c.source), c.t, c.error[:, j], [f"{c.source} - {c.reference}"],
-                        [rgb], units[path])
+            out.scalars(path + join(c.source), grid, c.errors[:, j],
+                        [f"{c.source} - {c.reference}"], [rgb], units[path])
             if c.tolerance is not None and math.isfinite(c.tolerance.value):
                 bound = c.tolerance.value * c.metrics[j].reference_peak
-                t = np.array([c.t[0], c.t[-1]])
+                t = np.array([grid[0], grid[-1]])
                 out.scalars(join("errors", s.coordinate, "tolerance", c.source), t,
                             np.array([[bound, -bound], [bound, -bound]]),
                             [f"{c.source} +tolerance", f"{c.source} -tolerance"], [rgb, rgb],
@@ -322,8 +325,8 @@ def _log_matrices(out: _Writer, matrices: Mapping[str, Matrices],
             continue
         out.text(join("matrix_errors", c.source, "values"), matrix_values(
             f"|A - A_{c.reference}| / max|A_{c.reference}| of `{c.source}` [-]", mats,
-            c.entry_errors, ".1e"))
-        for name, entries in c.entry_errors.items():
+            c.error_maps, ".1e"))
+        for name, entries in c.error_maps.items():
             with np.errstate(divide="ignore"):
                 shown = np.maximum(np.log10(entries), ERROR_LOG_FLOOR)
             out.tensor(join("matrix_errors", c.source, name), shown, _dims(mats, name),
