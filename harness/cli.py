@@ -71,12 +71,14 @@ def _matrices_text(mat: Matrices) -> str:
     with np.printoptions(linewidth=120, precision=6, suppress=False):
         for name in MATRIX_NAMES:
             lines += [f"{name} =", str(mat.matrix(name))]
+        if mat.loads:
+            lines += [f"loads: {' '.join(mat.loads)}", "F =", str(mat.F)]
     return "\n".join(lines)
 
 
 def _cmd_matrices(args: argparse.Namespace) -> int:
-    from harness.equations.classical import Method
-    from harness.sources import Source, matrices_of, symbolic_text
+    from harness.equations.classical import Method, derive
+    from harness.sources import Source, matrices_of
 
     model = model_from_args(args)
     source = Source.parse(args.source)
@@ -84,17 +86,23 @@ def _cmd_matrices(args: argparse.Namespace) -> int:
     if args.symbolic or fmt is Format.LATEX:
         if source not in (Source.DEFORMATION, Source.NEWTON, Source.LAGRANGE):
             raise BadInput(f"--symbolic: source {source.value} has no closed form")
-        closed = symbolic_text(model, Method(source.value))
+        loads = [ld.name for ld in model.loads]
+        names = (*MATRIX_NAMES, "F") if loads else MATRIX_NAMES
+        derived = derive(model, Method(source.value))
+        closed = {name: derived.matrix(name) for name in names}
         if fmt is Format.LATEX:
-            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in names)
+                  + (f"\nloads = {', '.join(loads)}" if loads else ""))
         elif fmt is Format.JSON:
             print(json.dumps({"source": source.value, "coordinates": list(model.coordinate_names),
                               "inputs": list(model.input_names),
+                              **({"loads": loads} if loads else {}),
                               "matrices": {k: [[str(e) for e in closed[k].row(i)]
                                                for i in range(closed[k].rows)]
-                                           for k in MATRIX_NAMES}}, indent=1))
+                                           for k in names}}, indent=1))
         else:
-            print("\n".join(f"{name} = {closed[name]}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {closed[name]}" for name in names)
+                  + (f"\nloads: {' '.join(loads)}" if loads else ""))
         return 0
     mat = matrices_of(source, model)
     print(json.dumps(mat.to_json(), indent=1) if fmt is Format.JSON else _matrices_text(mat))

@@ -64,10 +64,11 @@ def _from_method(model: Model, method: Method) -> Matrices:
     closed = derive(model, method)
     subs = {model.symbols[k]: v for k, v in model.values.items()}
     arrays = {name: np.array(closed.matrix(name).xreplace(subs).evalf(), dtype=float)
-              .reshape(closed.matrix(name).shape) for name in MATRIX_NAMES}
+              .reshape(closed.matrix(name).shape) for name in (*MATRIX_NAMES, "F")}
     check_rest_position(model, arrays["S"])
     return Matrices(method.value, model.coordinate_names, model.input_names,
-                    parameters=model.values, **arrays)
+                    parameters=model.values, loads=tuple(ld.name for ld in model.loads),
+                    **arrays)
 
 
 def matrices_of(source: Source, model: Model) -> Matrices:

@@ -29,7 +29,7 @@ def test_three_methods_identical(any_model):
 
 
 def test_symbolic_half_car_is_the_closed_form(half_car):
-    s = {k: sympy.Symbol(k, positive=True) for k in half_car.parameters}
+    s = half_car.symbols
     closed = assemble_symbolic(half_car)
     assert closed.S[2, 3] == s["c4"] * s["b2"] - s["c3"] * s["b1"]
     assert closed.K[3, 3] == s["k3"] * s["b1"] ** 2 + s["k4"] * s["b2"] ** 2

@@ -14,7 +14,8 @@ import scipy.linalg
 import scipy.signal
 
 from harness.analysis.response import Response
-from harness.equations.matrices import Matrices
+from harness.equations.matrices import Matrices, singular_inertia
+from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 
 __all__ = [
@@ -52,6 +53,9 @@ class StateSpace:
 def state_space(matrices: Matrices) -> StateSpace:
     """The first-order form of ``M q'' + K q' + S q = G u' + H u``."""
     n, m = len(matrices.coordinates), len(matrices.inputs)
+    problem = singular_inertia(matrices.coordinates, matrices.M)
+    if problem:
+        raise BadInput(f"{matrices.source}: {problem}")
     m_inv_s = np.linalg.solve(matrices.M, matrices.S)
     m_inv_k = np.linalg.solve(matrices.M, matrices.K)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv_s, -m_inv_k]])
@@ -229,9 +233,23 @@ class Transition:
         return x
 
 
+def _load_histories(matrices: Matrices, excitation: Excitation, sample) -> np.ndarray:
+    """The loads' ``w`` in the order of F's columns, shape (nt, n_loads); zero where absent."""
+    w = np.zeros((len(sample.u), len(matrices.loads)))
+    given = dict(zip(excitation.loads, np.asarray(sample.w).T, strict=True)) \
+        if excitation.loads else {}
+    for j, name in enumerate(matrices.loads):
+        if name in given:
+            w[:, j] = given[name]
+    return w
+
+
 def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
                    substeps: int = 1) -> Response:
     """The response from rest, exact for inputs linear between samples (first-order hold).
+
+    The road drives it through G and H, the loads' time histories (``excitation.loads``)
+    through F: ``f(t) = F w(t)``.
 
     Parameters
     ----------
@@ -254,12 +272,18 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
     h = dt / substeps
     t_fine = np.arange(steps * substeps + 1) * h
     sample = excitation(t_fine)
-    w = np.hstack([sample.u, sample.ud])
-    x = Transition.first_order_hold(state_space(matrices), h).run(np.zeros(2 * n), w)
+    loads = _load_histories(matrices, excitation, sample)
+    system, w = state_space(matrices), np.hstack([sample.u, sample.ud])
+    if loads.any():  # the loads drive it as further inputs, B_f = [0; M^-1 F]
+        b_loads = np.vstack([np.zeros_like(matrices.F), np.linalg.solve(matrices.M, matrices.F)])
+        system = StateSpace(system.A, np.hstack([system.B, b_loads]))
+        w = np.hstack([w, loads])
+    x = Transition.first_order_hold(system, h).run(np.zeros(2 * n), w)
     keep = slice(None, None, substeps)
     q, qd = x[keep, :n], x[keep, n:]
     u, ud = sample.u[keep], sample.ud[keep]
-    rhs = ud @ matrices.G.T + u @ matrices.H.T - qd @ matrices.K.T - q @ matrices.S.T
+    rhs = (ud @ matrices.G.T + u @ matrices.H.T + loads[keep] @ matrices.F.T
+           - qd @ matrices.K.T - q @ matrices.S.T)
     qdd = np.linalg.solve(matrices.M, rhs.T).T
     return Response("linear", matrices.coordinates, matrices.inputs, t_fine[keep], q, qd, qdd,
                     u, ud, f"foh-exact/{substeps}", h)

@@ -20,7 +20,6 @@ import time
 from collections.abc import Callable
 
 import sympy
-from sympy.physics.mechanics import dynamicsymbols
 
 from harness.equations.deformation import assemble_symbolic
 from harness.equations.matrices import SymbolicMatrices
@@ -41,7 +40,12 @@ class Method(enum.Enum):
 
 @dataclasses.dataclass(frozen=True)
 class _Variables:
-    """Plain symbols for coordinates, rates, accelerations and inputs of one model."""
+    """Symbols for coordinates, rates, accelerations, inputs and loads of one model.
+
+    Each is a ``sympy.Dummy``: unique, so a coordinate, an input, a load and a parameter may
+    share a name without their symbols colliding (a coordinate named like a parameter would
+    otherwise be that parameter to sympy).
+    """
 
     q: tuple[sympy.Symbol, ...]
     qd: tuple[sympy.Symbol, ...]
@@ -53,7 +57,7 @@ class _Variables:
     @classmethod
     def of(cls, model: Model) -> _Variables:
         def syms(fmt, names):
-            return tuple(sympy.Symbol(fmt.format(n), real=True) for n in names)
+            return tuple(sympy.Dummy(fmt.format(n), real=True) for n in names)
 
         cn, un = model.coordinate_names, model.input_names
         return cls(syms("{}", cn), syms("{}_d", cn), syms("{}_dd", cn), syms("{}", un),
@@ -115,7 +119,7 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
         apply(e.b, -tension)
         apply(e.a, tension)
     for k, load in enumerate(model.loads):
-        apply(load.point, v.w[k])
+        apply(load.point, model.expression(load.magnitude) * v.w[k])
     lhs = [0] * len(v.q)
     for body in model.bodies:
         mass, cg = model.expression(body.mass), model.expression(body.cg)
@@ -131,11 +135,11 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
 
 def _lagrange(model: Model, tally) -> SymbolicMatrices:
     """Method B: Lagrange's equations of the second kind from T, D and U."""
-    t = dynamicsymbols._t
+    t = sympy.Dummy("t", real=True)
     v = _Variables.of(model)
-    q = dynamicsymbols(" ".join(f"{c}_t" for c in model.coordinate_names), seq=True)
-    u = dynamicsymbols(" ".join(f"{i}_t" for i in model.input_names), seq=True) \
-        if model.inputs else []
+    # functions of time by kind and index: no name of the model can collide with them
+    q = [sympy.Function(f"q_{j}")(t) for j in range(len(model.coordinates))]
+    u = [sympy.Function(f"u_{k}")(t) for k in range(len(model.inputs))]
     qd = [qi.diff(t) for qi in q]
     ud = [ui.diff(t) for ui in u]
     kinetic = sympy.Integer(0)
@@ -159,7 +163,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
     for k, load in enumerate(model.loads):
         w = _point_motion(model, load.point, q, u)
         for j, qj in enumerate(q):
-            generalised_loads[j] += w.diff(qj) * v.w[k]
+            generalised_loads[j] += w.diff(qj) * model.expression(load.magnitude) * v.w[k]
     plain = {}
     for j in range(len(q)):
         plain[qd[j].diff(t)] = v.qdd[j]

@@ -12,7 +12,7 @@ velocity ``q_j' = -1``                      ``K`` (damping)
 acceleration ``q_j'' = -1`` (kinetic load)  ``M`` (inertia)
 input displacement ``u_k = +1``             ``H`` (right-hand side)
 input velocity ``u_k' = +1``                ``G`` (right-hand side)
-unit load ``w_l = +1`` at a point           ``F`` with ``f(t) = F w(t)``
+unit time history ``w_l = +1`` of a load    ``F`` with ``f(t) = F w(t)``
 =========================================  ==========================
 
 The negative unit state for the free coordinates is the paper's choice: the forces the elements
@@ -33,7 +33,13 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import sympy
 
-from harness.equations.matrices import MATRIX_NAMES, Matrices, SymbolicMatrices
+from harness.equations.matrices import (
+    LOAD_MATRIX,
+    MATRIX_NAMES,
+    Matrices,
+    SymbolicMatrices,
+    singular_inertia,
+)
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 from harness.model.kinematics import body_point_motion
@@ -43,6 +49,8 @@ __all__ = [
     "UnitState",
     "assemble",
     "assemble_symbolic",
+    "check_inertia",
+    "check_rest_position",
     "fixation_forces",
     "load_matrix",
 ]
@@ -165,9 +173,9 @@ def fixation_forces(model: Model, state: UnitState, values: Mapping[str, object]
     for body in model.bodies:
         _kinetic_load(kin, body, state, values, forces, tally)
     for l_index, load in enumerate(model.loads):
-        magnitude = state.load.get(l_index, 0)
-        if magnitude:
-            _distribute(kin, load.point, magnitude, forces, tally)
+        w = state.load.get(l_index, 0)
+        if w:
+            _distribute(kin, load.point, kin.offset(load.magnitude) * w, forces, tally)
     return forces
 
 
@@ -226,23 +234,27 @@ def _columns(model: Model, values, tally: Tally) -> dict[str, list[list]]:
 def assemble(model: Model) -> Matrices:
     """Assemble M, K, S, G, H numerically (float64) by the deformation method.
 
+    F, the load matrix, comes with them (``Matrices.loads``, ``Matrices.F``).
+
     Raises
     ------
     BadInput
-        If S is singular: the model has no rest position (the message names the free
-        coordinates).
+        If M is singular to working precision, or S is singular: the model has no rest
+        position (the message names the free coordinates).
     """
     columns = _columns(model, model.values, _ignore)
     n, m = len(model.coordinates), len(model.inputs)
     arrays = {name: _from_columns(columns[name], n, m if name in "GH" else n)
               for name in MATRIX_NAMES}
+    check_inertia(model, arrays["M"])
     check_rest_position(model, arrays["S"])
     return Matrices("deformation", model.coordinate_names, model.input_names,
-                    parameters=model.values, **arrays)
+                    parameters=model.values, loads=tuple(ld.name for ld in model.loads),
+                    F=_from_columns(columns[LOAD_MATRIX], n, len(model.loads)), **arrays)
 
 
 def load_matrix(model: Model) -> np.ndarray:
-    """F, shape (n, n_loads): generalised forces [N, N m] per unit load [N], ``f = F w``."""
+    """F, shape (n, n_loads): generalised forces [N, N m] of each load's magnitude, ``f = F w``."""
     columns = _columns(model, model.values, _ignore)["F"]
     return _from_columns(columns, len(model.coordinates), len(model.loads))
 
@@ -278,3 +290,10 @@ def check_rest_position(model: Model, stiffness: np.ndarray) -> None:
             if abs(v) > 0.1 * np.abs(mode).max()]
     raise BadInput(f"{model.origin}: the stiffness matrix S is singular, so there is no rest "
                    f"position: {', '.join(free)} can move without deforming any spring")
+
+
+def check_inertia(model: Model, inertia: np.ndarray) -> None:
+    """Raise ``BadInput`` naming the coordinate if the inertia matrix is near singular."""
+    problem = singular_inertia(model.coordinate_names, inertia)
+    if problem:
+        raise BadInput(f"{model.origin}: {problem}")

@@ -14,11 +14,20 @@ from harness.arrays import frozen
 if TYPE_CHECKING:
     import sympy
 
-__all__ = ["MATRIX_NAMES", "Matrices", "SymbolicMatrices"]
+__all__ = ["LOAD_MATRIX", "MATRIX_NAMES", "SINGULAR_INERTIA_RTOL", "Matrices", "SymbolicMatrices",
+           "singular_inertia"]
 
 #: The paper's letters: M inertia, K damping, S stiffness (free coordinates); G damping and
 #: H stiffness of the constraint coordinates (right-hand side).
 MATRIX_NAMES = ("M", "K", "S", "G", "H")
+#: The letter of the load matrix: ``f(t) = F w(t)``, one column per load (not every source
+#: has it: the engines are compared on ``MATRIX_NAMES``).
+LOAD_MATRIX = "F"
+#: Relative size below which an eigenvalue of M counts as zero: the model is then singular to
+#: working precision (M^-1 carries round-off cond(M) * eps above 1e-6, and the exact response
+#: overflows: a mass of 1e-300 kg beside 650 kg). The zoo's masses and inertias span less than
+#: 1e3, so any real vehicle is far from it.
+SINGULAR_INERTIA_RTOL = 1e-10
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,6 +48,10 @@ class Matrices:
         Damping [N s/m, N s] and stiffness [N/m, N] of the inputs.
     parameters : mapping of str to float
         The parameter values they were computed for.
+    loads : tuple of str
+        Names of the loads, the column order of F (none if the source does not give F).
+    F : ndarray, shape (n, n_loads), optional
+        Generalised force [N, N m] of each load per unit of its time history ``w``.
     """
 
     source: str
@@ -50,30 +63,41 @@ class Matrices:
     G: np.ndarray
     H: np.ndarray
     parameters: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    loads: tuple[str, ...] = ()
+    F: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        n, m = len(self.coordinates), len(self.inputs)
-        for name in MATRIX_NAMES:
+        n, m, nl = len(self.coordinates), len(self.inputs), len(self.loads)
+        if self.F is None:
+            object.__setattr__(self, "F", np.zeros((n, nl)))
+        for name in (*MATRIX_NAMES, LOAD_MATRIX):
             value = frozen(getattr(self, name))
             object.__setattr__(self, name, value)
-            want = (n, n) if name in "MKS" else (n, m)
+            want = {"G": (n, m), "H": (n, m), "F": (n, nl)}.get(name, (n, n))
             if value.shape != want:
                 raise ValueError(
                     f"matrix {name} of {self.source} must be {want}, got {value.shape}")
 
     def matrix(self, name: str) -> np.ndarray:
-        """One of ``MATRIX_NAMES`` by its letter."""
+        """One of ``MATRIX_NAMES`` (or ``LOAD_MATRIX``) by its letter."""
         return getattr(self, name)
 
     def to_json(self) -> dict:
-        """The JSON form: source, coordinates, inputs, parameters, matrices (rows as lists)."""
-        return {
+        """The JSON form: source, coordinates, inputs, parameters, matrices (rows as lists).
+
+        With loads, also ``loads`` (their names) and ``F`` among the matrices.
+        """
+        out = {
             "source": self.source,
             "coordinates": list(self.coordinates),
             "inputs": list(self.inputs),
             "parameters": dict(self.parameters),
             "matrices": {name: self.matrix(name).tolist() for name in MATRIX_NAMES},
         }
+        if self.loads:
+            out["loads"] = list(self.loads)
+            out["matrices"][LOAD_MATRIX] = self.F.tolist()
+        return out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,3 +115,22 @@ class SymbolicMatrices:
 
     def matrix(self, name: str) -> sympy.Matrix:
         return getattr(self, name)
+
+
+def singular_inertia(coordinates: tuple[str, ...], inertia: np.ndarray) -> str | None:
+    """What is wrong with an inertia matrix near singular (None if it is not).
+
+    Parameters
+    ----------
+    coordinates : tuple of str
+        Row names.
+    inertia : ndarray, shape (n, n)
+        M [kg, kg m, kg m^2], symmetric.
+    """
+    eigenvalues, vectors = np.linalg.eigh(inertia)
+    if eigenvalues[0] > SINGULAR_INERTIA_RTOL * eigenvalues[-1]:
+        return None
+    culprit = coordinates[int(np.argmax(np.abs(vectors[:, 0])))]
+    return (f"the inertia matrix M is singular to working precision (smallest eigenvalue "
+            f"{eigenvalues[0]:.3g}, largest {eigenvalues[-1]:.3g}, ratio below "
+            f"{SINGULAR_INERTIA_RTOL:g}): the mass or inertia of {culprit} is out of scale")

@@ -1,4 +1,5 @@
-"""Prescribed road inputs as functions of time: u, u' and u'' for every input coordinate."""
+"""What drives a vehicle, as functions of time: u, u' and u'' for every input coordinate (the road)
+and the time history w of every load (``f(t) = F w(t)``)."""
 
 from __future__ import annotations
 
@@ -18,11 +19,14 @@ class InputSample:
     ----------
     u, ud, udd : ndarray, shape (nt, m)
         Displacement [m], rate [m/s] and its rate [m/s^2] of each input coordinate.
+    w : ndarray, shape (nt, n_loads), optional
+        The time history of each load [-] (None: no load acts).
     """
 
     u: np.ndarray
     ud: np.ndarray
     udd: np.ndarray
+    w: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,11 +42,14 @@ class Excitation:
         array of the sample has shape (nt, m).
     description : str
         What it is (profile, speed), for reports.
+    loads : tuple of str
+        The loads whose time histories ``w`` the samples carry, in order (none by default).
     """
 
     inputs: tuple[str, ...]
     function: Callable[[np.ndarray], InputSample]
     description: str = ""
+    loads: tuple[str, ...] = ()
 
     def __call__(self, t) -> InputSample:
         """Evaluate at times ``t`` [s] (scalar or array); arrays of shape (nt, m)."""
@@ -53,6 +60,9 @@ class Excitation:
             if np.shape(getattr(sample, name)) != (len(t), m):
                 raise ValueError(f"excitation {self.description!r}: {name} must be "
                                  f"{(len(t), m)}, got {np.shape(getattr(sample, name))}")
+        if self.loads and np.shape(sample.w) != (len(t), len(self.loads)):
+            raise ValueError(f"excitation {self.description!r}: w must be "
+                             f"{(len(t), len(self.loads))}, got {np.shape(sample.w)}")
         return sample
 
     @classmethod

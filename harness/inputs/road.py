@@ -1,4 +1,5 @@
-"""The road under a moving vehicle: each wheel on the same profile, delayed; and the fade-in.
+"""The road under a moving vehicle: each wheel on the same profile, delayed; the fade-in; and
+the time histories of the vehicle's loads, which drive it with the road.
 
 A vehicle driving at speed ``v`` [m/s] with its front wheel at ``s = v t`` puts the wheel at
 longitudinal position ``x_k`` (positive rearwards) on ``s_k = v t - (x_k - x_lead)``, so every
@@ -18,7 +19,7 @@ from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Profile, ProfileSample, Smoothness, ramp
 from harness.model.description import Model
 
-__all__ = ["FadeIn", "excitation"]
+__all__ = ["FadeIn", "excitation", "load_histories"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,9 +125,34 @@ def excitation(profile: Profile, model: Model, speed: float, *,
         raise BadInput(f"model {model.name}: has no road input to excite")
     x = np.array([float(model.evaluate(i.x, model.values)) for i in model.inputs])
     lag = x - x.min()
+    loads = load_histories(model)
 
     def function(t: np.ndarray) -> InputSample:
         p = profile.evaluate(offset + v * t[:, None] - lag[None, :])
-        return InputSample(p.z, v * p.dz, v * v * p.ddz)
+        return InputSample(p.z, v * p.dz, v * v * p.ddz, loads(t) if model.loads else None)
 
-    return Excitation(model.input_names, function, f"{profile.describe()} at {v:g} m/s")
+    return Excitation(model.input_names, function, f"{profile.describe()} at {v:g} m/s",
+                      tuple(ld.name for ld in model.loads))
+
+
+def load_histories(model: Model):
+    """``w(t)`` of every load of ``model``: a function of times [s], shape (nt,), to (nt, nl).
+
+    A load without a time function contributes zeros. A time function that is not finite at
+    some sample (``1/t`` at 0) raises ``BadInput`` naming the load and the time.
+    """
+    functions = [(ld.name, model.time_function(ld)) for ld in model.loads]
+
+    def histories(t: np.ndarray) -> np.ndarray:
+        w = np.zeros((len(t), len(functions)))
+        for j, (name, function) in enumerate(functions):
+            if function is None:
+                continue
+            w[:, j] = np.broadcast_to(function.samples({"t": t, "pi": np.pi}), t.shape)
+            bad = ~np.isfinite(w[:, j])
+            if bad.any():
+                raise BadInput(f"{model.origin}: loads.{name}.time: {function.text!r} is not "
+                               f"finite at t = {t[bad][0]:g} s")
+        return w
+
+    return histories

@@ -27,17 +27,20 @@ from functools import cached_property
 import sympy
 
 from harness.errors import BadInput
-from harness.model.expressions import parse_expression
-from harness.model.kinds import MOTION_UNITS, ROLE_UNITS, BodyKind, Motion
+from harness.model.expressions import Expression, parse_expression
+from harness.model.kinds import MOTION_UNITS, ROLE_ASSUMPTIONS, ROLE_UNITS, BodyKind, Motion
 from harness.model.validation import validate
 
 __all__ = [
     "MOTION_UNITS",
     "ROLE_UNITS",
+    "ROLE_ASSUMPTIONS",
+    "TIME_NAMES",
     "Body",
     "BodyKind",
     "Coordinate",
     "Element",
+    "ExpressionField",
     "Input",
     "Load",
     "Model",
@@ -152,10 +155,41 @@ class Element:
 
 @dataclasses.dataclass(frozen=True)
 class Load:
-    """An exciting vertical force [N] applied at a point; it enters ``f(t)``."""
+    """An exciting vertical force ``magnitude * w(t)`` [N] at a point; it enters ``f(t) = F w(t)``.
+
+    Parameters
+    ----------
+    name : str
+    point : str
+        The point on a body it acts at (upwards positive).
+    magnitude : str
+        Expression for its size [N] over parameters of unit N; the column of ``F``.
+    time : str or None
+        Its time history ``w(t)`` [-], an expression in the time ``t`` [s] (numbers, ``pi`` and
+        the functions of ``harness.model.expressions``), for example ``"sin(2*pi*1.5*t)"``;
+        None: no time history (the load has its column in ``F`` but excites nothing).
+    """
 
     name: str
     point: str
+    magnitude: str = "1"
+    time: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class ExpressionField:
+    """One expression of a description: where it is, what it says, which role it gives.
+
+    ``role`` is a key of ``ROLE_UNITS``: every parameter in the expression plays that role.
+    """
+
+    key: str
+    text: str
+    role: str
+
+
+#: The names a load's time function may use besides the functions: time [s] and pi.
+TIME_NAMES = ("t", "pi")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -218,20 +252,76 @@ class Model:
 
     @cached_property
     def symbols(self) -> dict[str, sympy.Symbol]:
-        """One positive real sympy symbol per parameter."""
-        return {name: sympy.Symbol(name, positive=True) for name in self.parameters}
+        """One sympy symbol per parameter, declaring only what its role makes true.
+
+        Masses and inertias are positive, stiffnesses and dampings non-negative (a spring or
+        damper may be absent, ``--set c1=0``), lengths and forces real (a point may lie ahead
+        of its body's reference, so ``Abs(x)`` stays ``Abs(x)``).
+        """
+        roles = self.roles()
+        return {name: sympy.Symbol(name, **ROLE_ASSUMPTIONS.get(roles.get(name), {"real": True}))
+                for name in self.parameters}
+
+    def parsed(self, text: str, key: str = "expression") -> Expression:
+        """The checked expression ``text`` over the parameters (cached per text).
+
+        Raises
+        ------
+        BadInput
+            For text outside the whitelist, naming ``key`` and the column.
+        """
+        if text not in self._parsed:
+            self._parsed[text] = parse_expression(text, self.parameters, self.origin, key)
+        return self._parsed[text]
+
+    @cached_property
+    def _parsed(self) -> dict[str, Expression]:
+        return {}
 
     def expression(self, text: str) -> sympy.Expr:
-        """Parse an expression over parameter names into sympy (validated at load)."""
-        return parse_expression(text, self.symbols, self.origin, "expression")
+        """An expression over parameter names as sympy, in ``symbols``."""
+        return self.parsed(text).sympy(self.symbols)
 
     def evaluate(self, text: str, values: Mapping[str, object]):
-        """Evaluate an expression with ``values`` (floats give a float, symbols an expression)."""
-        expr = self.expression(text)
-        result = expr.xreplace({self.symbols[k]: v for k, v in values.items()})
+        """Evaluate an expression with ``values`` (floats give a float, symbols an expression).
+
+        Numbers go through float arithmetic only (no sympy); a value that is not finite and
+        real raises ``BadInput``.
+        """
+        expression = self.parsed(text)
         if all(isinstance(v, float | int) for v in values.values()):
-            return float(result)
-        return result
+            return expression.value(values)
+        return expression.sympy(values)
+
+    def time_function(self, load: Load) -> Expression | None:
+        """A load's time history ``w(t)``, checked, or None if it has none."""
+        if load.time is None:
+            return None
+        return parse_expression(load.time, TIME_NAMES, self.origin, f"loads.{load.name}.time")
+
+    def expression_fields(self) -> tuple[ExpressionField, ...]:
+        """Every expression over parameters in the description, with its key and role."""
+        out = []
+
+        def add(kind: str, item, field: str, role: str) -> None:
+            text = getattr(item, field)
+            if text is not None:
+                out.append(ExpressionField(f"{kind}.{item.name}.{field}", text, role))
+
+        for b in self.bodies:
+            for field, role in (("mass", "mass"), ("inertia", "inertia"), ("x", "length"),
+                                ("cg", "length")):
+                add("bodies", b, field, role)
+        for i in self.inputs:
+            add("inputs", i, "x", "length")
+        for p in self.points:
+            add("points", p, "x", "length")
+        for e in self.elements:
+            add("elements", e, "stiffness", "stiffness")
+            add("elements", e, "damping", "damping")
+        for ld in self.loads:
+            add("loads", ld, "magnitude", "force")
+        return tuple(out)
 
     def with_values(self, overrides: Mapping[str, float]) -> Model:
         """A copy with some parameter values replaced.
@@ -250,27 +340,11 @@ class Model:
         return dataclasses.replace(self, parameters=params, origin=f"{self.origin} with --set")
 
     def roles(self) -> dict[str, str]:
-        """The role (mass, inertia, stiffness, damping, length) each parameter plays."""
+        """The role (a key of ``ROLE_UNITS``) each parameter plays, from its first use."""
         roles: dict[str, str] = {}
-
-        def claim(text: str | None, role: str) -> None:
-            if text is None:
-                return
-            for sym in self.expression(text).free_symbols:
-                roles.setdefault(str(sym), role)
-
-        for b in self.bodies:
-            claim(b.mass, "mass")
-            claim(b.inertia, "inertia")
-            claim(b.x, "length")
-            claim(b.cg, "length")
-        for i in self.inputs:
-            claim(i.x, "length")
-        for p in self.points:
-            claim(p.x, "length")
-        for e in self.elements:
-            claim(e.stiffness, "stiffness")
-            claim(e.damping, "damping")
+        for field in self.expression_fields():
+            for name in sorted(self.parsed(field.text, field.key).names):
+                roles.setdefault(name, field.role)
         return roles
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ["MOTION_UNITS", "ROLE_UNITS", "BodyKind", "Motion"]
+__all__ = ["MOTION_UNITS", "ROLE_ASSUMPTIONS", "ROLE_UNITS", "BodyKind", "Motion"]
 
 
 class BodyKind(enum.Enum):
@@ -28,6 +28,17 @@ ROLE_UNITS = {
     "stiffness": "N/m",
     "damping": "N s/m",
     "length": "m",
+    "force": "N",
+}
+#: What is true of a parameter of each role, declared on its sympy symbol (and
+#: checked on its value): a stiffness or damping may be zero (an absent spring or damper).
+ROLE_ASSUMPTIONS = {
+    "mass": {"positive": True},
+    "inertia": {"positive": True},
+    "stiffness": {"nonnegative": True},
+    "damping": {"nonnegative": True},
+    "length": {"real": True},
+    "force": {"real": True},
 }
 #: The unit of a free coordinate measuring each motion.
 MOTION_UNITS = {Motion.HEAVE: "m", Motion.PITCH: "rad"}

@@ -39,7 +39,7 @@ _TABLE_KEYS = {
     "inputs": ({"name", "x"}, {"description"}),
     "points": ({"name"}, {"body", "input", "x"}),
     "elements": ({"name", "a", "b"}, {"stiffness", "damping"}),
-    "loads": ({"name", "point"}, set()),
+    "loads": ({"name", "point"}, {"magnitude", "time"}),
 }
 
 
@@ -60,7 +60,7 @@ def _string(origin: str, where: str, value, *, expression: bool = False):
     if value is None:
         return None
     if expression and isinstance(value, int | float) and not isinstance(value, bool):
-        return repr(float(value))
+        return repr(finite_number(f"{origin}: {where}", value, "SI"))
     if not isinstance(value, str):
         raise BadInput(f"{origin}: {where}: expected a string, got {value!r}")
     return value
@@ -120,7 +120,9 @@ def model_from_dict(data: Mapping, origin: str) -> Model:
     elements = tuple(Element(s(r, "elements", "name"), s(r, "elements", "a"),
                              s(r, "elements", "b"), s(r, "elements", "stiffness", True),
                              s(r, "elements", "damping", True)) for r in rows("elements"))
-    loads = tuple(Load(s(r, "loads", "name"), s(r, "loads", "point")) for r in rows("loads"))
+    loads = tuple(Load(s(r, "loads", "name"), s(r, "loads", "point"),
+                       s(r, "loads", "magnitude", True) or "1", s(r, "loads", "time", True))
+                  for r in rows("loads"))
     return Model(name=_string(origin, "model.name", head["name"]),
                  description=_string(origin, "model.description", head.get("description", "")),
                  parameters=params, bodies=bodies, coordinates=coordinates, inputs=inputs,
@@ -148,6 +150,9 @@ def load_model(path: str | Path, overrides: Mapping[str, float] | None = None) -
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise BadInput(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise BadInput(f"{path}: not a UTF-8 text file (byte {exc.start}: "
+                       f"{exc.object[exc.start:exc.start + 1]!r})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

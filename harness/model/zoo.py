@@ -51,7 +51,7 @@ def chain_model(n: int, *, damping: bool = True) -> Model:
     bodies = tuple(Body(f"mass{i}", BodyKind.POINT_MASS, f"m{i}", None, "a")
                    for i in range(1, n + 1))
     coordinates = tuple(Coordinate(f"q{i}", f"mass{i}", Motion.HEAVE) for i in range(1, n + 1))
-    points = (Point("road", None, "u1", "a"),) + tuple(
+    points = (Point("road", None, "u1"),) + tuple(
         Point(f"p{i}", f"mass{i}", None) for i in range(1, n + 1))
     elements = tuple(
         Element(f"e{i}", "road" if i == 1 else f"p{i - 1}", f"p{i}", f"c{i}",
