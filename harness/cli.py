@@ -275,6 +275,20 @@ def _cmd_record(args: argparse.Namespace) -> int:
     return record_one(config, out=args.out)
 
 
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    if args.seeds < 0:
+        raise BadInput(f"--seeds {args.seeds}: must be 0 or more")
+    config = SensitivityConfig(engines=tuple(args.engines or SensitivityConfig.engines),
+                               faults=tuple(args.faults or ()),
+                               seeds=tuple(range(1, args.seeds + 1)),
+                               bisection=not args.no_bisection)
+    report = run(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(json.dumps(report.to_json(), indent=2) if args.format == "json" else report.table())
+    return 0 if report.targets.met else 1
+
+
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosscheck", description=__doc__.splitlines()[0])
@@ -341,6 +355,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engines", nargs="+", default=None)
     _model_options(p)
     p.set_defaults(func=_cmd_record)
+
+    p = sub.add_parser("sensitivity", help="fault catalogue: what each check detects, from what "
+                       "size (exit 1 if a detection target is missed)")
+    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn")
+    p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
+    p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_sensitivity)
     return parser
 
 

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
 from harness.analysis.linear import exact_response
 from harness.check.compare import compare_responses
+from harness.engines import Engine
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
@@ -59,23 +61,29 @@ def observed_order(dts, errors) -> float:
     return float(slope)
 
 
-def study(model: Model, excitation: Excitation, *, scenario: str, source: Source,
+def study(model: Model, excitation: Excitation, *, scenario: str, source: Source | Engine,
           integrator: str, t_end: float, ladder: tuple[float, ...] = DEFAULT_LADDER
           ) -> ConvergenceStudy:
-    """Run one engine and integrator over the ladder against the exact linear response."""
+    """Run one engine and integrator over the ladder against the exact linear response.
+
+    ``source`` is an engine's ``Source`` or any object satisfying ``Engine`` (a faulty one).
+    """
+    if isinstance(source, Source):
+        name, simulate = source.value, functools.partial(respond, source)
+    else:
+        name, simulate = source.name, source.simulate
     finest = min(ladder)
     reference = exact_response(assemble(model), excitation, t_end=t_end, dt=finest,
                                substeps=REFERENCE_SUBSTEPS)
     errors = []
     for dt in ladder:
         stride = int(round(dt / finest))
-        response = respond(source, model, excitation, t_end=t_end, dt=dt,
-                           integrator=integrator)
+        response = simulate(model, excitation, t_end=t_end, dt=dt, integrator=integrator)
         coarse_ref = dataclasses.replace(
             reference, t=reference.t[::stride], q=reference.q[::stride],
             qd=reference.qd[::stride], qdd=reference.qdd[::stride],
             u=reference.u[::stride], ud=reference.ud[::stride])
         errors.append(compare_responses(scenario, response, coarse_ref, None).worst)
     local = tuple(float(np.log2(errors[k] / errors[k + 1])) for k in range(len(errors) - 1))
-    return ConvergenceStudy(scenario, source.value, integrator, tuple(ladder), tuple(errors),
+    return ConvergenceStudy(scenario, name, integrator, tuple(ladder), tuple(errors),
                             observed_order(ladder, errors), local)

@@ -1,0 +1,333 @@
+"""The checks of the nightly job, run on one (possibly faulty) engine, and their thresholds.
+
+``prepare`` computes the true vehicle's reference once per engine (matrices, modes, exact
+responses); ``evaluate`` runs one check on an engine against it: the matrices, the modes, one
+scenario's response, or the convergence order of the engine's default integrator, with the
+tolerances of ``harness.check.compare``. ``bisect`` finds, on a log scale, the size at which a
+check starts to detect a fault (assuming detection is monotone in the size, which holds for
+every error that grows with the fault); ``control`` runs the unmutated engine on another seed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from harness.analysis.linear import exact_response, modes
+from harness.check import compare
+from harness.check.compare import Verdict, compare_matrices, compare_modes, compare_responses
+from harness.check.convergence import study
+from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
+from harness.equations.deformation import assemble
+from harness.inputs.excitation import Excitation, InputSample
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
+from harness.model.description import Model
+
+__all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Study", "Threshold", "bisect",
+           "control", "evaluate", "prepare", "resolve_engine", "threshold"]
+
+#: Halvings of log(size) after the bracket: 8 decades / 2^4 leaves a bracket of a factor 3.2.
+BISECTION_STEPS = 4
+#: Exact-reference input samples per step for the scenarios (as the nightly job).
+REFERENCE_SUBSTEPS = 8
+#: Duration of the convergence check [s]: the C2 cleat passes both wheels by 0.6 s; 1.5 s keeps
+#: the ringing that the order is read from and halves the cost of the 3 s scenario.
+CONVERGENCE_T_END = 1.5
+#: The middle of the nightly ladder (``convergence.DEFAULT_LADDER``): its local orders are the
+#: settled ones (RK4 4.0 and 3.9; the coarsest halving shows 5.1, the finest reaches the
+#: reference's floor), and the reference at 5e-4 costs a quarter of the one at 2.5e-4.
+CONVERGENCE_LADDER = (2e-3, 1e-3, 5e-4)
+
+
+class CheckKind(enum.Enum):
+    """The kinds of check the nightly job runs."""
+
+    MATRICES = "matrices"
+    MODES = "modes"
+    RESPONSE = "response"
+    ORDER = "order"
+
+
+@dataclasses.dataclass(frozen=True)
+class CheckResult:
+    """One check of one (possibly faulty) engine.
+
+    Parameters
+    ----------
+    check : str
+        ``"matrices"``, ``"modes"``, ``"response bump-10"``, ``"order rk4"``.
+    kind : CheckKind
+    verdict : Verdict
+    value : float
+        What was measured: the worst relative matrix error, the worst relative frequency
+        error, the worst peak-normalised response error, or the observed order [-].
+    bound : str
+        What it was held against, in words (the tolerance's name and value).
+    """
+
+    check: str
+    kind: CheckKind
+    verdict: Verdict
+    value: float
+    bound: str
+
+    @property
+    def detected(self) -> bool:
+        return self.verdict is not Verdict.PASS
+
+    def to_json(self) -> dict:
+        return {"check": self.check, "kind": self.kind.value, "verdict": self.verdict.value,
+                "value": self.value, "bound": self.bound}
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """Everything the checks of one engine compare against: the true vehicle's reference.
+
+    Built once per engine by ``prepare``; ``checks`` lists the check names in report order.
+    """
+
+    engine: object
+    model: Model
+    reference: object
+    reference_modes: object
+    omega_max: float
+    scenarios: tuple[Scenario, ...]
+    excitations: tuple
+    responses: tuple
+    convergence: Scenario
+    convergence_excitation: Excitation
+
+    @property
+    def checks(self) -> tuple[str, ...]:
+        integrator = self.engine.default_integrator.value
+        return ("matrices", "modes", *(f"response {s.name}" for s in self.scenarios),
+                f"order {integrator}")
+
+
+def prepare(engine, model: Model, scenarios: tuple[Scenario, ...]) -> Study:
+    """The true reference for ``engine``'s checks: matrices, modes, exact responses."""
+    reference = assemble(model)
+    table = modes(reference)
+    omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
+    excitations = tuple(memoised(s.excitation(model)) for s in scenarios)
+    responses = tuple(exact_response(reference, e, t_end=s.duration, dt=s.dt,
+                                     substeps=REFERENCE_SUBSTEPS)
+                      for s, e in zip(scenarios, excitations, strict=True))
+    convergence = get_scenario(CONVERGENCE_SCENARIO)
+    return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
+                 responses, convergence, memoised(convergence.excitation(model)))
+
+
+def memoised(excitation: Excitation, *, size: int = 8) -> Excitation:
+    """The same excitation, remembering its last ``size`` samples by their time grid.
+
+    Every faulty engine evaluates the road on the same few grids (steps, half steps); an ISO
+    road of 256 spectral lines costs 0.7 s per evaluation of 10^4 times.
+    """
+    cache: dict[bytes, InputSample] = {}
+
+    def function(t: np.ndarray) -> InputSample:
+        key = np.ascontiguousarray(t, dtype=float).tobytes()
+        if key not in cache:
+            if len(cache) >= size:
+                cache.pop(next(iter(cache)))
+            cache[key] = excitation.function(t)
+        return cache[key]
+
+    return dataclasses.replace(excitation, function=function)
+
+
+def _matrices(study_: Study, engine) -> CheckResult:
+    result = compare_matrices(engine.matrices(study_.model), study_.reference)
+    tol = result.tolerance
+    return CheckResult("matrices", CheckKind.MATRICES, result.verdict, result.worst,
+                       f"{tol.name} = {tol.value:g}")
+
+
+def _modes(study_: Study, engine) -> CheckResult:
+    result = compare_modes(modes(engine.matrices(study_.model)), study_.reference_modes)
+    return CheckResult("modes", CheckKind.MODES, result.verdict, max(result.frequency_errors),
+                       ", ".join(f"{t.name} = {t.value:g}"
+                                 for t in compare.MODAL_TOLERANCES.values()))
+
+
+def _response(study_: Study, engine, k: int) -> CheckResult:
+    scenario, reference = study_.scenarios[k], study_.responses[k]
+    response = engine.simulate(study_.model, study_.excitations[k], t_end=scenario.duration,
+                               dt=scenario.dt)
+    tol = compare.response_tolerance(engine.name, response.integrator, scenario.dt,
+                                     scenario.smoothness, study_.omega_max)
+    result = compare_responses(scenario.name, response, reference, tol)
+    return CheckResult(f"response {scenario.name}", CheckKind.RESPONSE, result.verdict,
+                       result.worst, f"{tol.name} = {tol.value:.3g}")
+
+
+def _order(study_: Study, engine) -> CheckResult:
+    integrator = engine.default_integrator.value
+    expected = compare.EXPECTED_ORDERS.get((engine.name, integrator))
+    scenario = study_.convergence
+    result = study(study_.model, study_.convergence_excitation, scenario=scenario.name,
+                   source=engine, integrator=integrator, t_end=CONVERGENCE_T_END,
+                   ladder=CONVERGENCE_LADDER)
+    if expected is None:
+        return CheckResult(f"order {integrator}", CheckKind.ORDER, Verdict.ERROR, result.order,
+                           "no expected order for this integrator")
+    ok = expected.low <= result.order <= expected.high
+    return CheckResult(f"order {integrator}", CheckKind.ORDER,
+                       Verdict.PASS if ok else Verdict.FAIL, result.order,
+                       f"order in [{expected.low:g}, {expected.high:g}]")
+
+
+def evaluate(study_: Study, engine, check: str) -> CheckResult:
+    """Run one check (by name, from ``study_.checks``) on ``engine``.
+
+    An exception of the engine is the check's ERROR (a detection: the fault did not pass).
+    """
+    kind = CheckKind(check.split()[0])
+    try:
+        match kind:
+            case CheckKind.MATRICES:
+                return _matrices(study_, engine)
+            case CheckKind.MODES:
+                return _modes(study_, engine)
+            case CheckKind.RESPONSE:
+                names = [s.name for s in study_.scenarios]
+                return _response(study_, engine, names.index(check.split()[1]))
+            case CheckKind.ORDER:
+                return _order(study_, engine)
+    except Exception as exc:  # noqa: BLE001 - a faulty engine's error is that check's ERROR
+        return CheckResult(check, kind, Verdict.ERROR, float("nan"),
+                           f"{type(exc).__name__}: {exc}".splitlines()[0])
+
+
+@dataclasses.dataclass(frozen=True)
+class Threshold:
+    """Where a check starts to detect a fault, found by bisection.
+
+    Parameters
+    ----------
+    detected : float or None
+        The smallest size found detected [the fault's unit]; None: not detected up to ``high``.
+    undetected : float or None
+        The largest size found not detected; None: detected down to ``low``.
+    low, high : float
+        The sizes bisection was allowed to try.
+    evaluations : int
+        How many times the check was run.
+    """
+
+    detected: float | None
+    undetected: float | None
+    low: float
+    high: float
+    evaluations: int
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def text(self) -> str:
+        if self.detected is None:
+            return f">{self.high:.0e}"
+        if self.undetected is None:
+            return f"<={self.low:.0e}"
+        return f"{self.detected:.1e}"
+
+
+def bisect(detected: Callable[[float], bool], *, low: float, high: float,
+           steps: int = BISECTION_STEPS) -> Threshold:
+    """Log-scale bisection of the size at which ``detected(size)`` turns true.
+
+    Parameters
+    ----------
+    detected : callable
+        ``detected(size) -> bool``, assumed monotone (false below a threshold, true above).
+    low, high : float
+        The bracket [the fault's unit], ``0 < low < high``.
+    steps : int
+        Halvings of ``log(high / low)`` after both ends were tried.
+    """
+    if not 0.0 < low < high:
+        raise ValueError(f"bisect: need 0 < low < high, got {low!r}, {high!r}")
+    if not detected(high):
+        return Threshold(None, high, low, high, 1)
+    if detected(low):
+        return Threshold(low, None, low, high, 2)
+    lo, hi, count = low, high, 2
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi)
+        count += 1
+        if detected(mid):
+            hi = mid
+        else:
+            lo = mid
+    return Threshold(hi, lo, low, high, count)
+
+
+def threshold(study_: Study, fault: Fault, check: str) -> Threshold:
+    """The detection threshold of one check for one continuous fault on ``study_.engine``."""
+    def detected(size: float) -> bool:
+        faulty = FaultyEngine(study_.engine, fault.with_size(size))
+        return evaluate(study_, faulty, check).detected
+
+    return bisect(detected, low=SMALLEST_SIZE, high=SIZE_RANGE[fault.kind][0])
+
+
+def control(study_: Study, scenario: Scenario, seed: int) -> CheckResult:
+    """The unmutated engine on ``scenario`` with the random road of ``seed``."""
+    scenario = scenario.with_seed(seed)
+    one = dataclasses.replace(study_, scenarios=(scenario,),
+                              excitations=(memoised(scenario.excitation(study_.model)),))
+    one = dataclasses.replace(one, responses=(exact_response(
+        study_.reference, one.excitations[0], t_end=scenario.duration, dt=scenario.dt,
+        substeps=REFERENCE_SUBSTEPS),))
+    result = evaluate(one, study_.engine, f"response {scenario.name}")
+    return dataclasses.replace(result, check=f"{result.check} seed {seed}")
+
+
+def timed(action: Callable[[], object]) -> tuple[object, float]:
+    """``action()`` and its wall time [s]."""
+    start = time.perf_counter()
+    value = action()
+    return value, time.perf_counter() - start
+
+
+class _ModuleEngine:
+    """Transitional: an engine module of the flat layout seen through the Engine protocol.
+
+    Used only while ``harness.engines.<name>`` has no ``ENGINE`` object yet (issue 10 step 2).
+    """
+
+    DEFAULTS = {"mujoco": "rk4", "exudyn": "generalized-alpha"}
+
+    def __init__(self, module) -> None:
+        self.module = module
+        self.name = module.SOURCE
+        self.Integrator = module.Integrator
+        self.default_integrator = module.Integrator(self.DEFAULTS[self.name])
+
+    def build(self, model):
+        return self.module.build(model)
+
+    def matrices(self, model):
+        return self.module.matrices(model)
+
+    def simulate(self, model, excitation, *, t_end, dt, integrator=None):
+        return self.module.simulate(model, excitation, t_end=t_end, dt=dt,
+                                    integrator=integrator or self.default_integrator)
+
+
+def resolve_engine(name: str):
+    """The registered engine ``name`` (``harness.engines.engine``)."""
+    import importlib
+
+    from harness.engines import engine
+    try:
+        return engine(name)
+    except AttributeError:
+        return _ModuleEngine(importlib.import_module(f"harness.engines.{name}"))

@@ -1,0 +1,285 @@
+"""Detection power: which check catches which fault, and from what size on.
+
+For every engine and every fault of the catalogue (``harness.check.faults``) the study runs every
+check of the nightly job with the faulty engine against the true reference (the matrices, the
+modes, each scenario's response, the convergence order; ``harness.check.detection``), at the
+fault's nominal size. For a fault with a continuous size it then bisects, on a log scale, the
+threshold of each check between ``SMALLEST_SIZE`` and the kind's largest size. Bisection runs on
+``BISECTION_SCENARIOS`` only (the 3 s deterministic roads); the 5 s random roads are checked at
+the nominal size. A control runs the unmutated engine on every check and on the random roads
+with other seeds: any FAIL there is a false alarm.
+
+The targets of issue 11 are measured, not assumed: ``Targets`` says which hold.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+from harness.check import detection
+from harness.check.detection import CheckResult, Study, Threshold
+from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.errors import BadInput
+from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
+from harness.model.description import DEFAULT_VEHICLE, load_vehicle
+
+__all__ = ["BISECTION_SCENARIOS", "FaultOutcome", "SensitivityConfig", "SensitivityReport",
+           "Targets", "run"]
+
+#: Scenarios whose response checks are bisected: short and deterministic.
+BISECTION_SCENARIOS = ("bump-10", "smooth-bump-10", "convergence-10", "pothole-15", "cleat-10")
+#: The issue's targets: every parameter caught at this size by the matrices [-] ...
+MATRIX_TARGET = 1e-6
+#: ... and at this size by at least one response check of each engine [-].
+RESPONSE_TARGET = 1e-3
+#: Seeds of the false-alarm control (the default ISO roads use 8608).
+CONTROL_SEEDS = tuple(range(1, 21))
+
+
+@dataclasses.dataclass(frozen=True)
+class SensitivityConfig:
+    """What one study covers.
+
+    Parameters
+    ----------
+    engines : tuple of str
+    faults : tuple of str
+        Fault names (empty: the whole catalogue).
+    scenarios : tuple of str
+        Scenarios of the response checks (empty: all registered).
+    seeds : tuple of int
+        Random-road seeds of the false-alarm control (empty: no control on other seeds).
+    bisection : bool
+        Whether to bisect the thresholds of continuous faults.
+    vehicle : str
+    """
+
+    engines: tuple[str, ...] = ("mujoco", "exudyn")
+    faults: tuple[str, ...] = ()
+    scenarios: tuple[str, ...] = ()
+    seeds: tuple[int, ...] = CONTROL_SEEDS
+    bisection: bool = True
+    vehicle: str = DEFAULT_VEHICLE
+
+    def to_json(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v
+                for k, v in dataclasses.asdict(self).items()}
+
+
+@dataclasses.dataclass(frozen=True)
+class FaultOutcome:
+    """Every check of one engine carrying one fault.
+
+    Parameters
+    ----------
+    engine : str
+    fault : Fault
+        At its nominal size.
+    results : tuple of CheckResult
+        Each check at the nominal size.
+    thresholds : mapping of str to Threshold
+        Per bisected check (continuous faults only).
+    seconds : float
+        Wall time [s].
+    """
+
+    engine: str
+    fault: Fault
+    results: tuple[CheckResult, ...]
+    thresholds: Mapping[str, Threshold]
+    seconds: float
+
+    @property
+    def caught_by(self) -> tuple[str, ...]:
+        return tuple(r.check for r in self.results if r.detected)
+
+    def smallest(self, kind: detection.CheckKind) -> float | None:
+        """The smallest detected size over the bisected checks of ``kind`` (None: none)."""
+        sizes = [t.detected for check, t in self.thresholds.items()
+                 if check.split()[0] == kind.value and t.detected is not None]
+        return min(sizes, default=None)
+
+    def to_json(self) -> dict:
+        return {"engine": self.engine, "fault": self.fault.to_json(),
+                "detected": bool(self.caught_by), "caught_by": list(self.caught_by),
+                "results": [r.to_json() for r in self.results],
+                "thresholds": {k: t.to_json() for k, t in self.thresholds.items()},
+                "seconds": self.seconds}
+
+
+@dataclasses.dataclass(frozen=True)
+class Targets:
+    """The issue's targets, as measured: each a list of what misses it (empty: met)."""
+
+    uncaught: tuple[str, ...]
+    matrices_above_target: tuple[str, ...]
+    responses_above_target: tuple[str, ...]
+    false_alarms: tuple[str, ...]
+
+    @property
+    def met(self) -> bool:
+        return not (self.uncaught or self.matrices_above_target
+                    or self.responses_above_target or self.false_alarms)
+
+    def to_json(self) -> dict:
+        out = {k: list(v) for k, v in dataclasses.asdict(self).items()}
+        out.update(met=self.met, matrix_target=MATRIX_TARGET, response_target=RESPONSE_TARGET)
+        return out
+
+
+def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
+             bisected: bool) -> Targets:
+    uncaught = tuple(f"{o.engine} {o.fault.name}" for o in outcomes if not o.caught_by)
+    params = [o for o in outcomes if o.fault.kind is FaultKind.PARAMETER] if bisected else []
+    matrices = tuple(f"{o.engine} {o.fault.name}" for o in params
+                     if (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
+    responses = tuple(f"{o.engine} {o.fault.name}" for o in params
+                      if (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
+    alarms = tuple(f"{engine} {r.check}" for engine, results in controls.items()
+                   for r in results if r.detected)
+    return Targets(uncaught, matrices, responses, alarms)
+
+
+@dataclasses.dataclass(frozen=True)
+class SensitivityReport:
+    """The detection study: every fault on every engine, the controls, the targets.
+
+    Parameters
+    ----------
+    config : SensitivityConfig
+    checks : mapping of str to tuple of str
+        Each engine's checks, in table order.
+    outcomes : tuple of FaultOutcome
+    controls : mapping of str to tuple of CheckResult
+        Each engine unmutated: every check, then the random roads on the control seeds.
+    targets : Targets
+    unsupported : mapping of str to str
+        Faults the issue names that cannot be applied, and why.
+    seconds : float
+        Wall time of the whole study [s].
+    """
+
+    config: SensitivityConfig
+    checks: Mapping[str, tuple[str, ...]]
+    outcomes: tuple[FaultOutcome, ...]
+    controls: Mapping[str, tuple[CheckResult, ...]]
+    targets: Targets
+    unsupported: Mapping[str, str]
+    seconds: float
+
+    def to_json(self) -> dict:
+        return {"config": self.config.to_json(), "checks": {k: list(v) for k, v in
+                                                            self.checks.items()},
+                "outcomes": [o.to_json() for o in self.outcomes],
+                "controls": {k: [r.to_json() for r in v] for k, v in self.controls.items()},
+                "targets": self.targets.to_json(), "unsupported": dict(self.unsupported),
+                "seconds": self.seconds}
+
+    def table(self) -> str:
+        """The detection-threshold table (markdown), one per engine, and the targets."""
+        lines = []
+        for engine, checks in self.checks.items():
+            heads = [c.replace("response ", "") for c in checks]
+            lines += [f"### {engine}", "", "| fault | size | " + " | ".join(heads) + " |",
+                      "|---" * (len(heads) + 2) + "|"]
+            for o in (o for o in self.outcomes if o.engine == engine):
+                cells = [_cell(o, c) for c in checks]
+                lines.append(f"| {o.fault.name} | {o.fault.size:g} {o.fault.unit} | "
+                             + " | ".join(cells) + " |")
+            lines.append("")
+        lines += [_legend(), "", *self._target_lines(),
+                  f"Wall time: {self.seconds:.0f} s."]
+        return "\n".join(lines)
+
+    def _target_lines(self) -> list[str]:
+        t = self.targets
+
+        def line(what: str, misses: tuple[str, ...]) -> str:
+            return f"- {what}: " + ("met" if not misses else "missed by " + ", ".join(misses))
+
+        out = [line("every fault caught by at least one check", t.uncaught)]
+        if self.config.bisection:
+            out += [line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
+                         t.matrices_above_target),
+                    line(f"every parameter caught at {RESPONSE_TARGET:g} by a response check "
+                         "of each engine", t.responses_above_target)]
+        seeds = len(self.config.seeds)
+        out.append(line(f"no false alarm on the unmutated vehicle ({seeds} seeds)",
+                        t.false_alarms))
+        out += [f"- not applicable: {k}: {v}" for k, v in self.unsupported.items()]
+        return out
+
+
+def _cell(outcome: FaultOutcome, check: str) -> str:
+    result = next(r for r in outcome.results if r.check == check)
+    mark = {"pass": "", "fail": "", "error": "E "}[result.verdict.value]
+    if check in outcome.thresholds:
+        return mark + outcome.thresholds[check].text()
+    return mark + ("yes" if result.detected else "no")
+
+
+def _legend() -> str:
+    return ("A number is the smallest size bisection found detected (the fault's unit); "
+            "'>x' not detected up to x, '<=x' detected down to x; yes/no: detected at the "
+            "nominal size (no bisection); E: the faulty engine raised.")
+
+
+def _scenarios(config: SensitivityConfig) -> tuple[Scenario, ...]:
+    names = config.scenarios or scenario_names()
+    return tuple(get_scenario(n) for n in names)
+
+
+def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
+    every = catalogue(model)
+    if not config.faults:
+        return every
+    return tuple(find_fault(every, name) for name in config.faults)
+
+
+def _outcome(study: Study, fault: Fault, bisection: bool) -> FaultOutcome:
+    faulty = FaultyEngine(study.engine, fault)
+    (results, thresholds), seconds = detection.timed(lambda: (
+        tuple(detection.evaluate(study, faulty, c) for c in study.checks),
+        {c: detection.threshold(study, fault, c) for c in study.checks
+         if bisection and fault.continuous and _bisected(c)}))
+    return FaultOutcome(study.engine.name, fault, results, thresholds, seconds)
+
+
+def _bisected(check: str) -> bool:
+    kind, _, scenario = check.partition(" ")
+    return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS
+
+
+def _controls(study: Study, seeds: tuple[int, ...]) -> tuple[CheckResult, ...]:
+    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks)
+    random = tuple(s for s in study.scenarios if s.seed is not None)
+    return own + tuple(detection.control(study, s, seed) for s in random for seed in seeds)
+
+
+def run(config: SensitivityConfig = SensitivityConfig(), *,
+        progress=lambda _msg: None) -> SensitivityReport:
+    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first."""
+    model = load_vehicle(config.vehicle)
+    faults = _faults(config, model)
+    scenarios = _scenarios(config)
+    engines = tuple(detection.resolve_engine(name) for name in config.engines)
+    if not engines:
+        raise BadInput("--engines: give at least one engine")
+
+    def body():
+        outcomes, controls, checks = [], {}, {}
+        for engine in engines:
+            progress(f"{engine.name}: reference")
+            study = detection.prepare(engine, model, scenarios)
+            checks[engine.name] = study.checks
+            controls[engine.name] = _controls(study, config.seeds)
+            for fault in faults:
+                progress(f"{engine.name}: {fault.name}")
+                outcomes.append(_outcome(study, fault, config.bisection))
+        return tuple(outcomes), controls, checks
+
+    (outcomes, controls, checks), seconds = detection.timed(body)
+    return SensitivityReport(config, checks, outcomes, controls,
+                             _targets(outcomes, controls, config.bisection), dict(UNSUPPORTED),
+                             seconds)
