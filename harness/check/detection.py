@@ -29,7 +29,7 @@ from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenari
 from harness.model.description import Model
 
 __all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Study", "Threshold", "bisect",
-           "control", "evaluate", "prepare", "resolve_engine", "threshold"]
+           "Road", "control", "evaluate", "prepare", "resolve_engine", "threshold"]
 
 #: Halvings of log(size) after the bracket: 8 decades / 2^4 leaves a bracket of a factor 3.2.
 BISECTION_STEPS = 4
@@ -278,16 +278,29 @@ def threshold(study_: Study, fault: Fault, check: str) -> Threshold:
     return bisect(detected, low=SMALLEST_SIZE, high=SIZE_RANGE[fault.kind][0])
 
 
-def control(study_: Study, scenario: Scenario, seed: int) -> CheckResult:
-    """The unmutated engine on ``scenario`` with the random road of ``seed``."""
-    scenario = scenario.with_seed(seed)
-    one = dataclasses.replace(study_, scenarios=(scenario,),
-                              excitations=(memoised(scenario.excitation(study_.model)),))
-    one = dataclasses.replace(one, responses=(exact_response(
-        study_.reference, one.excitations[0], t_end=scenario.duration, dt=scenario.dt,
-        substeps=REFERENCE_SUBSTEPS),))
-    result = evaluate(one, study_.engine, f"response {scenario.name}")
-    return dataclasses.replace(result, check=f"{result.check} seed {seed}")
+@dataclasses.dataclass(frozen=True)
+class Road:
+    """One random scenario on another seed, with the true vehicle's exact response to it."""
+
+    scenario: Scenario
+    excitation: Excitation
+    reference: object
+
+    @classmethod
+    def of(cls, study_: Study, scenario: Scenario, seed: int) -> Road:
+        scenario = scenario.with_seed(seed)
+        excitation = memoised(scenario.excitation(study_.model))
+        return cls(scenario, excitation, exact_response(
+            study_.reference, excitation, t_end=scenario.duration, dt=scenario.dt,
+            substeps=REFERENCE_SUBSTEPS))
+
+
+def control(study_: Study, road: Road) -> CheckResult:
+    """The unmutated engine's response check on ``road``."""
+    one = dataclasses.replace(study_, scenarios=(road.scenario,), excitations=(road.excitation,),
+                              responses=(road.reference,))
+    result = evaluate(one, study_.engine, f"response {road.scenario.name}")
+    return dataclasses.replace(result, check=f"{result.check} seed {road.scenario.seed}")
 
 
 def timed(action: Callable[[], object]) -> tuple[object, float]:

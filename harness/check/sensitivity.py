@@ -49,7 +49,8 @@ class SensitivityConfig:
     scenarios : tuple of str
         Scenarios of the response checks (empty: all registered).
     seeds : tuple of int
-        Random-road seeds of the false-alarm control (empty: no control on other seeds).
+        Random-road seeds of the false-alarm control, one road per seed, the random
+        scenarios in turn (empty: no control on other seeds).
     bisection : bool
         Whether to bisect the thresholds of continuous faults.
     vehicle : str
@@ -251,10 +252,19 @@ def _bisected(check: str) -> bool:
     return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS
 
 
-def _controls(study: Study, seeds: tuple[int, ...]) -> tuple[CheckResult, ...]:
+def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckResult, ...]:
+    """Every check of the unmutated engine, then one random road per seed (the random
+    scenarios in turn); ``roads`` keeps each road's exact response for the next engine."""
     own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks)
-    random = tuple(s for s in study.scenarios if s.seed is not None)
-    return own + tuple(detection.control(study, s, seed) for s in random for seed in seeds)
+    random = [s for s in study.scenarios if s.seed is not None]
+    out = []
+    for k, seed in enumerate(seeds if random else ()):
+        scenario = random[k % len(random)]
+        key = (scenario.name, seed)
+        if key not in roads:
+            roads[key] = detection.Road.of(study, scenario, seed)
+        out.append(detection.control(study, roads[key]))
+    return own + tuple(out)
 
 
 def run(config: SensitivityConfig = SensitivityConfig(), *,
@@ -268,12 +278,12 @@ def run(config: SensitivityConfig = SensitivityConfig(), *,
         raise BadInput("--engines: give at least one engine")
 
     def body():
-        outcomes, controls, checks = [], {}, {}
+        outcomes, controls, checks, roads = [], {}, {}, {}
         for engine in engines:
             progress(f"{engine.name}: reference")
             study = detection.prepare(engine, model, scenarios)
             checks[engine.name] = study.checks
-            controls[engine.name] = _controls(study, config.seeds)
+            controls[engine.name] = _controls(study, config.seeds, roads)
             for fault in faults:
                 progress(f"{engine.name}: {fault.name}")
                 outcomes.append(_outcome(study, fault, config.bisection))
