@@ -19,9 +19,9 @@ from collections.abc import Callable
 import numpy as np
 
 from harness.analysis.linear import exact_response, modes
-from harness.check import compare
+from harness.check import tolerances
 from harness.check.compare import Verdict, compare_matrices, compare_modes, compare_responses
-from harness.check.convergence import study
+from harness.check.convergence import check_order, study
 from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation, InputSample
@@ -154,14 +154,14 @@ def _modes(study_: Study, engine) -> CheckResult:
     result = compare_modes(modes(engine.matrices(study_.model)), study_.reference_modes)
     return CheckResult("modes", CheckKind.MODES, result.verdict, max(result.frequency_errors),
                        ", ".join(f"{t.name} = {t.value:g}"
-                                 for t in compare.MODAL_TOLERANCES.values()))
+                                 for t in tolerances.MODAL_TOLERANCES.values()))
 
 
 def _response(study_: Study, engine, k: int) -> CheckResult:
     scenario, reference = study_.scenarios[k], study_.responses[k]
     response = engine.simulate(study_.model, study_.excitations[k], t_end=scenario.duration,
                                dt=scenario.dt)
-    tol = compare.response_tolerance(engine.name, response.integrator, scenario.dt,
+    tol = tolerances.response_tolerance(engine.name, response.integrator, scenario.dt,
                                      scenario.smoothness, study_.omega_max)
     result = compare_responses(scenario.name, response, reference, tol)
     return CheckResult(f"response {scenario.name}", CheckKind.RESPONSE, result.verdict,
@@ -170,7 +170,7 @@ def _response(study_: Study, engine, k: int) -> CheckResult:
 
 def _order(study_: Study, engine) -> CheckResult:
     integrator = engine.default_integrator.value
-    expected = compare.EXPECTED_ORDERS.get((engine.name, integrator))
+    expected = tolerances.EXPECTED_ORDERS.get((engine.name, integrator))
     scenario = study_.convergence
     result = study(study_.model, study_.convergence_excitation, scenario=scenario.name,
                    source=engine, integrator=integrator, t_end=CONVERGENCE_T_END,
@@ -178,9 +178,8 @@ def _order(study_: Study, engine) -> CheckResult:
     if expected is None:
         return CheckResult(f"order {integrator}", CheckKind.ORDER, Verdict.ERROR, result.order,
                            "no expected order for this integrator")
-    ok = expected.low <= result.order <= expected.high
-    return CheckResult(f"order {integrator}", CheckKind.ORDER,
-                       Verdict.PASS if ok else Verdict.FAIL, result.order,
+    verdict = check_order(result, expected).verdict
+    return CheckResult(f"order {integrator}", CheckKind.ORDER, verdict, result.order,
                        f"order in [{expected.low:g}, {expected.high:g}]")
 
 
