@@ -296,6 +296,19 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
         print(f"{shot.path}: {shot.tab}")
     return 0
 
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    if args.seeds < 0:
+        raise BadInput(f"--seeds {args.seeds}: must be 0 or more")
+    config = SensitivityConfig(engines=tuple(args.engines or SensitivityConfig.engines),
+                               faults=tuple(args.faults or ()),
+                               seeds=tuple(range(1, args.seeds + 1)),
+                               bisection=not args.no_bisection)
+    report = run(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(json.dumps(report.to_json(), indent=2) if args.format == "json" else report.table())
+    return 0 if report.targets.met else 1
+
 
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
@@ -371,6 +384,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tab", action="append", default=None, metavar="NAME",
                    help="only tabs whose name contains NAME (repeatable)")
     p.set_defaults(func=_cmd_screenshot)
+
+    p = sub.add_parser("sensitivity", help="fault catalogue: what each check detects, from what "
+                       "size (exit 1 if a detection target is missed)")
+    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn")
+    p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
+    p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_sensitivity)
     return parser
 
 
