@@ -275,6 +275,43 @@ def _cmd_record(args: argparse.Namespace) -> int:
     return record_one(config, out=args.out)
 
 
+# -- population sweeps -------------------------------------------------------------------
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from harness.sweep.job import SweepOptions, sweep_job
+
+    options = SweepOptions(args.vehicle, args.model, args.population, tuple(args.vary),
+                           args.ranges, args.seed, tuple(args.scenarios or ()),
+                           tuple(args.engines or ()), tuple(args.integrators or ()),
+                           tuple(args.dt or ()))
+    return sweep_job(options, out=args.out, resume=args.resume, scheduler=args.scheduler,
+                     workers=args.workers, progress=not args.no_progress)
+
+
+def _sweep_options(p: argparse.ArgumentParser) -> None:
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--vehicle", default=None, help=f"base vehicle (default {DEFAULT_VEHICLE})")
+    group.add_argument("--model", default=None, help="base vehicle from a TOML parameter file")
+    p.add_argument("--population", type=int, default=None, metavar="SIZE",
+                   help="number of vehicles (default 10, or 1 if nothing is varied)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=LO:HI[:log]",
+                   help="a parameter range [SI], uniform or log-uniform; repeatable")
+    p.add_argument("--ranges", default=None, metavar="FILE", help="TOML file of [vary.NAME]")
+    p.add_argument("--seed", type=int, default=None, help="Latin hypercube seed (default 0)")
+    p.add_argument("--scenarios", nargs="+", default=None, help="default: bump-10")
+    p.add_argument("--engines", nargs="+", default=None, help="default: every engine")
+    p.add_argument("--integrators", nargs="+", default=None, metavar="[ENGINE:]NAME",
+                   help="default: each engine's own")
+    p.add_argument("--dt", nargs="+", type=float, default=None, metavar="DT",
+                   help="steps [s] (default: each scenario's)")
+    p.add_argument("--out", required=True, help="the sweep's folder (rows, summary)")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: one per core)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosscheck", description=__doc__.splitlines()[0])
@@ -341,6 +378,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engines", nargs="+", default=None)
     _model_options(p)
     p.set_defaults(func=_cmd_record)
+
+    p = sub.add_parser("sweep", help="a population sweep on Dask: where the engines disagree")
+    _sweep_options(p)
+    p.set_defaults(func=_cmd_sweep)
     return parser
 
 

@@ -1,0 +1,71 @@
+"""The sweep's accuracy maps as a rerun recording (a sink: reads an ``Analysis`` only).
+
+One 2-D view per engine and integrator: each row a point at (log10 omega_max dt, log10 error)
+coloured by verdict, the tolerance as a line, the summary as a text document. Property and
+component names hold no '.' or '_', so the viewer's renaming of '.' to '_' cannot merge two.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from harness.sweep.compute import DIVERGENCE_ERROR
+from harness.sweep.plots import VERDICT_COLOURS
+from harness.sweep.summary import AccuracyMap, Analysis, tolerance_curve
+
+__all__ = ["APPLICATION_ID", "record_maps"]
+
+APPLICATION_ID = "crosscheck-sweep"
+#: Diverged rows are drawn this many decades above DIVERGENCE_ERROR, as in the PNGs.
+_OFF_SCALE_DECADES = 1.0
+
+
+def _entity(m: AccuracyMap) -> str:
+    return f"/maps/{m.engine}/{m.integrator}"
+
+
+def _log_map(rec: rr.RecordingStream, m: AccuracyMap) -> None:
+    x = np.log10(m.omega_dt)
+    finite = np.isfinite(m.error) & (m.error > 0) & (m.error <= DIVERGENCE_ERROR)
+    y = np.full(len(m.error), np.log10(DIVERGENCE_ERROR) + _OFF_SCALE_DECADES)
+    y[finite] = np.log10(m.error[finite])
+    colours = np.array([VERDICT_COLOURS[v] for v in m.verdict], dtype=np.uint8)
+    rec.log(f"{_entity(m)}/rows", rr.Points2D(np.column_stack([x, y]), colors=colours,
+                                              radii=0.01),
+            rr.AnyValues(task=list(m.task_ids), verdict=list(m.verdict),
+                         omegadt=m.omega_dt.astype(float), error=m.error.astype(float)),
+            static=True)
+    grid = np.geomspace(m.omega_dt.min(), m.omega_dt.max(), 60)
+    tol = tolerance_curve(m.engine, m.integrator, grid)
+    if np.isfinite(tol).all():
+        rec.log(f"{_entity(m)}/tolerance",
+                rr.LineStrips2D([np.column_stack([np.log10(grid), np.log10(tol)])],
+                                colors=[(0, 0, 0)]), static=True)
+
+
+def record_maps(analysis: Analysis, path: str | Path, summary: str) -> Path:
+    """Write the maps and ``summary`` (markdown) to the .rrd file ``path``."""
+    path = Path(path)
+    views = [rrb.Spatial2DView(origin=_entity(m), name=f"{m.engine} {m.integrator}")
+             for m in analysis.maps]
+    blueprint = rrb.Blueprint(rrb.Horizontal(rrb.Grid(*views) if views else
+                                             rrb.TextDocumentView(origin="/summary"),
+                                             rrb.TextDocumentView(origin="/summary")))
+    rec = rr.RecordingStream(APPLICATION_ID)
+    try:
+        rec.save(path, default_blueprint=blueprint)
+        rec.send_property("sweep", rr.AnyValues(rows=float(analysis.rows),
+                                                failed=float(analysis.failed),
+                                                diverged=float(analysis.diverged)))
+        for m in analysis.maps:
+            _log_map(rec, m)
+        rec.log("/summary", rr.TextDocument(summary, media_type=rr.MediaType.MARKDOWN),
+                static=True)
+        rec.flush()
+    finally:
+        rec.disconnect()
+    return path
