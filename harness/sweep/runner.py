@@ -29,7 +29,7 @@ from harness.sweep.compute import Outcome, Row, failed_rows, run_case
 from harness.sweep.plan import Case, SweepSpec, plan
 from harness.sweep.store import ResultStore
 
-__all__ = ["SweepRun", "run_sweep"]
+__all__ = ["SweepRun", "connect", "run_sweep"]
 
 #: Environment of every local worker process: one BLAS thread, since Dask gives each core a
 #: worker of its own and nested threads would only compete for the same cores.
@@ -86,7 +86,28 @@ class _IgnoreInterrupt(WorkerPlugin):
 
 
 @contextlib.contextmanager
-def _client(scheduler: str | None, workers: int | None):
+def _sigint_ignored():
+    """SIGINT ignored while worker processes are spawned: they inherit it, and Python leaves an
+    ignored SIGINT ignored, so the terminal's Ctrl-C reaches only the driver."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: signals are not ours to set
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _quiet_shutdown() -> None:
+    """Closing a cluster with tasks in flight logs every broken connection: not news."""
+    for name in ("distributed", "asyncio", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def connect(scheduler: str | None, workers: int | None):
     """A client of ``scheduler``, or of a new LocalCluster of ``workers`` processes."""
     if scheduler is not None:
         try:
@@ -97,13 +118,17 @@ def _client(scheduler: str | None, workers: int | None):
             yield client
         return
     n = workers or os.cpu_count() or 1
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}):
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}), \
+            _sigint_ignored():
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=":0", silence_logs=logging.ERROR)
     try:
         with Client(cluster) as client:
             client.register_plugin(_IgnoreInterrupt(), name="crosscheck-ignore-sigint")
             yield client
+    except BaseException:
+        _quiet_shutdown()
+        raise
     finally:
         cluster.close()
 
@@ -188,8 +213,10 @@ def run_sweep(spec: SweepSpec, *, out: str | Path, resume: bool = False,
     total = sum(len(c.tasks) for c in cases)
     collector = _Collector(store, chunk_rows, flush_seconds)
     start, interrupted, n_workers = time.perf_counter(), False, 0
+    if not pending:
+        return SweepRun(Path(out), total, len(done), 0, 0, 0, 0.0, 0, False)
     with contextlib.ExitStack() as stack:
-        active = client or stack.enter_context(_client(scheduler, workers))
+        active = client or stack.enter_context(connect(scheduler, workers))
         n_workers = len(active.scheduler_info(n_workers=-1)["workers"])
         bar = stack.enter_context(_bar(total, len(done), progress))
         futures = active.map(run_case, pending, base=model, pure=False,
@@ -207,6 +234,7 @@ def run_sweep(spec: SweepSpec, *, out: str | Path, resume: bool = False,
                     on_progress(collector.written + len(collector.buffer), collector.failed)
         except KeyboardInterrupt:
             interrupted = True
+            _quiet_shutdown()
             active.cancel(futures)
         finally:
             collector.flush()
