@@ -78,10 +78,17 @@ def _engine(source: Source):
     return bench
 
 
+def _sweep() -> Benchmark:
+    from harness.sweep.benchmark import sweep_benchmark
+
+    return sweep_benchmark()
+
+
 BENCHMARKS = {
     "mujoco-step": _engine(Source.MUJOCO),
     "exudyn-step": _engine(Source.EXUDYN),
     "linear-response": linear_response_benchmark,
+    "sweep": _sweep,
 }
 
 

@@ -1,4 +1,4 @@
-"""What a Dask worker runs: one case (a vehicle on a scenario) to one row per task.
+"""What a Dask worker runs: one case (a vehicle and its tasks) to one row per task.
 
 Every stage that can fail (the vehicle's values, the reference, an engine's matrices or its
 response) is guarded: an exception becomes the message of the rows it spoils, never a lost
@@ -107,7 +107,7 @@ def _message(exc: BaseException) -> str:
 def _key(case: Case, task: Task) -> dict:
     return {"task_id": task.task_id, "case_id": case.case_id, "vehicle": case.vehicle,
             "overrides": json.dumps(dict(case.overrides), sort_keys=True),
-            "scenario": case.scenario, "engine": task.engine, "integrator": task.integrator,
+            "scenario": task.scenario, "engine": task.engine, "integrator": task.integrator,
             "dt": task.dt}
 
 
@@ -160,19 +160,20 @@ def _engine_checks(vehicle: _Vehicle, engine: str) -> dict:
     return out
 
 
-def _row(case: Case, task: Task, vehicle: _Vehicle, scenario, excitation, reference,
-         checks: dict, shared: dict) -> Row:
+def _row(case: Case, task: Task, vehicle: _Vehicle, road: _Road, checks: dict,
+         shared: dict) -> Row:
     start = time.perf_counter()
+    scenario = road.scenario
     response, message = _guarded(lambda: respond(
-        Source(task.engine), vehicle.model, excitation, t_end=scenario.duration, dt=task.dt,
-        integrator=task.integrator))
+        Source(task.engine), vehicle.model, road.excitation, t_end=scenario.duration,
+        dt=task.dt, integrator=task.integrator))
     base = {**_key(case, task), **shared, **checks}
     if response is None:
         return Row(**base, outcome=Outcome.FAILED.value, verdict=Verdict.ERROR.value,
                    message=message, wall_seconds=time.perf_counter() - start)
     tol = response_tolerance(task.engine, response.integrator, task.dt, scenario.smoothness,
                              vehicle.omega_max)
-    cmp = compare_responses(scenario.name, response, reference, tol)
+    cmp = compare_responses(scenario.name, response, road.reference, tol)
     error = cmp.worst if cmp.metrics else math.inf
     diverged = not (np.isfinite(error) and error <= DIVERGENCE_ERROR)
     return Row(**base, outcome=(Outcome.DIVERGED if diverged else Outcome.COMPUTED).value,
@@ -181,40 +182,53 @@ def _row(case: Case, task: Task, vehicle: _Vehicle, scenario, excitation, refere
                wall_seconds=time.perf_counter() - start)
 
 
-def run_case(case: Case, base: Model) -> list[Row]:
-    """Every task of ``case`` on the vehicle ``base`` with the case's overrides."""
+@dataclasses.dataclass(frozen=True)
+class _Road:
+    """A scenario's input on one vehicle, and the exact reference at one step."""
+
+    scenario: object
+    excitation: object
+    reference: object
+    message: str
+
+
+def _road(vehicle: _Vehicle, name: str, dt: float) -> _Road:
     from harness.inputs.scenarios import get_scenario
 
+    scenario = get_scenario(name)
+    excitation = scenario.excitation(vehicle.model)
+    reference, message = _guarded(lambda: exact_response(
+        vehicle.reference, excitation, t_end=scenario.duration, dt=dt,
+        substeps=REFERENCE_SUBSTEPS))
+    return _Road(scenario, excitation, reference, message)
+
+
+def run_case(case: Case, base: Model) -> list[Row]:
+    """Every task of ``case`` on the vehicle ``base`` with the case's overrides."""
     start = time.perf_counter()
     vehicle, message = _guarded(lambda: _vehicle(base, case))
     if vehicle is None:
         return failed_rows(case, f"vehicle: {message}")
-    scenario = get_scenario(case.scenario)
-    excitation = scenario.excitation(vehicle.model)
     shared = {"omega_max": vehicle.omega_max, "min_damping_ratio": vehicle.min_damping_ratio}
     setup = time.perf_counter() - start
-    checks, references, rows = {}, {}, []
+    checks, roads, rows = {}, {}, []
     for task in case.tasks:
+        t0 = time.perf_counter()
         if task.engine not in checks:
-            t0 = time.perf_counter()
             found, message = _guarded(lambda t=task: _engine_checks(vehicle, t.engine))
             checks[task.engine] = found or {"matrix_verdict": Verdict.ERROR.value,
                                             "message": f"matrices: {message}"}
-            setup += time.perf_counter() - t0
-        if task.dt not in references:
-            t0 = time.perf_counter()
-            references[task.dt] = _guarded(lambda t=task: exact_response(
-                vehicle.reference, excitation, t_end=scenario.duration, dt=t.dt,
-                substeps=REFERENCE_SUBSTEPS))
-            setup += time.perf_counter() - t0
-        reference, message = references[task.dt]
-        road = {"road_amplitude": float(np.abs(reference.u).max())} if reference else {}
-        here = {**shared, **road, "omega_max_dt": vehicle.omega_max * task.dt}
-        if reference is None:
-            rows.extend(failed_rows(case, f"reference: {message}", (task,), **here))
+        if (task.scenario, task.dt) not in roads:
+            roads[task.scenario, task.dt] = _road(vehicle, task.scenario, task.dt)
+        setup += time.perf_counter() - t0
+        road = roads[task.scenario, task.dt]
+        here = {**shared, "omega_max_dt": vehicle.omega_max * task.dt}
+        if road.reference is None:
+            rows.extend(failed_rows(case, f"reference: {road.message}", (task,), **here))
             continue
+        here["road_amplitude"] = float(np.abs(road.reference.u).max())
         engine_checks = {k: v for k, v in checks[task.engine].items() if k != "message"}
-        row = _row(case, task, vehicle, scenario, excitation, reference, engine_checks, here)
+        row = _row(case, task, vehicle, road, engine_checks, here)
         if "message" in checks[task.engine] and not row.message:
             row = dataclasses.replace(row, message=checks[task.engine]["message"])
         rows.append(row)

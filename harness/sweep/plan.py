@@ -1,8 +1,9 @@
 """What a sweep computes: its specification, and the deterministic list of its tasks.
 
-A task is one vehicle x scenario x engine x integrator x step and gives one row. Tasks of one
-vehicle and scenario form a ``Case``, the unit Dask schedules: they share the model, its modes,
-the road and the exact reference response, which cost as much as an engine's response.
+A task is one vehicle x scenario x engine x integrator x step and gives one row. The tasks of
+one vehicle form a ``Case``, the unit Dask schedules: they share the validated model, its
+modes and the engines' matrices, and those of one scenario and step share the exact reference
+response, which costs as much as an engine's response.
 Every task id is a hash of what the task computes, so the same seed gives the same ids, and
 a resumed sweep can tell what is done.
 """
@@ -124,9 +125,10 @@ class SweepSpec:
 
 @dataclasses.dataclass(frozen=True)
 class Task:
-    """One row to compute: an engine, its integrator and a step [s]."""
+    """One row to compute: a scenario, an engine, its integrator and a step [s]."""
 
     task_id: str
+    scenario: str
     engine: str
     integrator: str
     dt: float
@@ -134,12 +136,11 @@ class Task:
 
 @dataclasses.dataclass(frozen=True)
 class Case:
-    """One vehicle on one scenario, with its tasks."""
+    """One vehicle with its tasks."""
 
     case_id: str
     vehicle: int
     overrides: Mapping[str, float]
-    scenario: str
     tasks: tuple[Task, ...]
 
     def without(self, done: set[str]) -> Case:
@@ -162,10 +163,11 @@ def plan(spec: SweepSpec, model: Model) -> tuple[Case, ...]:
     cases = []
     for index, overrides in enumerate(spec.population.vehicles()):
         vehicle = {**base, "overrides": {k: repr(v) for k, v in overrides.items()}}
+        tasks = []
         for name in spec.scenarios:
-            dts = spec.dts or (get_scenario(name).dt,)
-            case = {**vehicle, "scenario": name}
-            tasks = tuple(Task(_digest({**case, "engine": e, "integrator": i, "dt": repr(dt)}),
-                               e, i, float(dt)) for e, i in pairs for dt in dts)
-            cases.append(Case(_digest(case), index, overrides, name, tasks))
+            for dt in spec.dts or (get_scenario(name).dt,):
+                tasks += [Task(_digest({**vehicle, "scenario": name, "engine": e,
+                                        "integrator": i, "dt": repr(dt)}), name, e, i, float(dt))
+                          for e, i in pairs]
+        cases.append(Case(_digest(vehicle), index, overrides, tuple(tasks)))
     return tuple(cases)
