@@ -247,10 +247,17 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
                            f"functions, no sensors; both include building the system"))
 
 
+def _sweep() -> Benchmark:
+    from harness.sweep.benchmark import sweep_benchmark
+
+    return sweep_benchmark()
+
+
 BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step": mujoco_step_benchmark,
     "exudyn-step": exudyn_step_benchmark,
     "linear-response": linear_response_benchmark,
+    "sweep": _sweep,
 }
 
 
