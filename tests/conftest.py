@@ -9,7 +9,7 @@ cross-check must therefore not be named one.
 
 import pytest
 
-from harness.model.description import chain_model, load_vehicle, vehicle_names
+from harness.model.zoo import chain_model, load_vehicle, vehicle_names
 
 #: The marker and the word that select the cross-checks.
 CROSSCHECK = "crosscheck"

@@ -21,7 +21,7 @@ from harness.sources import ENGINES, Source, matrices_of, respond
 ENGINE_PAIR_FACTOR = 1.0
 
 
-#: mujoco and exudyn are hard dependencies: a missing engine fails here, never drops out.
+#: Every engine: a missing engine is a failure of the tests, never a skip.
 ENGINES_HERE = ENGINES
 
 
@@ -29,10 +29,11 @@ ENGINES_HERE = ENGINES
 def vehicle():
     model = load_vehicle()
     omegas = {e.value: 2 * np.pi * max(m.frequency_hz for m in modes(matrices_of(e, model)).modes)
-              for e in ENGINES}
+              for e in ENGINES}  # each engine's bound from its own matrices
     return model, assemble(model), omegas
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("name", scenario_names())
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
     model, mat, omegas = vehicle
@@ -47,12 +48,13 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
     for result in judged.comparisons:
         assert result.verdict is Verdict.PASS, (result.source, result.worst, result.tolerance)
         np.testing.assert_array_equal(responses[result.source].t, judged.reference.response.t)
-    (a, b), pair = list(responses), judged.cross[0].worst
+    pair = judged.cross[0].worst
     bound = ENGINE_PAIR_FACTOR * sum(c.tolerance.value for c in judged.comparisons)
-    assert pair <= bound, (a, b, pair, bound)
+    assert pair <= bound, (pair, bound)
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 @pytest.mark.parametrize(("source", "integrator"), list(EXPECTED_ORDERS))
 def test_crosscheck_convergence_order(source, integrator):
     model = load_vehicle()
@@ -64,6 +66,7 @@ def test_crosscheck_convergence_order(source, integrator):
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 def test_crosscheck_half_sine_lowers_the_order():
     """u' jumps at the half-sine's ends: the input, not the engine, limits the order."""
     model = load_vehicle()

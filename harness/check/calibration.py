@@ -33,7 +33,7 @@ from harness.check.error_model import (
 from harness.check.judgement import judge_responses
 from harness.check.reference import reference
 from harness.equations.deformation import assemble
-from harness.inputs.roads import Smoothness
+from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import get_scenario, scenario_names
 from harness.model.description import Model
 from harness.sources import Source, matrices_of, respond

@@ -26,7 +26,7 @@ import numpy as np
 from harness.analysis.response import Response
 from harness.check.tolerances import Tolerance
 from harness.inputs.excitation import Excitation, InputSample
-from harness.inputs.roads import Smoothness
+from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 
 __all__ = ["GEOMETRIC_COEFFICIENT", "ORDERS", "SAFETY_FACTOR", "InputScale",

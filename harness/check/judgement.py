@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 from harness.analysis.linear import exact_response
 from harness.analysis.response import Response
@@ -21,10 +21,10 @@ from harness.check.reference import FIRST_SUBSTEPS, REFERENCE_MARGIN, Reference,
 from harness.check.tolerances import Tolerance
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
-from harness.inputs.roads import Smoothness
+from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 
-__all__ = ["Judgement", "judge_responses"]
+__all__ = ["Judgement", "ScenarioReference", "judge_responses", "scenario_reference"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,6 +45,56 @@ class Judgement:
     scale: InputScale
     comparisons: tuple[ResponseComparison, ...]
     cross: tuple[ResponseComparison, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioReference:
+    """The exact response to one road input, and the input's scale that bounds are made from.
+
+    Parameters
+    ----------
+    reference : Reference
+    scale : InputScale
+    dt : float
+        The step responses are judged at [s].
+    """
+
+    reference: Reference
+    scale: InputScale
+    dt: float
+
+    @property
+    def response(self) -> Response:
+        return self.reference.response
+
+    def tolerance(self, response: Response, omega_max: float) -> Tolerance:
+        """The bound on ``response`` (its source and integrator) at ``omega_max`` [rad/s]."""
+        return response_tolerance(response.source, response.integrator, self.dt,
+                                  self.scale.smoothness, omega_max,
+                                  omega_input=self.scale.frequency, pitch=self.scale.pitch)
+
+
+def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation, *,
+                       smoothness: Smoothness, t_end: float, dt: float,
+                       bounds: Iterable[tuple[str, str, float]]) -> ScenarioReference:
+    """The exact reference, accurate to ``REFERENCE_MARGIN`` below the tightest bound it serves.
+
+    Parameters
+    ----------
+    model, matrices, excitation, smoothness, t_end, dt
+        As for ``judge_responses``.
+    bounds : iterable of (source, integrator, omega_max)
+        The engines and integrators it will judge, each with its highest natural frequency
+        [rad/s].
+    """
+    coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
+    scale = input_scale(model, excitation, coarse, smoothness)
+    values = [response_tolerance(source, integrator, dt, smoothness, omega,
+                                 omega_input=scale.frequency, pitch=scale.pitch).value
+              for source, integrator, omega in bounds]
+    target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
+    ref = reference(matrices, excitation, t_end=t_end, dt=dt, target=target, coarse=coarse)
+    return ScenarioReference(ref, scale, dt)
 
 
 def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Excitation, *,
@@ -74,19 +124,14 @@ def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Exc
     pairs : bool
         Whether to compare each pair of responses too.
     """
-    coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
-    scale = input_scale(model, excitation, coarse, smoothness)
-    tolerances: dict[str, Tolerance] = {
-        label: response_tolerance(r.source, r.integrator, dt, smoothness,
-                                  omega_max.get(r.source, math.nan),
-                                  omega_input=scale.frequency, pitch=scale.pitch)
-        for label, r in responses.items()}
-    bounds = [t.value for t in tolerances.values() if math.isfinite(t.value)]
-    target = min(bounds, default=math.inf) / REFERENCE_MARGIN
-    ref = reference(matrices, excitation, t_end=t_end, dt=dt, target=target, coarse=coarse)
-    comparisons = tuple(compare_responses(name, r, ref.response, tolerances[label])
+    omegas = {label: omega_max.get(r.source, math.nan) for label, r in responses.items()}
+    ref = scenario_reference(model, matrices, excitation, smoothness=smoothness, t_end=t_end,
+                             dt=dt, bounds=[(r.source, r.integrator, omegas[label])
+                                            for label, r in responses.items()])
+    comparisons = tuple(compare_responses(name, r, ref.response,
+                                          ref.tolerance(r, omegas[label]))
                         for label, r in responses.items())
     labels = list(responses) if pairs else []
     cross = tuple(compare_responses(name, responses[b], responses[a], None)
                   for i, a in enumerate(labels) for b in labels[i + 1:])
-    return Judgement(ref, scale, comparisons, cross)
+    return Judgement(ref.reference, ref.scale, comparisons, cross)

@@ -32,8 +32,8 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def json_safe(value):
-    """``value`` with non-finite floats as strings (``"nan"``, ``"inf"``), numpy floats as
-    floats, numpy booleans and integers as Python ones, tuples as lists: what ``json.dumps`` writes as strict JSON."""
+    """``value`` with non-finite floats as strings (``"nan"``, ``"inf"``), numpy scalars as
+    Python ones, tuples as lists: what ``json.dumps`` writes as strict JSON."""
     if isinstance(value, float) and not math.isfinite(value):
         return str(value)
     if isinstance(value, dict):

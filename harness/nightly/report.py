@@ -174,7 +174,8 @@ def write_report(result: RunResult, out: Path, history: Path,
     """Write plots, summary.json and summary.md into ``out`` and append to ``history``."""
     previous = read_history(history)
     drift = check_drift(result, previous)
-    made = plots.write_plots(result, out, previous)
+    made = plots.write_plots(result, out, previous, metrics=key_metrics(result),
+                             drifted=[d.to_json() for d in drift.drifted])
     summary = summary_json(result, drift, recordings, made)
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     write_atomic(out / "summary.md", summary_markdown(result, drift, made, recordings, history))
