@@ -33,8 +33,6 @@ __all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Study", "Threshold", 
 
 #: Halvings of log(size) after the bracket: 8 decades / 2^4 leaves a bracket of a factor 3.2.
 BISECTION_STEPS = 4
-#: Exact-reference input samples per step for the scenarios (as the nightly job).
-REFERENCE_SUBSTEPS = 8
 #: Duration of the convergence check [s]: the C2 cleat passes both wheels by 0.6 s; 1.5 s keeps
 #: the ringing that the order is read from and halves the cost of the 3 s scenario.
 CONVERGENCE_T_END = 1.5
@@ -117,7 +115,7 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...]) -> Study:
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
     excitations = tuple(memoised(s.excitation(model)) for s in scenarios)
     responses = tuple(exact_response(reference, e, t_end=s.duration, dt=s.dt,
-                                     substeps=REFERENCE_SUBSTEPS)
+                                     substeps=tolerances.SCENARIO_REFERENCE_SUBSTEPS)
                       for s, e in zip(scenarios, excitations, strict=True))
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
@@ -291,7 +289,7 @@ class Road:
         excitation = memoised(scenario.excitation(study_.model))
         return cls(scenario, excitation, exact_response(
             study_.reference, excitation, t_end=scenario.duration, dt=scenario.dt,
-            substeps=REFERENCE_SUBSTEPS))
+            substeps=tolerances.SCENARIO_REFERENCE_SUBSTEPS))
 
 
 def control(study_: Study, road: Road) -> CheckResult:

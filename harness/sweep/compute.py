@@ -24,9 +24,9 @@ from harness.check.compare import (
     compare_responses,
     response_tolerance,
 )
+from harness.check.tolerances import SCENARIO_REFERENCE_SUBSTEPS
 from harness.equations.deformation import assemble
 from harness.model.description import Model
-from harness.nightly.pipeline import REFERENCE_SUBSTEPS
 from harness.sources import Source, matrices_of, respond
 from harness.sweep.plan import Case, Task
 
@@ -199,7 +199,7 @@ def _road(vehicle: _Vehicle, name: str, dt: float) -> _Road:
     excitation = scenario.excitation(vehicle.model)
     reference, message = _guarded(lambda: exact_response(
         vehicle.reference, excitation, t_end=scenario.duration, dt=dt,
-        substeps=REFERENCE_SUBSTEPS))
+        substeps=SCENARIO_REFERENCE_SUBSTEPS))
     return _Road(scenario, excitation, reference, message)
 
 

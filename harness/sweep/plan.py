@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import inspect
 import json
 from collections.abc import Mapping
 
 from harness.errors import BadInput, positive_number
 from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
-from harness.sources import ENGINES, Source, engine_module
+from harness.sources import ENGINES, Source, engine_of
 from harness.sweep.population import Population
 
 __all__ = ["Case", "SweepSpec", "Task", "engine_integrators", "plan"]
@@ -26,10 +25,8 @@ __all__ = ["Case", "SweepSpec", "Task", "engine_integrators", "plan"]
 
 def engine_integrators(source: Source) -> tuple[tuple[str, ...], str]:
     """The names of an engine's integrators and of its default one."""
-    module = engine_module(source)
-    names = tuple(member.value for member in module.Integrator)
-    default = inspect.signature(module.simulate).parameters["integrator"].default
-    return names, getattr(default, "value", default)
+    engine = engine_of(source)
+    return tuple(member.value for member in engine.Integrator), engine.default_integrator.value
 
 
 def _pairs(engines: tuple[str, ...], integrators: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
