@@ -315,7 +315,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
                      jobs=args.jobs, convergence=not args.no_convergence)
     config.model()  # bad input stops here, before anything is computed
-    return job(config, out=args.out, record=not args.no_record)
+    return job(config, out=args.out, record=not args.no_record, history=args.history)
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
@@ -448,6 +448,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="the nightly cross-check: report, recordings, history")
     p.add_argument("--out", default=None, help="report folder (default reports/<run-id>)")
+    p.add_argument("--history", default=None, metavar="FILE",
+                   help="the history of runs drift is checked against and appended to "
+                        "(default: history.jsonl beside the report folder)")
     p.add_argument("--engines", nargs="+", default=None, help="mujoco exudyn (default: both)")
     p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
     p.add_argument("--seed", type=int, default=None, help="seed of the random roads")
@@ -497,3 +500,6 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except KeyboardInterrupt:
+        print("crosscheck: interrupted", file=sys.stderr)
+        return 130

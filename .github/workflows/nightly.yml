@@ -20,7 +20,7 @@ jobs:
           key: crosscheck-history-${{ github.run_id }}
           restore-keys: crosscheck-history-
       - name: Nightly cross-check (the README's first command)
-        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run
+        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run --history reports/history.jsonl
       - name: Save the history
         if: always()
         uses: actions/cache/save@v4

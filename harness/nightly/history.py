@@ -1,13 +1,19 @@
 """The history of runs (one JSON line per run) and drift: key errors that grew since the last.
 
 A sink of ``harness.nightly.metrics``: each run appends its key metrics; the next run compares
-its own with the last line's.
+its own with the last line's. The history can never break a run: a damaged line (not UTF-8, not
+JSON, not an object, no metrics) is skipped with a warning naming its line number; a history
+that cannot be read or written is a failure of the history stage, and the run still completes.
+Appends are one ``write`` of one whole line under an exclusive lock, and start on a new line
+even after a truncated last line, so concurrent runs lose nothing.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import json
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -15,8 +21,9 @@ from harness.nightly.files import json_safe
 from harness.nightly.metrics import ORDER_PREFIX, key_metrics
 from harness.nightly.pipeline import RunResult
 
-__all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "Drift", "DriftCheck", "append_history", "check_drift",
-           "drift", "read_history"]
+__all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "Drift", "DriftCheck", "History", "append_history",
+           "append_line",
+           "check_drift", "drift", "read_history"]
 
 #: A key error that grows by more than this factor since the previous run is flagged as drift
 #: even while within tolerance: errors of a deterministic computation on the same machine
@@ -26,17 +33,68 @@ DRIFT_FACTOR = 2.0
 DRIFT_FLOOR = 1e-12
 
 
-def read_history(path: Path) -> list[dict]:
-    """The runs recorded so far (a damaged line is skipped, not fatal)."""
+#: Mode of a new history file (readable by all, as the rest of the report).
+HISTORY_MODE = 0o644
+
+
+@dataclasses.dataclass(frozen=True)
+class History:
+    """What could be read of a history file.
+
+    Parameters
+    ----------
+    path : Path
+    runs : tuple of dict
+        The valid lines (objects with a ``metrics`` object), oldest first.
+    warnings : tuple of str
+        One per skipped line, naming its line number.
+    error : str
+        Why the file could not be read at all ("" when it could).
+    """
+
+    path: Path
+    runs: tuple[dict, ...] = ()
+    warnings: tuple[str, ...] = ()
+    error: str = ""
+
+    def to_json(self) -> dict:
+        return {"path": str(self.path), "runs": len(self.runs), "warnings": list(self.warnings),
+                "error": self.error}
+
+
+def _parse(number: int, raw: bytes) -> tuple[dict | None, str]:
+    try:
+        value = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        return None, f"line {number}: not UTF-8"
+    except json.JSONDecodeError as exc:
+        return None, f"line {number}: not JSON ({exc.msg})"
+    if not isinstance(value, dict):
+        return None, f"line {number}: not a JSON object"
+    if not isinstance(value.get("metrics"), dict):
+        return None, f"line {number}: no metrics object"
+    return value, ""
+
+
+def read_history(path: Path) -> History:
+    """The runs recorded so far in ``path`` (missing: none), skipping damaged lines."""
+    path = Path(path)
     if not path.exists():
-        return []
-    out = []
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError:
+        return History(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        return History(path, error=f"history {path}: cannot be read ({exc.strerror or exc})")
+    runs, warnings = [], []
+    for number, raw in enumerate(data.split(b"\n"), start=1):
+        if not raw.strip():
             continue
-    return out
+        value, warning = _parse(number, raw)
+        if value is None:
+            warnings.append(f"history {path} {warning}: skipped")
+        else:
+            runs.append(value)
+    return History(path, tuple(runs), tuple(warnings))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,23 +121,26 @@ class DriftCheck:
     previous_run : str or None
         The run compared with.
     drifted : tuple of Drift
+    note : str
+        Why drift was not checked ("" when it was).
     """
 
     checked: bool
     previous_run: str | None
     drifted: tuple[Drift, ...]
+    note: str = ""
 
     def to_json(self) -> dict:
         return {"checked": self.checked, "previous_run": self.previous_run,
-                "drifted": [d.to_json() for d in self.drifted]}
+                "drifted": [d.to_json() for d in self.drifted], "note": self.note}
 
 
-def check_drift(result: RunResult, previous: Sequence[dict]) -> DriftCheck:
+def check_drift(result: RunResult, previous: Sequence[Mapping]) -> DriftCheck:
     """Drift of ``result``'s key metrics against the last run of ``previous``."""
     last = previous[-1] if previous else None
     if last is None:
-        return DriftCheck(False, None, ())
-    found = drift(key_metrics(result), last.get("metrics"))
+        return DriftCheck(False, None, (), "first run: no earlier run in the history")
+    found = drift(key_metrics(result), last["metrics"])
     return DriftCheck(True, last.get("run_id"), tuple(Drift(**d) for d in found))
 
 
@@ -110,6 +171,27 @@ def history_line(result: RunResult, passed: bool) -> dict:
 
 
 def append_history(path: Path, result: RunResult, *, passed: bool) -> None:
-    """Append one line for this run (O_APPEND: concurrent runs do not interleave lines)."""
-    with open(path, "a", encoding="utf-8") as handle:
-        handle.write(json.dumps(history_line(result, passed)) + "\n")
+    """Append this run's line (see ``append_line``)."""
+    append_line(path, history_line(result, passed))
+
+
+def append_line(path: Path, record: Mapping) -> None:
+    """Append ``record`` as one JSON line: one ``write`` under an exclusive ``flock``, after a
+    newline if the file does not end in one (a truncated last line stays a line of its own).
+
+    Raises
+    ------
+    OSError
+        If the file cannot be opened, locked or written (the caller records it).
+    """
+    line = json.dumps(record).encode("utf-8") + b"\n"
+    fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, HISTORY_MODE)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        size = os.fstat(fd).st_size
+        if size and os.pread(fd, 1, size - 1) != b"\n":
+            line = b"\n" + line
+        os.write(fd, line)
+        os.fsync(fd)
+    finally:
+        os.close(fd)  # closing releases the lock

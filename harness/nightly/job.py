@@ -2,28 +2,78 @@
 
 Exit status 0 when everything is within tolerance, 1 when any check failed or erred (an engine
 that raised, is missing or diverged included), any stage failed, or a key error drifted since
-the previous run, 2 for bad input (raised as ``BadInput`` before anything is computed), 130
-when interrupted (nothing half-written). The stdout line is the verdict table's headline
-(``harness.nightly.verdicts``): ``FAILED: 3 failures (matrices mujoco K, S; ...)``.
+the previous run, 2 for bad input (raised as ``BadInput`` before anything is computed), 130 on
+SIGINT and 143 on SIGTERM (the workers terminated, only complete files left, the summary marked
+interrupted). The stdout line is the verdict table's headline (``harness.nightly.verdicts``):
+``FAILED: 3 failures (matrices mujoco K, S; ...)``.
+
+The output folder is claimed atomically: the run that creates its ``summary.json`` exclusively
+owns it, so two runs given one ``--out`` never both write there. summary.json is written at
+once (status ``running``), again when the computation is done, and last with everything.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import json
+import os
+import signal
 import sys
 import time
 from pathlib import Path
 
 from harness.errors import BadInput
+from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
-from harness.nightly.report import write_report
+from harness.nightly.report import write_report, write_summary
 from harness.nightly.verdicts import scenario_report
 
-__all__ = ["DEFAULT_REPORTS", "job", "record_one"]
+__all__ = ["DEFAULT_REPORTS", "Interrupted", "job", "record_one"]
 
 #: Where runs go unless ``--out`` says otherwise (relative to the working directory).
 DEFAULT_REPORTS = Path("reports")
+#: The file whose exclusive creation claims a run's folder.
+SUMMARY = "summary.json"
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal stopped the job (SIGINT or SIGTERM): exit status 128 + its number."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+    @property
+    def status(self) -> int:
+        return 128 + self.signum
+
+
+def _raise_interrupted(signum, _frame) -> None:
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals():
+    """SIGINT and SIGTERM raise ``Interrupted`` in the main thread while the job runs."""
+    old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+@contextlib.contextmanager
+def _no_signals():
+    """Writing the interrupted summary: a second signal must not cut it short."""
+    old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
 
 
 class _Progress:
@@ -46,12 +96,45 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _out_dir(out: str | None, run_id: str) -> Path:
+def _claim(out: str | None, run_id: str) -> Path:
+    """Create or adopt the run's folder and claim it by creating its summary.json exclusively."""
     path = Path(out) if out else DEFAULT_REPORTS / run_id
-    if path.exists() and any(path.iterdir()):
-        raise BadInput(f"--out {path}: exists and is not empty (runs never overwrite each other)")
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        if any(p.name != SUMMARY for p in path.iterdir()):
+            raise BadInput(f"--out {path}: exists and is not empty (runs never overwrite "
+                           "each other)")
+        fd = os.open(path / SUMMARY, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+    except FileExistsError:
+        if not path.is_dir():
+            raise BadInput(f"--out {path}: exists and is not a folder") from None
+        raise BadInput(f"--out {path}: exists and is not empty (runs never overwrite each "
+                       "other)") from None
+    except NotADirectoryError:
+        raise BadInput(f"--out {path}: a parent is not a folder") from None
+    except OSError as exc:
+        raise BadInput(f"--out {path}: cannot be created ({exc.strerror or exc})") from None
+    os.close(fd)
     return path
+
+
+def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt,
+                 stage: str) -> int:
+    """Mark the summary interrupted (keeping what it already holds); return the exit status."""
+    status = exc.status if isinstance(exc, Interrupted) else 130
+    name = signal.Signals(status - 128).name
+    with _no_signals():
+        try:
+            summary = json.loads((folder / SUMMARY).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            summary = {"run_id": run_id}
+        summary.update(status="interrupted", passed=False, verdict=f"INTERRUPTED ({name})",
+                       interrupted={"signal": name, "stage": stage})
+        with contextlib.suppress(OSError):
+            write_atomic(folder / SUMMARY, json.dumps(json_safe(summary), indent=1))
+    print(f"crosscheck: interrupted by {name} during {stage}; {folder} holds only complete "
+          "files and a summary marked interrupted", file=sys.stderr)
+    return status
 
 
 def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
@@ -59,15 +142,17 @@ def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
             "seed": scenario.definition.get("seed")}
 
 
-def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Failure]]:
-    """One .rrd per scenario; a recorder error becomes a failure, not a lost report."""
+def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None = None
+                     ) -> tuple[list[dict], list[Failure]]:
+    """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it); a recorder
+    error becomes a failure, not a lost report."""
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
         from harness.nightly import record
     except ImportError as exc:
         return [], [Failure("rerun", "recording", f"ImportError: {exc}")]
     infos, failures = [], []
     for s in result.scenarios:
-        path = out / f"{s.name}.rrd"
+        path = (paths or {}).get(s.name, out / f"{s.name}.rrd")
         try:
             info = record.record_scenario(
                 path, scenario_name=s.name, scenario_info=s.definition, model=result.model,
@@ -82,29 +167,51 @@ def write_recordings(result: RunResult, out: Path) -> tuple[list[dict], list[Fai
     return infos, failures
 
 
-def job(config: RunConfig, *, out: str | None = None, record: bool = True) -> int:
-    """Run the nightly cross-check and write its report; return the exit status."""
+def job(config: RunConfig, *, out: str | None = None, record: bool = True,
+        history: str | None = None) -> int:
+    """Run the nightly cross-check and write its report; return the exit status.
+
+    Parameters
+    ----------
+    config : RunConfig
+    out : str, optional
+        The run's folder (default ``reports/<run id>``).
+    record : bool
+        Whether to write the rerun recordings.
+    history : str, optional
+        The history file (default ``<out>/../history.jsonl``).
+    """
     run_id = new_run_id()
-    folder = _out_dir(out, run_id)
+    folder = _claim(out, run_id)
+    history_path = Path(history) if history else folder.parent / "history.jsonl"
     progress = _Progress()
+    stage = "start"
     try:
-        result = run(config, run_id=run_id, progress=progress)
-        recordings: list[dict] = []
-        if record:
-            progress("recordings")
-            start = time.perf_counter()
-            recordings, failures = write_recordings(result, folder)
-            timings = {**result.timings, "recordings": time.perf_counter() - start}
-            result = dataclasses.replace(result, failures=result.failures + tuple(failures),
-                                         timings=timings)
-        progress("report")
-        report = write_report(result, folder, folder.parent / "history.jsonl", recordings)
-    except KeyboardInterrupt:
+        with _signals():
+            write_atomic(folder / SUMMARY, json.dumps({"run_id": run_id, "status": "running",
+                                                       "passed": False}, indent=1))
+            stage = "computation"
+            result = run(config, run_id=run_id, progress=progress)
+            write_summary(result, folder, status="computed")
+            recordings: list[dict] = []
+            if record:
+                stage = "recordings"
+                progress(stage)
+                start = time.perf_counter()
+                recordings, failures = write_recordings(result, folder)
+                timings = {**result.timings, "recordings": time.perf_counter() - start}
+                result = dataclasses.replace(result, failures=result.failures + tuple(failures),
+                                             timings=timings)
+            stage = "report"
+            progress(stage)
+            report = write_report(result, folder, history_path, recordings)
+    except KeyboardInterrupt as exc:
         progress.done()
-        print(f"crosscheck: interrupted; {folder} holds only complete files", file=sys.stderr)
-        return 130
+        return _interrupted(folder, run_id, exc, stage)
     progress.done()
-    unchecked = "" if report.drift.checked else "; drift not checked (first run)"
+    for warning in report.warnings:
+        print(f"crosscheck: warning: {warning}", file=sys.stderr)
+    unchecked = "" if report.drift.checked else f"; drift not checked ({report.drift.note})"
     print(f"crosscheck run {run_id}: {report.verdict}{unchecked}; report {folder / 'summary.md'}")
     return 0 if report.passed else 1
 
@@ -116,11 +223,7 @@ def record_one(config: RunConfig, *, out: str | None = None) -> int:
     if path.suffix != ".rrd":
         raise BadInput(f"--out {path}: a recording's name ends in .rrd")
     result = run(dataclasses.replace(config, convergence=False), progress=_Progress())
-    infos, failures = write_recordings(result, path.parent if path.parent != Path() else
-                                       Path("."))
-    written = path.parent / f"{name}.rrd"
-    if written != path and written.exists():
-        written.replace(path)
+    infos, failures = write_recordings(result, path.parent, {name: path})
     for f in (*result.failures, *failures):
         print(f"crosscheck: {f.source} failed ({f.stage}): {f.message}", file=sys.stderr)
     if infos:

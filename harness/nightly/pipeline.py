@@ -12,8 +12,10 @@ import concurrent.futures
 import dataclasses
 import math
 import os
+import signal
 import time
 from collections.abc import Callable, Mapping
+from concurrent.futures.process import BrokenProcessPool
 
 from harness.analysis.linear import ModalTable, modes
 from harness.analysis.response import Response
@@ -273,6 +275,20 @@ def run(config: RunConfig, *, run_id: str | None = None,
                      tuple(studies), tuple(conv_checks), tuple(failures), timings)
 
 
+def _ignore_interrupts() -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group, but only the job handles it
+    (and terminates the workers); SIGTERM, the job's handler inherited by the fork, kills."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _lost(name: str, exc: BaseException) -> ScenarioResult:
+    """A scenario whose worker died: a failure of that scenario, the others are kept."""
+    message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    return ScenarioResult(name, {"name": name}, {}, (), (),
+                          (Failure("pipeline", f"scenario {name}", message),), 0.0)
+
+
 def _run_scenarios(config: RunConfig, names, omegas: Mapping[str, float],
                    progress: Progress) -> list[ScenarioResult]:
     if config.jobs <= 1:
@@ -282,10 +298,23 @@ def _run_scenarios(config: RunConfig, names, omegas: Mapping[str, float],
             out.append(_scenario_task(config, name, omegas))
         return out
     workers = min(config.jobs, len(names), os.cpu_count() or 1)
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers,
+                                                  initializer=_ignore_interrupts)
+    try:
         futures = [pool.submit(_scenario_task, config, name, omegas) for name in names]
         out = []
         for name, future in zip(names, futures, strict=True):
-            out.append(future.result())
+            try:
+                out.append(future.result())
+            except BrokenProcessPool as exc:
+                out.append(_lost(name, exc))
             progress(f"scenario {name} done")
+        pool.shutdown()
         return out
+    except BaseException:
+        # interrupted: stop now, not when the workers finish (Python 3.11 has no public
+        # terminate for the executor's processes)
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise

@@ -16,12 +16,13 @@ from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.history import (
     DRIFT_FACTOR,
     DriftCheck,
+    History,
     append_history,
     check_drift,
     read_history,
 )
 from harness.nightly.metrics import key_metrics
-from harness.nightly.pipeline import RunResult
+from harness.nightly.pipeline import Failure, RunResult
 from harness.nightly.verdicts import (
     failure_count,
     headline,
@@ -30,19 +31,22 @@ from harness.nightly.verdicts import (
     verdict_rows,
 )
 
-__all__ = ["Report", "summary_json", "summary_markdown", "write_report"]
+__all__ = ["Report", "summary_json", "summary_markdown", "write_report", "write_summary"]
 
 
 def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
-                 plots: list[str]) -> dict:
+                 plots: list[str], *, status: str = "complete",
+                 history: History | None = None) -> dict:
     """Every metric, tolerance and verdict, with provenance and timings.
 
     ``passed`` is False when any check fails or errs, any stage fails, or any key error
-    drifted; ``verdict`` is the headline line, ``failure_count`` what it counts.
+    drifted; ``verdict`` is the headline line, ``failure_count`` what it counts; ``status``
+    says how far the run got (``computed``: the checks are in, the report is not yet).
     """
     rows = verdict_rows(result, drift.drifted)
     return json_safe({
         "run_id": result.run_id,
+        "status": status,
         "passed": not any(r.failed for r in rows),
         "verdict": headline(rows),
         "failure_count": failure_count(rows),
@@ -60,6 +64,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
         "drift": drift.to_json(),
+        "history": history.to_json() if history else None,
         "key_metrics": key_metrics(result),
         "recordings": recordings,
         "plots": plots,
@@ -102,7 +107,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
 
 def _drift_lines(drift: DriftCheck, history: Path) -> list[str]:
     if not drift.checked:
-        return [f"Drift: **not checked** (first run: no earlier run in `{history}`).", ""]
+        return [f"Drift: **not checked** ({drift.note}; history `{history}`).", ""]
     if not drift.drifted:
         return [f"Drift: none since run `{drift.previous_run}` (factor {DRIFT_FACTOR:g}).", ""]
     lines = [f"## Drift since run `{drift.previous_run}`", "",
@@ -159,6 +164,8 @@ class Report:
     verdict : str
         The headline (``"PASSED"`` or ``"FAILED: 3 failures (...)"``).
     drift : DriftCheck
+    warnings : tuple of str
+        Skipped history lines.
     summary : dict
         As written to summary.json.
     """
@@ -166,18 +173,56 @@ class Report:
     passed: bool
     verdict: str
     drift: DriftCheck
+    warnings: tuple[str, ...]
     summary: dict
+
+
+def write_summary(result: RunResult, out: Path, *, status: str) -> None:
+    """summary.json as far as the run got (before the plots, recordings and history)."""
+    summary = summary_json(result, DriftCheck(False, None, (), "not yet checked"), [], [],
+                           status=status)
+    write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+
+
+def _stage_failure(stage: str, exc: Exception) -> Failure:
+    return Failure("report", stage, f"{type(exc).__name__}: {exc}".splitlines()[0])
 
 
 def write_report(result: RunResult, out: Path, history: Path,
                  recordings: list[dict]) -> Report:
-    """Write plots, summary.json and summary.md into ``out`` and append to ``history``."""
-    previous = read_history(history)
-    drift = check_drift(result, previous)
-    made = plots.write_plots(result, out, previous, metrics=key_metrics(result),
-                             drifted=[d.to_json() for d in drift.drifted])
-    summary = summary_json(result, drift, recordings, made)
+    """Write plots, summary.json and summary.md into ``out`` and append to ``history``.
+
+    Each stage that fails (reading or appending the history, the plots, summary.md) becomes a
+    failure of that stage in the summary; the others still run.
+    """
+    failures: list[Failure] = []
+    past = read_history(history)
+    if past.error:
+        failures.append(Failure("report", "history", past.error))
+        drift = DriftCheck(False, None, (), f"history unreadable: {past.error}")
+    else:
+        drift = check_drift(result, past.runs)
+    made: list[str] = []
+    try:
+        made = plots.write_plots(result, out, list(past.runs), metrics=key_metrics(result),
+                                 drifted=[d.to_json() for d in drift.drifted])
+    except Exception as exc:  # noqa: BLE001 - a plot that fails must not lose the report
+        failures.append(_stage_failure("plots", exc))
+    passed = not any(r.failed for r in verdict_rows(
+        dataclasses.replace(result, failures=result.failures + tuple(failures)), drift.drifted))
+    try:
+        append_history(history, result, passed=passed)
+    except OSError as exc:
+        failures.append(Failure("report", "history", f"history {history}: cannot be written "
+                                f"({exc.strerror or exc})"))
+    result = dataclasses.replace(result, failures=result.failures + tuple(failures))
+    summary = summary_json(result, drift, recordings, made, history=past)
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
-    write_atomic(out / "summary.md", summary_markdown(result, drift, made, recordings, history))
-    append_history(history, result, passed=summary["passed"])
-    return Report(summary["passed"], summary["verdict"], drift, summary)
+    try:
+        write_atomic(out / "summary.md", summary_markdown(result, drift, made, recordings,
+                                                          history))
+    except OSError as exc:
+        summary = {**summary, "passed": False}
+        summary["failures"] = [*summary["failures"], _stage_failure("summary.md", exc).to_json()]
+        write_atomic(out / "summary.json", json.dumps(summary, indent=1))
+    return Report(summary["passed"], summary["verdict"], drift, past.warnings, summary)
