@@ -263,34 +263,20 @@ def _cmd_tolerances(args: argparse.Namespace) -> int:
 
     model = model_from_args(args)
     names = args.scenarios or None
+    as_json = Format(args.format) is Format.JSON
     if args.fit:
         orders = calibration.measure_orders(model, _progress)
         coefficients, geometric = calibration.fit(calibration.observe(model, _progress, names),
                                                   orders)
-        if Format(args.format) is Format.JSON:
-            print(json.dumps({"orders": {f"{s} {i}": {c.name: dataclasses.asdict(v)
-                                                      for c, v in by.items()}
-                                         for (s, i), by in coefficients.items()},
-                              "geometric_coefficient": geometric}, indent=1))
-            return 0
-        for (source, integrator), by in coefficients.items():
-            cells = ", ".join(f"_{c.name}: StepCoefficients({v.order:.2f}, {v.c_vehicle:.3g}, "
-                              f"{v.c_input:.3g})" for c, v in by.items())
-            print(f'("{source}", "{integrator}"): {{{cells}}},')
-        print(f"GEOMETRIC_COEFFICIENT = {geometric:.3g}")
+        print(json.dumps({"orders": {f"{s} {i}": {c.name: dataclasses.asdict(v)
+                                                  for c, v in by.items()}
+                                     for (s, i), by in coefficients.items()},
+                          "geometric_coefficient": geometric}, indent=1) if as_json
+              else calibration.fit_text(coefficients, geometric))
         return 0
     rows = calibration.ratio_table(model, _progress, names)
-    if Format(args.format) is Format.JSON:
-        print(json.dumps([r.to_json() for r in rows], indent=1))
-        return 0
-    print(f"{'scenario':<16} {'source':<7} {'integrator':<18} {'input':<5} {'observed':>10} "
-          f"{'tolerance':>10} {'ratio':>7}  verdict")
-    for r in rows:
-        print(f"{r.scenario:<16} {r.source:<7} {r.integrator:<18} {r.smoothness:<5} "
-              f"{r.observed:10.3e} {r.tolerance:10.3e} {r.ratio:7.2f}  {r.verdict}")
-    ratios = [r.ratio for r in rows]
-    print(f"ratio tolerance/observed: min {min(ratios):.2f}, max {max(ratios):.2f} "
-          f"(target 1 .. 10)")
+    print(json.dumps([r.to_json() for r in rows], indent=1) if as_json
+          else calibration.ratio_text(rows))
     return 0
 
 

@@ -54,3 +54,18 @@ def test_bad_input_exits_2_with_one_line(capsys, argv):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("crosscheck: error:") and err.count("\n") == 1
+
+
+#: Issue 11's target for the response bounds: tolerance / observed error within 1 .. 10.
+RATIO_RANGE = (1.0, 10.0)
+
+
+@pytest.mark.slow
+@pytest.mark.crosscheck
+def test_tolerances_are_within_ten_of_the_observed_errors(capsys):
+    assert main(["tolerances", "--scenarios", "bump-10", "cleat-10", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 2 * 6 and all(r["verdict"] == "pass" for r in rows)
+    low, high = RATIO_RANGE
+    assert all(low <= r["ratio"] <= high for r in rows), [(r["scenario"], r["integrator"],
+                                                           r["ratio"]) for r in rows]

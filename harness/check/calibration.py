@@ -38,8 +38,8 @@ from harness.inputs.scenarios import get_scenario, scenario_names
 from harness.model.description import Model
 from harness.sources import Source, matrices_of, respond
 
-__all__ = ["CLASS_SCENARIOS", "LINEAR_SCALE", "Observation", "Ratio", "fit", "observe",
-           "ratio_table"]
+__all__ = ["CLASS_SCENARIOS", "LINEAR_SCALE", "Observation", "Ratio", "fit", "fit_text",
+           "observe", "ratio_table", "ratio_text"]
 
 #: The road is scaled by this to measure the linear step error alone: the geometric
 #: nonlinearity falls with the amplitude squared, by 1e-6 here, far below every step error.
@@ -87,8 +87,11 @@ class Observation:
     full_error: float
 
 
-def _omega_max(source: Source, model: Model) -> float:
-    return 2 * math.pi * max(m.frequency_hz for m in modes(matrices_of(source, model)).modes)
+def _omega_max(model: Model) -> dict[str, float]:
+    """Each engine's highest natural frequency from its own matrices [rad/s]."""
+    return {s: 2 * math.pi * max(m.frequency_hz
+                                 for m in modes(matrices_of(Source(s), model)).modes)
+            for s in {s for s, _ in ORDERS}}
 
 
 def measure_orders(model: Model, progress: Progress) -> dict:
@@ -108,9 +111,7 @@ def measure_orders(model: Model, progress: Progress) -> dict:
 def observe(model: Model, progress: Progress, names: Iterable[str] | None = None
             ) -> list[Observation]:
     """Every scenario x engine x integrator of ``ORDERS`` at the scenario's step."""
-    matrices = assemble(model)
-    omegas = {s: _omega_max(Source(s), model) for s in {s for s, _ in ORDERS}}
-    out = []
+    matrices, omegas, out = assemble(model), _omega_max(model), []
     for name in names or scenario_names():
         scenario = get_scenario(name)
         exc = scenario.excitation(model)
@@ -191,9 +192,7 @@ def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = 
                 ) -> list[Ratio]:
     """Every scenario x engine x integrator judged as the nightly job judges it, with the
     constants as written down in ``harness.check.error_model``."""
-    matrices = assemble(model)
-    omegas = {s: _omega_max(Source(s), model) for s in {s for s, _ in ORDERS}}
-    out = []
+    matrices, omegas, out = assemble(model), _omega_max(model), []
     for name in names or scenario_names():
         scenario = get_scenario(name)
         exc = scenario.excitation(model)
@@ -209,3 +208,26 @@ def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = 
         out += [Ratio(name, c.source, c.integrator, scenario.smoothness.name, c.worst,
                       c.tolerance.value, c.verdict.value) for c in judged.comparisons]
     return out
+
+
+def ratio_text(rows: list[Ratio]) -> str:
+    """The ratio table as ``crosscheck tolerances`` prints it."""
+    lines = [f"{'scenario':<16} {'source':<7} {'integrator':<18} {'input':<5} {'observed':>10} "
+             f"{'tolerance':>10} {'ratio':>7}  verdict"]
+    lines += [f"{r.scenario:<16} {r.source:<7} {r.integrator:<18} {r.smoothness:<5} "
+              f"{r.observed:10.3e} {r.tolerance:10.3e} {r.ratio:7.2f}  {r.verdict}" for r in rows]
+    ratios = [r.ratio for r in rows]
+    lines.append(f"ratio tolerance/observed: min {min(ratios):.2f}, max {max(ratios):.2f} "
+                 "(target 1 .. 10)")
+    return "\n".join(lines)
+
+
+def fit_text(coefficients: dict, geometric: float) -> str:
+    """The fitted constants as lines to write into ``harness.check.error_model``."""
+    lines = []
+    for (source, integrator), by in coefficients.items():
+        cells = ", ".join(f"_{c.name}: _S({v.order:.2f}, {v.c_vehicle:.3g}, {v.c_input:.3g})"
+                          for c, v in by.items())
+        lines.append(f'("{source}", "{integrator}"): {{{cells}}},')
+    lines.append(f"GEOMETRIC_COEFFICIENT = {geometric:.3g}")
+    return "\n".join(lines)
