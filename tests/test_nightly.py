@@ -42,6 +42,7 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert "PASSED; drift not checked (first run" in capsys.readouterr().out
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
     import harness.engines.mujoco as mj
 
@@ -61,6 +62,7 @@ def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
     assert "FAILED: 1 failure (response smooth-bump-10 mujoco (error))" in capsys.readouterr().out
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     import harness.engines.mujoco as mj
     import harness.nightly.pipeline as run_module
@@ -91,6 +93,7 @@ def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
     assert mujoco["verdict"] == "error"
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_every_failing_verdict_counts(tmp_path, monkeypatch, capsys):
     """A verdict that fails (not an exception) counts in the headline, stdout and exit code."""
     import harness.engines.mujoco as mj
@@ -112,6 +115,7 @@ def test_every_failing_verdict_counts(tmp_path, monkeypatch, capsys):
     assert summary["verdict"] in (out / "summary.md").read_text()
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_drift_fails_the_job(tmp_path, capsys):
     """A key error grown more than DRIFT_FACTOR since the last run makes the job exit 1."""
     metric = "response/smooth-bump-10/exudyn"
@@ -205,6 +209,7 @@ def test_concurrent_appends_lose_nothing(tmp_path):
     assert not read.warnings and len(read.runs) == 200
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_unreadable_history_is_a_failure_and_the_report_is_written(tmp_path, capsys):
     folder = tmp_path / "history-is-a-folder"
     folder.mkdir()
@@ -216,6 +221,7 @@ def test_unreadable_history_is_a_failure_and_the_report_is_written(tmp_path, cap
     assert "FAILED: 2 failures" in capsys.readouterr().out
 
 
+@pytest.mark.slow  # a whole (short) nightly run
 def test_history_file_is_chosen_explicitly(tmp_path):
     chosen = tmp_path / "elsewhere" / "h.jsonl"
     chosen.parent.mkdir()

@@ -33,8 +33,13 @@ def vehicle():
     return model, assemble(model), omegas
 
 
+#: The random roads' exact references cost ~10 s each (thousands of cosines per sample).
+SLOW_SCENARIOS = ("iso-b-20", "iso-d-10")
+
+
 @pytest.mark.crosscheck
-@pytest.mark.parametrize("name", scenario_names())
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SCENARIOS
+                                  else n for n in scenario_names()])
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
     model, mat, omegas = vehicle
     scenario = get_scenario(name)
