@@ -170,7 +170,7 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
         integrate(engine, model, road_input, steps, dt, integrator)
 
     road = road_plan(engine, road_input, steps, dt)
-    drives = Drives.of(m, engine.cmap)
+    drives = Drives.of(engine)
     spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
     control = np.zeros((1, steps, m.nu + m.nv))
     control[0][:, drives.ctrl] = road.ctrl[:-1]

@@ -244,6 +244,24 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- export -------------------------------------------------------------------------------
+def _cmd_export(args: argparse.Namespace) -> int:
+    if args.engine != "mujoco":
+        raise BadInput(f"--engine {args.engine}: only mujoco has a model file to export (MJCF)")
+    from harness.engines.mujoco import export_xml
+
+    text = export_xml(model_from_args(args))
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        try:
+            with open(args.out, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise BadInput(f"--out {args.out}: cannot write it ({exc.strerror})") from None
+    return 0
+
+
 # -- the nightly job ----------------------------------------------------------------------
 def _config(args: argparse.Namespace, **extra):
     from harness.nightly.pipeline import RunConfig
@@ -323,6 +341,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only this benchmark (repeatable)")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("export", help="write an engine's model of a vehicle (MJCF for mujoco)")
+    p.add_argument("--engine", default="mujoco", help="the engine (mujoco)")
+    p.add_argument("--out", default=None, help="the file to write (default: stdout)")
+    _model_options(p)
+    p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("run", help="the nightly cross-check: report, recordings, history")
     p.add_argument("--out", default=None, help="report folder (default reports/<run-id>)")

@@ -39,18 +39,18 @@ from __future__ import annotations
 import dataclasses
 import enum
 from collections.abc import Callable
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from harness.analysis.response import Response
 from harness.engines.mujoco.build import Compiled, compiled
-from harness.engines.mujoco.coordinates import CoordinateMap
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["ROAD_DRIVES", "Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
+__all__ = ["Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
            "simulate"]
 
 SOURCE = "mujoco"
@@ -78,10 +78,6 @@ class Integrator(enum.Enum):
         return parse_enum(cls, value, "--integrator: not a MuJoCo integrator")
 
 
-#: The integrator actuators that drive the road joints of ``INPUTS``, in the same order.
-ROAD_DRIVES = ("road_front_drive", "road_rear_drive")
-
-
 @dataclasses.dataclass(frozen=True)
 class Drives:
     """Addresses of the road drives: ``act`` in ``d.act``, ``ctrl`` in ``d.ctrl``; gains [N]."""
@@ -91,9 +87,11 @@ class Drives:
     gain: np.ndarray
 
     @classmethod
-    def of(cls, m: mujoco.MjModel, cmap: CoordinateMap) -> Drives:
+    def of(cls, engine: Compiled) -> Drives:
+        """The drives of ``engine``'s road joints, in the order of its inputs."""
+        m, cmap = engine.m, engine.cmap
         act, ctrl, gain = [], [], []
-        for name, dof in zip(ROAD_DRIVES, cmap.road_dof, strict=True):
+        for name, dof in zip(engine.drives, cmap.road_dof, strict=True):
             aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
             if aid < 0 or m.actuator_actnum[aid] != 1 or m.actuator_gainprm[aid, 0] == 0.0:
                 raise BadInput(f"mujoco: no integrator actuator {name!r} with a gain")
@@ -140,7 +138,7 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -
     by ctrl * dt / 2 by then): RK4 then integrates the road as the non-autonomous system it is.
     """
     cmap, m, d = engine.cmap, engine.m, engine.d
-    drives = Drives.of(m, cmap)
+    drives = Drives.of(engine)
     half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
     u, ud, udd = half.u[::2], half.ud[::2], half.udd
     start, mid = udd[::2], np.vstack([udd[1::2], udd[-1:]])
@@ -195,7 +193,7 @@ def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
     Everything per step is a write into a view cached before the loop; no array is allocated.
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
-    drives = Drives.of(m, cmap)
+    drives = Drives.of(engine)
     nt = len(road.qpos)
     out = Trajectory(np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv)))
     mujoco.mj_resetData(m, d)
@@ -235,7 +233,8 @@ def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int
 
 
 def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
-             integrator: Integrator | str = Integrator.RK4) -> Response:
+             integrator: Integrator | str = Integrator.RK4,
+             mjcf: str | Path | None = None) -> Response:
     """The MuJoCo vehicle's response to a prescribed road, from rest at the equilibrium.
 
     The excitation is evaluated once, on the grid and at the half steps (RK4's stage times).
@@ -249,7 +248,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     Parameters
     ----------
     model : Model
-        The half car [SI].
+        The vehicle [SI].
     excitation : Excitation
         The road inputs u1, u2 [m] with their rates [m/s] and accelerations [m/s^2].
     t_end : float
@@ -259,6 +258,8 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     integrator : Integrator or str
         ``euler``, ``rk4``, ``implicit``, ``implicitfast`` or ``discrete`` (see the module
         docstring for what each does with the tendon damping).
+    mjcf : str or Path, optional
+        The hand-written anchor MJCF instead of the model generated from the description.
 
     Returns
     -------
@@ -278,6 +279,6 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     if tuple(excitation.inputs) != model.input_names:
         raise BadInput(f"mujoco: the excitation drives {excitation.inputs}, the vehicle has "
                        f"inputs {model.input_names}")
-    return integrate(compiled(model), model, excitation, steps, float(dt), integrator)
+    return integrate(compiled(model, mjcf=mjcf), model, excitation, steps, float(dt), integrator)
 
 

@@ -9,11 +9,13 @@ forces on the paper's coordinates, and their central differences are the columns
 from __future__ import annotations
 
 import enum
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from harness.engines.mujoco.build import Compiled, Gravity, compiled
+from harness.engines.mujoco.blueprint import Gravity
+from harness.engines.mujoco.build import Compiled, compiled
 from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.model.description import Model
@@ -105,8 +107,8 @@ def engine_matrices(engine: Compiled, model: Model, step: float) -> Matrices:
     )
 
 
-def matrices(model: Model, *, step: float = FD_STEP,
-             gravity: Gravity = Gravity.ON) -> Matrices:
+def matrices(model: Model, *, step: float = FD_STEP, gravity: Gravity = Gravity.ON,
+             mjcf: str | Path | None = None) -> Matrices:
     """M, K, S, G, H of the MuJoCo model by the deformation method run on the engine.
 
     Parameters
@@ -118,10 +120,12 @@ def matrices(model: Model, *, step: float = FD_STEP,
         relative to ``max(1, |x|)``.
     gravity : Gravity
         Linearise the gravity-loaded, preloaded model (default) or the gravity-free one.
+    mjcf : str or Path, optional
+        The hand-written anchor MJCF instead of the model generated from the description.
 
     Returns
     -------
     Matrices
         With source ``"mujoco"``, in the paper's coordinates and SI units.
     """
-    return engine_matrices(compiled(model, gravity), model, check_step(step))
+    return engine_matrices(compiled(model, gravity, mjcf=mjcf), model, check_step(step))
