@@ -25,14 +25,15 @@ Items
   lever rule as its constant ``force`` at its reference length, so the reference pose is the
   static equilibrium.
 
-Road inputs come as samples on a uniform time grid (``RoadTable``), interpolated linearly. With
-Exudyn's symbolic user functions the table's breakpoints become an expression tree (a balanced
-search over the intervals), evaluated in C++ with no Python in the step loop; Python user
-functions doing the same look-up are the alternative, cheaper for long tables whose recording
-would cost more than it saves (``RoadFunctions.AUTO`` picks).
+Its parts come from ``exudyn_models.parts`` and its road from ``exudyn_models.roads`` (the
+same builders the harness uses for any description); the layout, the coordinates and the
+preloads (the lever rule, ``static_forces``) are written here by hand, for this vehicle only:
+this script is the independent Exudyn model of the half car, as ``mjcf/half_car.xml`` is
+MuJoCo's.
 
-Run this file on its own to show the model driving over a bump in Exudyn's renderer (where a
-display exists; otherwise it solves without one and prints the result).
+Run it on its own (``python -m exudyn_models.half_car``) to show the model driving over a bump
+in Exudyn's renderer (where a display exists; otherwise it solves without one and prints the
+result).
 """
 
 from __future__ import annotations
@@ -40,15 +41,14 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import dataclasses
-import enum
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 
 import exudyn as exu
-import exudyn.graphics as graphics
-import exudyn.itemInterface as eii
 import numpy as np
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+from exudyn_models import parts
+from exudyn_models.roads import RoadFunctions, RoadTable, drive_road
 
 __all__ = [
     "AXLE_HEIGHT",
@@ -56,9 +56,6 @@ __all__ = [
     "PARAMETER_NAMES",
     "STANDARD_GRAVITY",
     "HalfCarSystem",
-    "RoadFunctions",
-    "RoadTable",
-    "breakpoints",
     "build_half_car",
     "static_forces",
 ]
@@ -74,48 +71,6 @@ STANDARD_GRAVITY = 9.81
 BODY_HEIGHT = 0.65
 #: Height of the wheel centres above the road (tyre radius) [m].
 AXLE_HEIGHT = 0.30
-
-
-class RoadFunctions(enum.Enum):
-    """How the road constraints evaluate their prescribed offsets."""
-
-    #: Exudyn's symbolic user functions: expression trees evaluated in C++.
-    SYMBOLIC = "symbolic"
-    #: Python user functions, called from the step loop.
-    PYTHON = "python"
-    #: Whichever costs less for the table (see ``SYMBOLIC_BREAKPOINTS_PER_STEP``).
-    AUTO = "auto"
-
-
-@dataclasses.dataclass(frozen=True)
-class RoadTable:
-    """Road displacement and rate under each tyre, sampled at ``t = k * dt``, k = 0..nt-1.
-
-    Parameters
-    ----------
-    dt : float
-        Sample spacing [s].
-    u : ndarray, shape (nt, 2)
-        Road displacement under the front and the rear tyre [m] (positive up).
-    ud : ndarray, shape (nt, 2)
-        Their rates [m/s].
-    """
-
-    dt: float
-    u: np.ndarray
-    ud: np.ndarray
-
-    def __post_init__(self) -> None:
-        for name in ("u", "ud"):
-            value = np.array(getattr(self, name), dtype=float)
-            if value.ndim != 2 or value.shape[1] != 2 or value.shape[0] < 2:
-                raise ValueError(f"RoadTable.{name} must be (nt >= 2, 2), got {value.shape}")
-            value.setflags(write=False)
-            object.__setattr__(self, name, value)
-        if self.u.shape != self.ud.shape:
-            raise ValueError(f"RoadTable: u {self.u.shape} and ud {self.ud.shape} differ")
-        if not self.dt > 0.0:
-            raise ValueError(f"RoadTable.dt must be positive, got {self.dt!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -206,33 +161,31 @@ def build_half_car(parameters: Mapping[str, float], *, gravity: float = STANDARD
     p = {name: float(parameters[name]) for name in PARAMETER_NAMES}
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
-    ground_coordinate = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
-
-    def hold(node: exu.NodeIndex, coordinate: int, **kwargs) -> exu.ObjectIndex:
-        marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
-        return mbs.AddObject(eii.CoordinateConstraint(
-            markerNumbers=[ground_coordinate, marker],
-            visualization=eii.VCoordinateConstraint(show=False), **kwargs))
-
-    body_node, body = _add_body(mbs, p)
-    front_node, front = _add_axle(mbs, p["m1"], p["b1"])
-    rear_node, rear = _add_axle(mbs, p["m2"], -p["b2"])
+    base = parts.ground(mbs)
+    body_node, body = parts.add_rigid_body(
+        mbs, x=0.0, y=BODY_HEIGHT, mass=p["m3"], inertia=p["J"],
+        length=p["b1"] + p["b2"] + 0.6, centre=0.5 * (p["b1"] - p["b2"]))
+    front_node, front = parts.add_mass_point(mbs, x=p["b1"], y=AXLE_HEIGHT, mass=p["m1"],
+                                             radius=0.8 * AXLE_HEIGHT)
+    rear_node, rear = parts.add_mass_point(mbs, x=-p["b2"], y=AXLE_HEIGHT, mass=p["m2"],
+                                           radius=0.8 * AXLE_HEIGHT)
     u0 = np.zeros(2) if road is None else road.u[0]
     ud0 = np.zeros(2) if road is None else road.ud[0]
-    road_front = _add_road_point(mbs, p["b1"], u0[0], ud0[0])
-    road_rear = _add_road_point(mbs, -p["b2"], u0[1], ud0[1])
+    road_front = parts.add_road_point(mbs, x=p["b1"], u0=u0[0], ud0=ud0[0])
+    road_rear = parts.add_road_point(mbs, x=-p["b2"], u0=u0[1], ud0=ud0[1])
     for node in (body_node, front_node, rear_node, road_front, road_rear):
-        hold(node, 0)
-    road_constraints = (hold(road_front, 1, offset=float(u0[0])),
-                        hold(road_rear, 1, offset=float(u0[1])))
+        parts.hold(mbs, base, node, 0)
+    road_constraints = (parts.hold(mbs, base, road_front, 1, offset=float(u0[0])),
+                        parts.hold(mbs, base, road_rear, 1, offset=float(u0[1])))
 
     preloads = static_forces(p, gravity)
     markers = {
-        "road_front": _node_marker(mbs, road_front), "road_rear": _node_marker(mbs, road_rear),
-        "hub_front": _body_marker(mbs, front, 0.0), "hub_rear": _body_marker(mbs, rear, 0.0),
-        "body_front": _body_marker(mbs, body, p["b1"]),
-        "body_rear": _body_marker(mbs, body, -p["b2"]),
+        "road_front": parts.node_marker(mbs, road_front),
+        "road_rear": parts.node_marker(mbs, road_rear),
+        "hub_front": parts.body_marker(mbs, front, 0.0),
+        "hub_rear": parts.body_marker(mbs, rear, 0.0),
+        "body_front": parts.body_marker(mbs, body, p["b1"]),
+        "body_rear": parts.body_marker(mbs, body, -p["b2"]),
     }
     layout = {  # element: (lower point, upper point, stiffness, damping, length at reference)
         "tyre_front": ("road_front", "hub_front", p["c1"], p["k1"], AXLE_HEIGHT),
@@ -242,167 +195,19 @@ def build_half_car(parameters: Mapping[str, float], *, gravity: float = STANDARD
         "suspension_rear": ("hub_rear", "body_rear", p["c4"], p["k4"],
                             BODY_HEIGHT - AXLE_HEIGHT),
     }
-    elements = {}
-    for name, (lower, upper, stiffness, damping, length) in layout.items():
-        elements[name] = mbs.AddObject(eii.ObjectConnectorSpringDamper(
-            markerNumbers=[markers[lower], markers[upper]], referenceLength=length,
-            stiffness=stiffness, damping=damping, force=-preloads[name],  # > 0 is tension
-            visualization=eii.VObjectConnectorSpringDamper(drawSize=0.06)))
+    elements = {name: parts.add_spring_damper(
+        mbs, markers[lower], markers[upper], length=length, stiffness=stiffness,
+        damping=damping, force=-preloads[name])
+        for name, (lower, upper, stiffness, damping, length) in layout.items()}
     for item in (body, front, rear):
-        mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=item))
-        mbs.AddLoad(eii.LoadMassProportional(markerNumber=mass, loadVector=[0.0, -gravity, 0.0]))
+        parts.add_weight(mbs, item, gravity)
 
     keep_alive: tuple = ()
     if road is not None:
-        keep_alive = _drive_road(mbs, road, road_constraints, road_functions)
+        keep_alive = drive_road(mbs, road, road_constraints, road_functions)
     mbs.Assemble()
     return HalfCarSystem(sc, mbs, body_node, front_node, rear_node, road_front, road_rear,
                          road_constraints, elements, preloads, float(gravity), keep_alive)
-
-
-# -- items --------------------------------------------------------------------------------
-def _add_body(mbs: exu.MainSystem, p: Mapping[str, float]):
-    length = p["b1"] + p["b2"] + 0.6
-    centre = 0.5 * (p["b1"] - p["b2"])
-    shape = graphics.Brick(centerPoint=[centre, 0.15, 0.0], size=[length, 0.5, 0.3],
-                           color=graphics.color.steelblue)
-    node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[0.0, BODY_HEIGHT, 0.0]))
-    body = mbs.AddObject(eii.ObjectRigidBody2D(
-        nodeNumber=node, mass=p["m3"], inertia=p["J"],
-        visualization=eii.VObjectRigidBody2D(graphicsData=[shape])))
-    return node, body
-
-
-def _add_axle(mbs: exu.MainSystem, mass: float, x: float):
-    wheel = graphics.Cylinder(pAxis=[0.0, 0.0, -0.1], vAxis=[0.0, 0.0, 0.2],
-                              radius=0.8 * AXLE_HEIGHT, color=graphics.color.grey, nTiles=32)
-    node = mbs.AddNode(eii.NodePoint2D(referenceCoordinates=[x, AXLE_HEIGHT]))
-    axle = mbs.AddObject(eii.ObjectMassPoint2D(
-        nodeNumber=node, mass=mass, visualization=eii.VObjectMassPoint2D(graphicsData=[wheel])))
-    return node, axle
-
-
-def _add_road_point(mbs: exu.MainSystem, x: float, u0: float, ud0: float) -> exu.NodeIndex:
-    return mbs.AddNode(eii.NodePoint2D(referenceCoordinates=[x, 0.0],
-                                       initialCoordinates=[0.0, float(u0)],
-                                       initialVelocities=[0.0, float(ud0)],
-                                       visualization=eii.VNodePoint2D(drawSize=0.08)))
-
-
-def _node_marker(mbs: exu.MainSystem, node: exu.NodeIndex) -> exu.MarkerIndex:
-    return mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=node))
-
-
-def _body_marker(mbs: exu.MainSystem, body: exu.ObjectIndex, x: float) -> exu.MarkerIndex:
-    return mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
-
-
-# -- road functions -----------------------------------------------------------------------
-#: Measured on the default vehicle (10 s at dt = 1e-3, generalized-alpha): recording a symbolic
-#: table costs about 5 us per breakpoint, evaluating it adds about 1.8 us per step, Python
-#: offset functions add about 3.3 us per step. Symbolic tables therefore pay when the four
-#: tables together have fewer breakpoints than this fraction of the steps.
-SYMBOLIC_BREAKPOINTS_PER_STEP = 0.25
-#: A table is thinned to its breakpoints only if linear interpolation between them reproduces
-#: every sample to this fraction of the table's largest magnitude (round-off only).
-BREAKPOINT_RTOL = 1.0e-13
-
-
-def breakpoints(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The samples a piecewise-linear table needs: its ends and where its slope changes.
-
-    Parameters
-    ----------
-    samples : ndarray, shape (nt,)
-        Values at ``t = k dt`` [any unit].
-
-    Returns
-    -------
-    index, value : ndarray, shape (nb,)
-        The kept sample numbers ``k`` (ascending, first and last included) and their values;
-        all samples if thinning would change any of them by more than ``BREAKPOINT_RTOL``.
-    """
-    samples = np.asarray(samples, dtype=float)
-    k = np.arange(len(samples))
-    scale = float(np.max(np.abs(samples), initial=0.0))
-    bend = np.abs(np.diff(samples, 2)) > BREAKPOINT_RTOL * scale
-    keep = np.concatenate([[0], 1 + np.flatnonzero(bend), [len(samples) - 1]])
-    if np.max(np.abs(np.interp(k, keep, samples[keep]) - samples)) > BREAKPOINT_RTOL * scale:
-        keep = k
-    return keep, samples[keep]
-
-
-def _resolve(how: RoadFunctions, road: RoadTable) -> RoadFunctions:
-    if how is not RoadFunctions.AUTO:
-        return how
-    count = sum(len(breakpoints(table[:, j])[0]) for table in (road.u, road.ud)
-                for j in range(2))
-    steps = len(road.u) - 1
-    return (RoadFunctions.SYMBOLIC if count <= SYMBOLIC_BREAKPOINTS_PER_STEP * steps
-            else RoadFunctions.PYTHON)
-
-
-def _drive_road(mbs: exu.MainSystem, road: RoadTable, constraints, how: RoadFunctions) -> tuple:
-    how = _resolve(how, road)
-    keep = []
-    for column, constraint in enumerate(constraints):
-        for field, samples in (("offsetUserFunction", road.u[:, column]),
-                               ("offsetUserFunction_t", road.ud[:, column])):
-            if how is RoadFunctions.SYMBOLIC:
-                function = CreateSymbolicUserFunction(
-                    mbs, _symbolic_table(road.dt, samples), field, constraint)
-                keep.append(function)
-            else:
-                function = _python_table(road.dt, samples)
-            mbs.SetObjectParameter(constraint, field, function)
-    return tuple(keep)
-
-
-def _python_table(dt: float, samples: np.ndarray) -> Callable:
-    """A Python offset function: linear interpolation in ``samples`` spaced ``dt`` [s]."""
-    values = [float(v) for v in samples]
-    last = len(values) - 1
-    rate = 1.0 / dt
-
-    def offset(mbs, t, itemNumber, lOffset):  # noqa: N803 (Exudyn's argument names)
-        s = t * rate
-        i = int(s)
-        if i >= last:
-            return values[last]
-        if i < 0:
-            return values[0]
-        return values[i] + (s - i) * (values[i + 1] - values[i])
-
-    return offset
-
-
-def _symbolic_table(dt: float, samples: np.ndarray) -> Callable:
-    """A function to record as a symbolic offset: the look-up of ``_python_table``.
-
-    The table's ``breakpoints`` become a balanced tree of ``IfThenElse`` over the intervals
-    (Exudyn evaluates only the branch taken: about log2(nb) comparisons per call), a linear
-    interpolant ``a + b s`` in each leaf (``s = t / dt``), the end values held outside.
-    """
-    esym = exu.symbolic
-    index, value = breakpoints(samples)
-    slope = np.diff(value) / np.diff(index)
-    intercept = value[:-1] - slope * index[:-1]
-
-    def tree(s, lo: int, hi: int):  # intervals lo..hi-1; interval j is [index[j], index[j+1])
-        if hi - lo == 1:
-            return esym.Real(float(intercept[lo])) + esym.Real(float(slope[lo])) * s
-        mid = (lo + hi) // 2
-        return esym.IfThenElse(s < esym.Real(float(index[mid])), tree(s, lo, mid),
-                               tree(s, mid, hi))
-
-    def offset(mbs, t, itemNumber, lOffset):  # noqa: N803 (Exudyn's argument names)
-        s = t * esym.Real(1.0 / dt)
-        inside = tree(s, 0, len(index) - 1)
-        return esym.IfThenElse(s < esym.Real(0.0), esym.Real(float(value[0])),
-                               esym.IfThenElse(s < esym.Real(float(index[-1])), inside,
-                                               esym.Real(float(value[-1]))))
-
-    return offset
 
 
 # -- demonstration --------------------------------------------------------------------------

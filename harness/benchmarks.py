@@ -217,8 +217,8 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
         Runs of each; the fastest counts.
     """
     from harness.engines.exudyn import build, simulate
-    from harness.engines.exudyn.build import quiet
     from harness.engines.exudyn.integrate import Integrator, integration_settings, solver_type
+    from harness.engines.exudyn.system import quiet
 
     model = load_vehicle("half_car") if model is None else model
     steps = round(t_end / dt)

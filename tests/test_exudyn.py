@@ -5,6 +5,7 @@ Tests that compare the engine with the assembler are marked ``crosscheck``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import exudyn as exu
@@ -15,20 +16,22 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from exudyn_models import half_car
+from exudyn_models.roads import RoadFunctions, RoadTable, breakpoints
 from harness.analysis.linear import exact_response, state_space
 from harness.benchmarks import exudyn_step_benchmark
 from harness.check.compare import Tolerance
 from harness.engines import Engine, engine
 from harness.engines import exudyn as ex
 from harness.engines.exudyn import diagnostics
-from harness.engines.exudyn.build import quiet
+from harness.engines.exudyn import system as exudyn_system
 from harness.engines.exudyn.integrate import integration_settings
+from harness.engines.exudyn.system import quiet
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.roads import OneMinusCosine, excitation
-from harness.model.description import BodyKind, Motion, load_vehicle
+from harness.model.description import BodyKind, Motion, load_vehicle, vehicle_names
 from harness.model.kinematics import point_motion
 from harness.testing import assert_close
 
@@ -176,9 +179,10 @@ def _paper_elongations(model, q: np.ndarray) -> dict[str, float]:
 @pytest.mark.crosscheck
 def test_crosscheck_mapping_unit_displacement_per_coordinate(model):
     system = ex.build(model)
-    cmap = ex.coordinate_map(system)
+    cmap = system.cmap
     assert cmap.P.shape == (4, cmap.size) and cmap.R.shape == (2, cmap.size)
-    assert_close("P P^T", cmap.P @ cmap.P.T, np.eye(4), EXACT)
+    assert_close("P T", cmap.P @ cmap.T, np.eye(4), EXACT)
+    assert_close("R Tu", cmap.R @ cmap.Tu, np.eye(2), EXACT)
     current = exu.ConfigurationType.Current
     rest = {name: system.mbs.GetObjectOutput(item, exu.OutputVariableType.Distance)
             for name, item in system.elements.items()}
@@ -196,8 +200,9 @@ def test_crosscheck_mapping_unit_displacement_per_coordinate(model):
 
 def test_mapping_unit_road_input(model):
     system = ex.build(model)
-    cmap = ex.coordinate_map(system)
-    for k, (name, node) in enumerate((("u1", system.road_front), ("u2", system.road_rear))):
+    cmap = system.cmap
+    for k, (name, node) in enumerate((("u1", system.nodes["road_front"]),
+                                      ("u2", system.nodes["road_rear"]))):
         u = np.zeros(2)
         u[k] = MAPPING_STEP
         system.mbs.systemData.SetODE2Coordinates(list(cmap.to_exudyn(np.zeros(4), u)),
@@ -229,6 +234,73 @@ def test_rest_on_flat_road(model):
     assert_close("q'' at rest", got.qdd, np.zeros_like(got.qdd), REST_ACCELERATION)
 
 
+# -- every vehicle, built from its description ------------------------------------------------
+def _moved_reference(model):
+    """The half car with the body's reference point at the front axle, cg b1 behind it."""
+    bodies = tuple(dataclasses.replace(b, x="-b1", cg="b1") if b.name == "body" else b
+                   for b in model.bodies)
+    offsets = {"body_front": "0", "body_rear": "b1 + b2"}
+    points = tuple(dataclasses.replace(p, x=offsets.get(p.name, p.x)) for p in model.points)
+    return dataclasses.replace(model, bodies=bodies, points=points)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_every_vehicle_matrices(name):
+    vehicle = load_vehicle(name)
+    want = assemble(vehicle)
+    _assert_matrices(ex.ENGINE.matrices(vehicle), want, EXUDYN_ROUTE, f"{name} exudyn")
+    _assert_matrices(ex.matrices(vehicle, method=ex.LinearisationMethod.RESIDUAL), want,
+                     RESIDUAL_ROUTE, f"{name} residual")
+
+
+@pytest.mark.parametrize("name", vehicle_names())
+def test_every_vehicle_preloaded_by_the_static_solver(name):
+    state = diagnostics.equilibrium(load_vehicle(name))
+    assert_close(f"{name} residual force / weight", state.force / state.weight,
+                 np.zeros(len(state.force)), EQUILIBRIUM)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_reference_point_at_the_front_axle(model):
+    """Same name, other geometry: modelled by its geometry, the map carries the cg offset."""
+    moved = _moved_reference(model)
+    want = assemble(moved)
+    _assert_matrices(ex.matrices(moved), want, EXUDYN_ROUTE, "moved reference")
+    _assert_matrices(ex.matrices(moved, method=ex.LinearisationMethod.RESIDUAL), want,
+                     RESIDUAL_ROUTE, "moved reference, residual")
+
+
+def _anchor_matrices(model):
+    """The hand-built half car of ``exudyn_models.half_car`` linearised by Exudyn, mapped by
+    its own node layout (x forwards, rotation counter-clockwise: q4 = -rotation)."""
+    values = {name: model.values[name] for name in half_car.PARAMETER_NAMES}
+    with quiet():
+        system = half_car.build_half_car(values)
+        mass, stiffness, damping = (np.asarray(a) for a in system.mbs.ComputeLinearizedSystem(
+            exudyn_system.silent_settings()))
+    ltg = system.mbs.systemData.GetNodeLTGODE2
+    rows = [(ltg(system.front_axle)[1], 1.0), (ltg(system.rear_axle)[1], 1.0),
+            (ltg(system.body)[1], 1.0), (ltg(system.body)[2], -1.0)]
+    roads = [(ltg(system.road_front)[1], 1.0), (ltg(system.road_rear)[1], 1.0)]
+    t = np.zeros((len(mass), 4))
+    tu = np.zeros((len(mass), 2))
+    for j, (i, sign) in enumerate(rows):
+        t[i, j] = sign
+    for j, (i, sign) in enumerate(roads):
+        tu[i, j] = sign
+    return {"M": t.T @ mass @ t, "K": t.T @ damping @ t, "S": t.T @ stiffness @ t,
+            "G": -t.T @ damping @ tu, "H": -t.T @ stiffness @ tu}
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_generated_half_car_is_the_hand_built_one(model):
+    generated = ex.matrices(model)
+    for name, value in _anchor_matrices(model).items():
+        assert_close(f"{name} generated vs exudyn_models.half_car", generated.matrix(name),
+                     value, EXUDYN_ROUTE)
+
+
 # -- simulation contract --------------------------------------------------------------------
 def test_simulate_grid_and_applied_road(model):
     road = _bump(model)
@@ -243,9 +315,9 @@ def test_symbolic_and_python_road_functions_agree(model):
     road = _bump(model)
     t = np.arange(1001) * 1e-3
     sample = road(t)
-    table = half_car.RoadTable(1e-3, sample.u, sample.ud)
+    table = RoadTable(1e-3, sample.u, sample.ud)
     final = []
-    for how in (half_car.RoadFunctions.SYMBOLIC, half_car.RoadFunctions.PYTHON):
+    for how in (RoadFunctions.SYMBOLIC, RoadFunctions.PYTHON):
         system = half_car.build_half_car(values, road=table, road_functions=how)
         with quiet():
             system.mbs.SolveDynamic(integration_settings(
@@ -258,7 +330,7 @@ def test_symbolic_and_python_road_functions_agree(model):
 def test_breakpoints_reproduce_the_table():
     samples = np.concatenate([np.zeros(50), np.sin(np.linspace(0, 3, 40)), np.zeros(30),
                               np.linspace(0, 1, 20)])
-    index, value = half_car.breakpoints(samples)
+    index, value = breakpoints(samples)
     assert len(index) < len(samples)
     assert_close("interpolated breakpoints", np.interp(np.arange(len(samples)), index, value),
                  samples, BREAKPOINTS)
@@ -271,7 +343,7 @@ def no_engine(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("Exudyn was called before the input was checked")
 
-    monkeypatch.setattr(half_car, "build_half_car", refuse)
+    monkeypatch.setattr(exudyn_system, "_assemble", refuse)
 
 
 @pytest.mark.parametrize(("kwargs", "culprit"), [
@@ -287,12 +359,15 @@ def test_simulate_rejects_bad_input(model, no_engine, kwargs, culprit):
     assert "\n" not in str(info.value)
 
 
-def test_rejects_other_models(no_engine):
-    other = load_vehicle("quarter_car")
-    with pytest.raises(BadInput, match="half_car"):
-        ex.matrices(other)
-    with pytest.raises(BadInput, match="half_car"):
-        ex.simulate(other, Excitation.zero(other.input_names), t_end=1.0, dt=1e-3)
+def test_rejects_what_it_cannot_represent(model, no_engine):
+    points = tuple(dataclasses.replace(p, x="b2 - 0.2") if p.name == "body_rear" else p
+                   for p in model.points)
+    with pytest.raises(BadInput, match="suspension_rear.*would not be vertical"):
+        ex.matrices(dataclasses.replace(model, points=points))
+    inside = dataclasses.replace(model.elements[3], name="brace", a="body_front", b="body_rear")
+    with pytest.raises(BadInput, match="brace: both ends"):
+        ex.simulate(dataclasses.replace(model, elements=model.elements + (inside,)),
+                    _bump(model), t_end=1.0, dt=1e-3)
     with pytest.raises(BadInput, match="Model"):
         ex.matrices({"m1": 40.0})
 

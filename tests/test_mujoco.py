@@ -24,7 +24,7 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.model.description import Parameter, load_vehicle
+from harness.model.description import Parameter, load_vehicle, vehicle_names
 from harness.testing import assert_close
 
 MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
@@ -64,6 +64,12 @@ REST = Tolerance("REST_ATOL", 1e-12, "zero road: the vehicle must not move from 
                  "equilibrium beyond round-off [m, rad]")
 PLAIN_MJCF_QACC = Tolerance("PLAIN_MJCF_QACC_ATOL", 1e-9, "the hand-written MJCF's "
                             "springlengths are printed to 7-12 digits (measured 1.5e-10 m/s^2)")
+EXPORTED_QACC = Tolerance("EXPORTED_QACC_ATOL", 1e-2, "MjSpec.to_xml writes springlengths to "
+                          "6 digits: up to 5e-7 m times c / m = 2e5 / 40 s^-2 gives 2.5e-3 "
+                          "m/s^2 (measured 2.9e-3 worst, tractor_semitrailer)")
+ANCHOR = Tolerance("ANCHOR_RTOL", 1e-12, "the generated and the hand-written half car are the "
+                   "same MuJoCo model (same bodies, sites, tendons, values): round-off of "
+                   "differently ordered sums at most (measured 0)")
 EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
 MJCF_DEFAULTS = Tolerance("MJCF_DEFAULTS_RTOL", 1e-11, "the shipped MJCF's numbers are the "
                           "TOML defaults printed to 12 digits (springlengths)")
@@ -125,7 +131,7 @@ def test_mjcf_loads_in_plain_mujoco_at_equilibrium():
 
 def test_mjcf_defaults_are_the_toml_defaults(vehicle):
     plain = mujoco.MjModel.from_xml_path(str(mj.MJCF_PATH))
-    built = mj.build(vehicle)
+    built = mj.build(vehicle, mjcf=mj.MJCF_PATH)
     for field in ("body_mass", "body_inertia", "body_pos", "site_pos", "tendon_stiffness",
                   "tendon_damping", "tendon_lengthspring"):
         assert_close(field, getattr(built, field), getattr(plain, field), MJCF_DEFAULTS)
@@ -262,6 +268,63 @@ def test_equilibrium_and_gravity_free_linearisation(vehicle):
                      GRAVITY_FREE)
 
 
+# -- every vehicle, generated from its description ----------------------------------------
+def _moved_reference(vehicle):
+    """The half car with the body's reference point (its heave, its pitch axis) at the front
+    axle: the same vehicle in other coordinates, with the centre of mass b1 behind it."""
+    bodies = tuple(dataclasses.replace(b, x="-b1", cg="b1") if b.name == "body" else b
+                   for b in vehicle.bodies)
+    offsets = {"body_front": "0", "body_rear": "b1 + b2"}
+    points = tuple(dataclasses.replace(p, x=offsets.get(p.name, p.x)) for p in vehicle.points)
+    return dataclasses.replace(vehicle, bodies=bodies, points=points)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_every_vehicle_matrices(name):
+    model = load_vehicle(name)
+    _assert_matrices(mj.ENGINE.matrices(model), assemble(model), name)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_reference_point_at_the_front_axle(vehicle):
+    """Same name, other geometry: modelled by its geometry, so the matrices still agree."""
+    moved = _moved_reference(vehicle)
+    reference = assemble(moved)
+    assert relative_error(reference.M, assemble(vehicle).M) > 0.1  # other coordinates indeed
+    _assert_matrices(mj.matrices(moved), reference, "reference point at the front axle")
+
+
+@pytest.mark.parametrize("name", vehicle_names())
+def test_shipped_mjcf_is_the_exporters_output(name):
+    shipped = mj.mjcf_file(f"generated/{name}.xml")
+    assert shipped.read_text() == mj.export_xml(load_vehicle(name)), (
+        f"{shipped} is stale: crosscheck export --engine mujoco --vehicle {name} --out {shipped}")
+
+
+@pytest.mark.parametrize("name", vehicle_names())
+def test_shipped_mjcf_opens_alone_at_equilibrium(name):
+    m = mujoco.MjModel.from_xml_path(str(mj.mjcf_file(f"generated/{name}.xml")))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert_close(f"{name} qacc at rest", d.qacc, np.zeros(m.nv), EXPORTED_QACC)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_generated_half_car_is_the_hand_written_one(vehicle):
+    generated = mj.matrices(vehicle)
+    by_hand = mj.matrices(vehicle, mjcf=mj.MJCF_PATH)
+    for name in MATRIX_NAMES:
+        assert_close(f"{name} generated vs hand-written", generated.matrix(name),
+                     by_hand.matrix(name), ANCHOR)
+    road = _smooth_road(0.01)
+    for integrator in ("rk4", "euler"):
+        ours = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator)
+        theirs = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator,
+                             mjcf=mj.MJCF_PATH)
+        assert_close(f"{integrator} q generated vs hand-written", ours.q, theirs.q, ANCHOR)
+
+
 # -- simulation ----------------------------------------------------------------------------
 def test_simulation_starts_at_rest_and_is_finite(vehicle):
     road = _smooth_road(0.01)
@@ -331,22 +394,49 @@ def test_unknown_integrator_is_bad_input(vehicle):
     assert "\n" not in str(info.value)
 
 
-def test_other_vehicle_is_bad_input():
+def test_anchor_is_the_half_car_only():
     with pytest.raises(BadInput, match="half_car vehicle only"):
-        mj.build(load_vehicle("quarter_car"))
+        mj.build(load_vehicle("quarter_car"), mjcf=mj.MJCF_PATH)
 
 
-def test_parameter_without_element_is_bad_input(vehicle):
+def test_anchor_parameter_without_element_is_bad_input(vehicle):
+    model = _with_bump_stop(vehicle)
+    with pytest.raises(BadInput, match="parameter c5 of half_car has no element"):
+        mj.build(model, mjcf=mj.MJCF_PATH)
+
+
+def _with_bump_stop(vehicle):
+    """The half car with a second spring (c5) in parallel with the front suspension."""
     extra = dict(vehicle.parameters)
     extra["c5"] = Parameter("c5", 1.0e4, "N/m", "a bump stop the MJCF does not have")
     elements = vehicle.elements + (dataclasses.replace(vehicle.elements[2], name="bump_stop",
                                                        stiffness="c5", damping=None),)
-    model = dataclasses.replace(vehicle, parameters=extra, elements=elements)
-    with pytest.raises(BadInput, match="parameter c5 of half_car has no element"):
-        mj.build(model)
+    return dataclasses.replace(vehicle, parameters=extra, elements=elements)
 
 
-def test_missing_element_is_bad_input(vehicle, tmp_path: Path):
+@pytest.mark.crosscheck
+def test_crosscheck_generated_model_takes_an_extra_element(vehicle):
+    """What the hand-written file cannot hold, the generator builds: a parallel bump stop."""
+    model = _with_bump_stop(vehicle)
+    _assert_matrices(mj.matrices(model), assemble(model), "half car with a bump stop")
+
+
+def test_slanted_element_is_bad_input(vehicle):
+    points = tuple(dataclasses.replace(p, x="-b1 + 0.1") if p.name == "body_front" else p
+                   for p in vehicle.points)
+    with pytest.raises(BadInput, match="suspension_front.*would not be vertical") as info:
+        mj.build(dataclasses.replace(vehicle, points=points))
+    assert "\n" not in str(info.value)
+
+
+def test_element_inside_one_body_is_bad_input(vehicle):
+    inside = dataclasses.replace(vehicle.elements[2], name="brace", a="body_front",
+                                 b="body_rear")
+    with pytest.raises(BadInput, match="brace: both ends .* are on body body"):
+        mj.build(dataclasses.replace(vehicle, elements=vehicle.elements + (inside,)))
+
+
+def test_anchor_missing_element_is_bad_input(vehicle, tmp_path: Path):
     broken = tmp_path / "half_car.xml"
     broken.write_text(mj.MJCF_PATH.read_text().replace('name="tyre_rear"', 'name="tyre_back"'))
     with pytest.raises(BadInput, match="no tendon named 'tyre_rear' for parameter c2"):
@@ -354,6 +444,7 @@ def test_missing_element_is_bad_input(vehicle, tmp_path: Path):
 
 
 def test_compile_failure_is_bad_input(vehicle):
+    """A pitch inertia of 1e-20 kg m^2 is below MuJoCo's smallest value."""
     with pytest.raises(BadInput, match="does not compile") as info:
         mj.build(vehicle.with_values({"J": 1e-20}))
     assert "\n" not in str(info.value)

@@ -179,9 +179,20 @@ def layout(model: Model, engine: str) -> Layout:
         roads.
     """
     values = model.values
+    known: dict[str, float] = {}
 
     def number(text: str | None) -> float:
-        return 0.0 if text is None else float(model.evaluate(text, values))
+        """The value of an expression [its unit]: a literal or a bare parameter directly."""
+        if text is None:
+            return 0.0
+        text = str(text).strip()
+        if text not in known:
+            try:
+                known[text] = float(text)
+            except ValueError:
+                known[text] = (float(values[text]) if text in values
+                               else float(model.evaluate(text, values)))
+        return known[text]
 
     heights = _levels(model)
     motions = {(c.body, c.motion): c.name for c in model.coordinates}

@@ -1,7 +1,8 @@
 """The vehicle in Exudyn, behind the ``Engine`` interface.
 
-- ``coordinates``: the one mapping between Exudyn's ODE2 coordinates and the paper's;
-- ``build``: the Exudyn model of a vehicle description (``exudyn_models``), quiet settings;
+- ``coordinates``: the one linear map between Exudyn's ODE2 coordinates and the paper's;
+- ``system``: the Exudyn model of any vehicle description from ``exudyn_models``' parts,
+  preloaded by Exudyn's static solver;
 - ``linearise``: M, K, S, G, H by ``ComputeLinearizedSystem`` or by residual differences;
 - ``integrate``: the response to a road input with one of Exudyn's implicit integrators;
 - ``diagnostics``: Exudyn's eigenvalues and the static residual, for the tests.
@@ -12,17 +13,16 @@
 from __future__ import annotations
 
 from harness.analysis.response import Response
-from harness.engines.exudyn.build import STANDARD_GRAVITY, build
-from harness.engines.exudyn.coordinates import COORDINATE_MAP, CoordinateMap, coordinate_map
+from harness.engines.exudyn.coordinates import CoordinateMap
 from harness.engines.exudyn.integrate import Integrator, simulate
 from harness.engines.exudyn.linearise import LinearisationMethod, matrices
+from harness.engines.exudyn.system import STANDARD_GRAVITY, VehicleSystem, build
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["COORDINATE_MAP", "ENGINE", "STANDARD_GRAVITY", "CoordinateMap", "ExudynEngine",
-           "Integrator", "LinearisationMethod", "build", "coordinate_map", "matrices",
-           "simulate"]
+__all__ = ["ENGINE", "STANDARD_GRAVITY", "CoordinateMap", "ExudynEngine", "Integrator",
+           "LinearisationMethod", "VehicleSystem", "build", "matrices", "simulate"]
 
 
 class ExudynEngine:

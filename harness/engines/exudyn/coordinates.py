@@ -1,10 +1,15 @@
-"""The one mapping between Exudyn's ODE2 coordinates and the paper's.
+"""The one mapping between Exudyn's ODE2 coordinates and the paper's, built with the model.
 
-Exudyn's x points forwards and its rotation is counter-clockwise, so a positive rotation lifts
-the front (at x = +b1); the paper's pitch q4 lifts the rear: q4 = -rotation. With ``P``
-(n x nODE2) and ``R`` (m x nODE2) the signed selections (``q = P x``, ``u = R x``), the paper's
-matrices are ``M = P M_e P^T``, ``K = P D_e P^T``, ``S = P K_e P^T``, ``G = -P D_e R^T`` and
-``H = -P K_e R^T`` in Exudyn's letters (K_e stiffness, D_e damping).
+Exudyn's x points forwards (x_exudyn = -x_paper) and its rotations are counter-clockwise, so a
+positive rotation lifts the points ahead of a body's node; the paper's pitch lifts the points
+behind the reference point: pitch = -rotation. A rigid body's node sits at its centre of mass,
+``cg`` behind the reference point whose heave is the paper's coordinate, so
+``heave = y + cg * rotation`` and, the other way, ``y = heave + cg * pitch``.
+
+The map is linear: ``x = T q + Tu u`` (paper to Exudyn, shape (size, n) and (size, m)) and
+``q = P x``, ``u = R x`` (Exudyn to paper), with ``P T = I``. The paper's matrices are then
+``M = T' M_e T``, ``K = T' D_e T``, ``S = T' K_e T``, ``G = -T' D_e Tu``, ``H = -T' K_e Tu``
+in Exudyn's letters (K_e stiffness, D_e damping): the road terms move to the right-hand side.
 """
 
 from __future__ import annotations
@@ -13,71 +18,81 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["COORDINATE_MAP", "COORDINATES", "INPUTS", "CoordinateMap", "coordinate_map"]
+from harness.arrays import frozen
 
-#: The one mapping: paper coordinate -> (node of ``HalfCarSystem``, node coordinate, sign).
-COORDINATE_MAP = {
-    "q1": ("front_axle", 1, 1.0),
-    "q2": ("rear_axle", 1, 1.0),
-    "q3": ("body", 1, 1.0),
-    "q4": ("body", 2, -1.0),
-    "u1": ("road_front", 1, 1.0),
-    "u2": ("road_rear", 1, 1.0),
-}
-COORDINATES = ("q1", "q2", "q3", "q4")
-INPUTS = ("u1", "u2")
+__all__ = ["CoordinateMap", "Entry"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry:
+    """One coefficient of the map: ``factor`` times coordinate ``coordinate`` of ``node``.
+
+    Parameters
+    ----------
+    node : object
+        The Exudyn node (an ``exudyn.NodeIndex``).
+    coordinate : int
+        The node's ODE2 coordinate (0 x, 1 y, 2 rotation).
+    column : int
+        The paper coordinate or input it belongs to.
+    factor : float
+        [-] or [m] (a centre-of-mass offset times a rotation).
+    """
+
+    node: object
+    coordinate: int
+    column: int
+    factor: float
 
 
 @dataclasses.dataclass(frozen=True)
 class CoordinateMap:
-    """``COORDINATE_MAP`` resolved to Exudyn's ODE2 indices of one assembled system.
+    """The map resolved to Exudyn's ODE2 indices of one assembled system.
 
     Parameters
     ----------
-    size : int
-        Number of Exudyn ODE2 coordinates.
-    q_index, u_index : tuple of int
-        The ODE2 index of each paper coordinate and input.
-    q_sign, u_sign : tuple of float
-        The sign relating them: ``q_i = q_sign[i] * x[q_index[i]]``.
+    T, Tu : ndarray, shape (size, n), (size, m)
+        Exudyn coordinates of a unit paper coordinate and of a unit road input.
+    P, R : ndarray, shape (n, size), (m, size)
+        The paper coordinates and inputs of an Exudyn state.
     """
 
-    size: int
-    q_index: tuple[int, ...]
-    q_sign: tuple[float, ...]
-    u_index: tuple[int, ...]
-    u_sign: tuple[float, ...]
+    T: np.ndarray  # noqa: N815 (the matrices' names)
+    Tu: np.ndarray  # noqa: N815
+    P: np.ndarray  # noqa: N815
+    R: np.ndarray  # noqa: N815
+
+    def __post_init__(self) -> None:
+        for name in ("T", "Tu", "P", "R"):
+            object.__setattr__(self, name, frozen(getattr(self, name)))
+
+    @classmethod
+    def of(cls, mbs, n: int, m: int, *, to_exudyn: list[Entry], to_exudyn_u: list[Entry],
+           to_paper: list[Entry], to_paper_u: list[Entry]) -> CoordinateMap:
+        """Resolve the entries on the assembled system ``mbs`` (n coordinates, m inputs)."""
+        size = mbs.systemData.ODE2Size()
+
+        def fill(shape, entries, transpose: bool):
+            out = np.zeros(shape)
+            for e in entries:
+                index = int(mbs.systemData.GetNodeLTGODE2(e.node)[e.coordinate])
+                out[(e.column, index) if transpose else (index, e.column)] += e.factor
+            return out
+
+        return cls(fill((size, n), to_exudyn, False), fill((size, m), to_exudyn_u, False),
+                   fill((n, size), to_paper, True), fill((m, size), to_paper_u, True))
 
     @property
-    def P(self) -> np.ndarray:  # noqa: N802 (the matrix's name)
-        """Selection ``q = P x``, shape (n, size)."""
-        return _selection(self.size, self.q_index, self.q_sign)
+    def size(self) -> int:
+        """Number of Exudyn ODE2 coordinates."""
+        return self.T.shape[0]
 
     @property
-    def R(self) -> np.ndarray:  # noqa: N802
-        """Selection ``u = R x``, shape (m, size)."""
-        return _selection(self.size, self.u_index, self.u_sign)
+    def vehicle_indices(self) -> tuple[int, ...]:
+        """The ODE2 coordinates the paper's coordinates move."""
+        return tuple(int(i) for i in np.flatnonzero(np.any(self.T != 0.0, axis=1)))
 
     def to_exudyn(self, q: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
         """Exudyn ODE2 vector (size,) of paper coordinates ``q`` (n,) and inputs ``u`` (m,)."""
-        x = self.P.T @ np.asarray(q, dtype=float)
-        return x if u is None else x + self.R.T @ np.asarray(u, dtype=float)
-
-
-def _selection(size: int, index: tuple[int, ...], sign: tuple[float, ...]) -> np.ndarray:
-    out = np.zeros((len(index), size))
-    out[np.arange(len(index)), index] = sign
-    return out
-
-
-def coordinate_map(system) -> CoordinateMap:
-    """Resolve ``COORDINATE_MAP`` on an assembled ``HalfCarSystem``."""
-    def entry(name: str) -> tuple[int, float]:
-        node, coordinate, sign = COORDINATE_MAP[name]
-        ltg = system.mbs.systemData.GetNodeLTGODE2(getattr(system, node))
-        return int(ltg[coordinate]), sign
-
-    q = [entry(name) for name in COORDINATES]
-    u = [entry(name) for name in INPUTS]
-    return CoordinateMap(system.mbs.systemData.ODE2Size(), tuple(i for i, _ in q),
-                         tuple(s for _, s in q), tuple(i for i, _ in u), tuple(s for _, s in u))
+        x = self.T @ np.asarray(q, dtype=float)
+        return x if u is None else x + self.Tu @ np.asarray(u, dtype=float)

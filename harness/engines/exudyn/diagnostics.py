@@ -10,15 +10,13 @@ import dataclasses
 import numpy as np
 
 from harness.arrays import frozen
-from harness.engines.exudyn.build import (
+from harness.engines.exudyn.linearise import Residual
+from harness.engines.exudyn.system import (
     STANDARD_GRAVITY,
     build,
-    check_model,
     quiet,
     silent_settings,
 )
-from harness.engines.exudyn.coordinates import coordinate_map
-from harness.engines.exudyn.linearise import Residual
 from harness.model.description import Model
 
 __all__ = ["Eigenvalues", "Equilibrium", "eigenvalues", "equilibrium"]
@@ -65,8 +63,8 @@ def eigenvalues(model: Model, *, gravity: float = STANDARD_GRAVITY) -> Eigenvalu
         Gravitational acceleration [m/s^2].
     """
     system = build(model, gravity=gravity)
-    cmap = coordinate_map(system)
-    fixed = [i for i in range(cmap.size) if i not in cmap.q_index]
+    cmap = system.cmap
+    fixed = [i for i in range(cmap.size) if i not in cmap.vehicle_indices]
     with quiet():
         omega2, _ = system.mbs.ComputeODE2Eigenvalues(
             silent_settings(), constrainedCoordinates=fixed, ignoreAlgebraicEquations=True,
@@ -109,18 +107,17 @@ class Equilibrium:
 
 def equilibrium(model: Model, *, gravity: float = STANDARD_GRAVITY) -> Equilibrium:
     """Residual forces and accelerations of the vehicle at rest in its reference pose."""
-    check_model(model)
     system = build(model, gravity=gravity)
-    cmap = coordinate_map(system)
+    cmap = system.cmap
     with quiet():
         residual = Residual(system)
         try:
-            force = cmap.P @ residual(np.zeros(cmap.size), np.zeros(cmap.size))
+            force = cmap.T.T @ residual(np.zeros(cmap.size), np.zeros(cmap.size))
             mass = residual.mass()
         finally:
             residual.close()
     weight = _weight(model) * system.gravity
-    reduced = cmap.P @ mass @ cmap.P.T
+    reduced = cmap.T.T @ mass @ cmap.T
     return Equilibrium(system.gravity, force, np.linalg.solve(reduced, force), weight)
 
 

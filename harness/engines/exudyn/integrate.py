@@ -1,7 +1,7 @@
 """Time integration of the Exudyn vehicle over a road input with a fixed step.
 
 The road is sampled on the grid and prescribed to the road nodes through Exudyn's symbolic
-user functions (``exudyn_models.half_car.RoadTable``); sensors stored in memory record the
+user functions (``exudyn_models.roads.RoadTable``); sensors stored in memory record the
 nodes' coordinates, rates and accelerations on the grid.
 """
 
@@ -13,16 +13,15 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from exudyn_models import half_car
+from exudyn_models.roads import RoadTable
 from harness.analysis.response import Response
-from harness.engines.exudyn.build import (
+from harness.engines.exudyn.system import (
     STANDARD_GRAVITY,
     build,
     check_model,
     quiet,
     silent_settings,
 )
-from harness.engines.exudyn.coordinates import COORDINATE_MAP, COORDINATES, INPUTS
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
@@ -83,24 +82,24 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
         non-finite ``t_end`` or ``dt``, ``dt > t_end``, or an unknown integrator.
     """
     check_model(model)
+    inputs = model.input_names
     integrator = parse_enum(Integrator, integrator, "exudyn: integrator")
     t_end = positive_number("exudyn: t_end", t_end, "s")
     dt = positive_number("exudyn: dt", dt, "s")
     steps = round(t_end / dt)
     if steps < 1:
         raise BadInput(f"exudyn: dt = {dt} s is longer than t_end = {t_end} s")
-    if not isinstance(excitation, Excitation) or tuple(excitation.inputs) != INPUTS:
+    if not isinstance(excitation, Excitation) or tuple(excitation.inputs) != inputs:
         got = getattr(excitation, "inputs", type(excitation).__name__)
-        raise BadInput(f"exudyn: the excitation must drive inputs {INPUTS}, got {got}")
+        raise BadInput(f"exudyn: the excitation must drive inputs {inputs}, got {got}")
     t = np.arange(steps + 1) * dt
     sample = excitation(t)
-    road = half_car.RoadTable(dt, sample.u, sample.ud)
-    system = build(model, gravity=gravity, road=road)
+    system = build(model, gravity=gravity, road=RoadTable(dt, sample.u, sample.ud))
     recorder = _Recorder(system)
     with quiet():
         system.mbs.SolveDynamic(integration_settings(integrator, steps, dt),
                                 solverType=solver_type(integrator))
-    return recorder.response(t, integrator, dt)
+    return recorder.response(model, t, integrator, dt)
 
 
 def solver_type(integrator: Integrator) -> exu.DynamicSolverType:
@@ -128,36 +127,40 @@ def integration_settings(integrator: Integrator, steps: int, dt: float, *,
 
 
 class _Recorder:
-    """Sensors (stored in memory) of position, velocity and acceleration of every node used."""
+    """Sensors (stored in memory) of the coordinates, rates and accelerations of every node."""
 
     _KINDS = ("Coordinates", "Coordinates_t", "Coordinates_tt")
 
     def __init__(self, system) -> None:
         self._mbs = system.mbs
+        self._cmap = system.cmap
         self._sensors = {}
-        for node in sorted({node for node, _, _ in COORDINATE_MAP.values()}):
+        for name, node in system.nodes.items():
             for kind in self._KINDS:
-                self._sensors[node, kind] = system.mbs.AddSensor(eii.SensorNode(
-                    nodeNumber=getattr(system, node), storeInternal=True, writeToFile=False,
-                    outputVariableType=getattr(exu.OutputVariableType, kind)))
+                self._sensors[name, kind] = (node, system.mbs.AddSensor(eii.SensorNode(
+                    nodeNumber=node, storeInternal=True, writeToFile=False,
+                    outputVariableType=getattr(exu.OutputVariableType, kind))))
         system.mbs.Assemble()
 
-    def _column(self, name: str, kind: str, t: np.ndarray) -> np.ndarray:
-        node, coordinate, sign = COORDINATE_MAP[name]
-        data = np.asarray(self._mbs.GetSensorStoredData(self._sensors[node, kind]))
-        if data.shape[0] != len(t) or not np.allclose(data[:, 0], t, rtol=0.0,
-                                                      atol=GRID_TIME_RTOL * (t[1] - t[0])):
-            raise RuntimeError(f"exudyn: sensor of {node} {kind} recorded {data.shape[0]} "
-                               f"samples off the grid of {len(t)}")
-        return sign * data[:, 1 + coordinate]
+    def _states(self, kind: str, t: np.ndarray) -> np.ndarray:
+        """Every ODE2 coordinate (its rate, acceleration) on the grid, shape (nt, size)."""
+        out = np.zeros((len(t), self._cmap.size))
+        for (name, sensor_kind), (node, sensor) in self._sensors.items():
+            if sensor_kind != kind:
+                continue
+            data = np.asarray(self._mbs.GetSensorStoredData(sensor))
+            if data.shape[0] != len(t) or not np.allclose(
+                    data[:, 0], t, rtol=0.0, atol=GRID_TIME_RTOL * (t[1] - t[0])):
+                raise RuntimeError(f"exudyn: sensor of {name} {kind} recorded "
+                                   f"{data.shape[0]} samples off the grid of {len(t)}")
+            ltg = self._mbs.systemData.GetNodeLTGODE2(node)
+            out[:, list(ltg)] = data[:, 1:1 + len(ltg)]
+        return out
 
-    def response(self, t: np.ndarray, integrator: Integrator, dt: float) -> Response:
-        def block(names, kind):
-            return np.column_stack([self._column(name, kind, t) for name in names])
-
-        return Response(SOURCE, COORDINATES, INPUTS, t,
-                        q=block(COORDINATES, "Coordinates"),
-                        qd=block(COORDINATES, "Coordinates_t"),
-                        qdd=block(COORDINATES, "Coordinates_tt"),
-                        u=block(INPUTS, "Coordinates"), ud=block(INPUTS, "Coordinates_t"),
+    def response(self, model: Model, t: np.ndarray, integrator: Integrator,
+                 dt: float) -> Response:
+        x, v, a = (self._states(kind, t) for kind in self._KINDS)
+        P, R = self._cmap.P, self._cmap.R  # noqa: N806
+        return Response(SOURCE, model.coordinate_names, model.input_names, t,
+                        q=x @ P.T, qd=v @ P.T, qdd=a @ P.T, u=x @ R.T, ud=v @ R.T,
                         integrator=integrator.value, dt=dt)

@@ -14,8 +14,8 @@ import enum
 import exudyn as exu
 import numpy as np
 
-from harness.engines.exudyn.build import STANDARD_GRAVITY, build, quiet, silent_settings
-from harness.engines.exudyn.coordinates import CoordinateMap, coordinate_map
+from harness.engines.exudyn.coordinates import CoordinateMap
+from harness.engines.exudyn.system import STANDARD_GRAVITY, build, quiet, silent_settings
 from harness.equations.matrices import Matrices
 from harness.errors import parse_enum
 from harness.model.description import Model
@@ -69,7 +69,7 @@ def matrices(model: Model, *, method: LinearisationMethod | str = LinearisationM
     """
     method = parse_enum(LinearisationMethod, method, "exudyn: linearisation method")
     system = build(model, gravity=gravity)
-    cmap = coordinate_map(system)
+    cmap = system.cmap
     with quiet():
         if method is LinearisationMethod.EXUDYN:
             mass, stiffness, damping = system.mbs.ComputeLinearizedSystem(silent_settings())
@@ -83,9 +83,9 @@ def matrices(model: Model, *, method: LinearisationMethod | str = LinearisationM
 
 def _from_exudyn(cmap: CoordinateMap, mass: np.ndarray, stiffness: np.ndarray,
                  damping: np.ndarray) -> dict[str, np.ndarray]:
-    P, R = cmap.P, cmap.R  # noqa: N806
-    return {"M": P @ mass @ P.T, "K": P @ damping @ P.T, "S": P @ stiffness @ P.T,
-            "G": -P @ damping @ R.T, "H": -P @ stiffness @ R.T}
+    T, Tu = cmap.T, cmap.Tu  # noqa: N806
+    return {"M": T.T @ mass @ T, "K": T.T @ damping @ T, "S": T.T @ stiffness @ T,
+            "G": -T.T @ damping @ Tu, "H": -T.T @ stiffness @ Tu}
 
 
 class Residual:
@@ -121,12 +121,13 @@ class Residual:
 def _from_residual(system, cmap: CoordinateMap) -> dict[str, np.ndarray]:
     """Unit states of the paper's coordinates and inputs, forces by central differences.
 
-    Each column is ``(Q(+h e_j) - Q(-h e_j)) / 2h`` of the generalised forces ``Q = P f`` on
-    the coordinates; ``S = -dQ/dq``, ``K = -dQ/dq'``, ``H = dQ/du``, ``G = dQ/du'``.
+    Each column is ``(Q(+h e_j) - Q(-h e_j)) / 2h`` of the generalised forces ``Q = T' f`` on
+    the coordinates (virtual work); ``S = -dQ/dq``, ``K = -dQ/dq'``, ``H = dQ/du``,
+    ``G = dQ/du'``.
     """
     residual = Residual(system)
-    P = cmap.P  # noqa: N806
-    n, m = len(cmap.q_index), len(cmap.u_index)
+    T = cmap.T  # noqa: N806
+    n, m = cmap.T.shape[1], cmap.Tu.shape[1]
     # about the state 0 a step (eps + 0) - 0 is eps itself: exactly representable as written
     slots = {"q": (0, n, POSITION_STEP), "qd": (n, n, VELOCITY_STEP),
              "u": (2 * n, m, POSITION_STEP), "ud": (2 * n + m, m, VELOCITY_STEP)}
@@ -135,7 +136,7 @@ def _from_residual(system, cmap: CoordinateMap) -> dict[str, np.ndarray]:
     def force(state: np.ndarray) -> np.ndarray:
         x = cmap.to_exudyn(state[0:n], state[2 * n:2 * n + m])
         v = cmap.to_exudyn(state[n:2 * n], state[2 * n + m:])
-        return P @ residual(x, v)
+        return T.T @ residual(x, v)
 
     def derivative(kind: str) -> np.ndarray:
         start, size, h = slots[kind]
@@ -148,7 +149,7 @@ def _from_residual(system, cmap: CoordinateMap) -> dict[str, np.ndarray]:
 
     try:
         parts = {"S": -derivative("q"), "K": -derivative("qd"), "H": derivative("u"),
-                 "G": derivative("ud"), "M": P @ residual.mass() @ P.T}
+                 "G": derivative("ud"), "M": T.T @ residual.mass() @ T}
     finally:
         residual.close()
     return parts

@@ -3,7 +3,7 @@
 - ``coordinates``: the one mapping between MuJoCo's joints and the paper's coordinates;
 - ``parts``: the MuJoCo spec of any vehicle description, part by part (``MjSpec``);
 - ``anchor``: the hand-written half car, the independent check of ``parts``;
-- ``build``: either compiled at its static equilibrium (MuJoCo's own statics), MJCF export;
+- ``compiler``: either compiled at its static equilibrium (MuJoCo's own statics), MJCF export;
 - ``linearise``: M, K, S, G, H by central differences of MuJoCo's inverse dynamics;
 - ``integrate``: the response to a prescribed road with one of MuJoCo's integrators;
 - ``diagnostics``: MuJoCo's own derivatives (``mjd_inverseFD``, ``qacc``) for the tests.
@@ -16,9 +16,9 @@ from __future__ import annotations
 import mujoco
 
 from harness.analysis.response import Response
-from harness.engines.mujoco.anchor import COORDINATES, INPUTS, MJCF_PATH
+from harness.engines.mujoco.anchor import COORDINATES, INPUTS, MJCF_PATH, mjcf_file
 from harness.engines.mujoco.blueprint import Gravity
-from harness.engines.mujoco.build import build, compiled, export_xml
+from harness.engines.mujoco.compiler import build, compiled, export_xml
 from harness.engines.mujoco.coordinates import Axis, CoordinateMap
 from harness.engines.mujoco.integrate import Integrator, simulate
 from harness.engines.mujoco.linearise import FD_STEP, matrices
@@ -28,7 +28,7 @@ from harness.model.description import Model
 
 __all__ = ["COORDINATES", "ENGINE", "FD_STEP", "INPUTS", "MJCF_PATH", "Axis", "CoordinateMap",
            "Gravity", "Integrator", "MujocoEngine", "build", "compiled", "export_xml", "matrices",
-           "simulate"]
+           "mjcf_file", "simulate"]
 
 
 class MujocoEngine:

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from harness.arrays import frozen
-from harness.engines.mujoco.build import Compiled, compiled
+from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.engines.mujoco.integrate import Integrator
 from harness.engines.mujoco.linearise import (
     FD_STEP,

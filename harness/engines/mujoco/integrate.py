@@ -45,7 +45,7 @@ import mujoco
 import numpy as np
 
 from harness.analysis.response import Response
-from harness.engines.mujoco.build import Compiled, compiled
+from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from harness.engines.mujoco.blueprint import Gravity
-from harness.engines.mujoco.build import Compiled, compiled
+from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.model.description import Model
