@@ -24,15 +24,18 @@ from harness.inputs.excitation import Excitation
 from harness.inputs.roads import OneMinusCosine, excitation
 from harness.model.description import Model, load_vehicle
 
-__all__ = ["BENCHMARKS", "Benchmark", "exudyn_step_benchmark", "linear_response_benchmark",
-           "mujoco_step_benchmark", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "Benchmark", "engine_build_benchmark", "exudyn_step_benchmark",
+           "linear_response_benchmark", "mujoco_step_benchmark", "run_benchmarks"]
 
 #: The exact response must beat solve_ivp by this factor at equal accuracy (issue target).
 LINEAR_TARGET_RATIO = 0.1
-#: simulate's loop against mujoco.rollout on the same model, per step (issue target).
-MUJOCO_TARGET_RATIO = 2.0
-#: simulate against Exudyn solving the same model without inputs or sensors (issue target).
-EXUDYN_TARGET_RATIO = 2.0
+#: simulate's loop against mujoco.rollout on the same model, per step (issue 16 item 5).
+MUJOCO_TARGET_RATIO = 1.5
+#: simulate against Exudyn solving the same model over the same road through its own symbolic
+#: user functions, without the harness's sensors and mapping (issue 16 item 5).
+EXUDYN_TARGET_RATIO = 1.3
+#: Building and linearising a 9-DOF two-body vehicle in an engine must take less [s] (issue 17).
+ENGINE_BUILD_BUDGET = 1.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -189,7 +192,8 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
     seconds = _best(ours, repeats) / steps
     baseline = _best(native, repeats) / steps
     return Benchmark(
-        name="mujoco-step", seconds=seconds, baseline_seconds=baseline,
+        name="mujoco-step" if integrator is Integrator.RK4 else f"mujoco-step-{integrator.value}",
+        seconds=seconds, baseline_seconds=baseline,
         target_ratio=MUJOCO_TARGET_RATIO,
         note=(f"half_car, {steps} steps of {dt:g} s, {integrator.value}, best of {repeats}: "
               "simulate's loop (road written each step, recorded, mapped) vs mujoco.rollout "
@@ -198,17 +202,18 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
 
 def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
                           dt: float = 1.0e-3, repeats: int = 5) -> Benchmark:
-    """Cost per step of Exudyn's ``simulate`` against Exudyn solving the model with no inputs.
+    """Cost per step of Exudyn's ``simulate`` against Exudyn's own solver on the same road.
 
-    Both are timed end to end in this run (building the system included; the harness also
-    samples the road, builds the symbolic road functions and reads its sensors back); the
-    best of ``repeats`` runs of each is kept, interleaved so that drifts of the machine hit
-    both alike.
+    Both are timed end to end in this run, building the system included (layout, preloads
+    from the static solver, the road as symbolic user functions). The floor is Exudyn solving
+    that system with no sensors; the harness's way also records every node by sensors and
+    maps the result to paper coordinates. The best of ``repeats`` runs of each is kept,
+    interleaved so that drifts of the machine hit both alike.
 
     Parameters
     ----------
     model : Model, optional
-        The half_car (default: the shipped parameter set).
+        The vehicle (default: the shipped half car).
     t_end : float, optional
         Simulated duration [s].
     dt : float, optional
@@ -216,6 +221,7 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
     repeats : int, optional
         Runs of each; the fastest counts.
     """
+    from exudyn_models.roads import RoadTable
     from harness.engines.exudyn import build, simulate
     from harness.engines.exudyn.integrate import Integrator, integration_settings, solver_type
     from harness.engines.exudyn.system import quiet
@@ -229,7 +235,8 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
         simulate(model, road_input, t_end=t_end, dt=dt)
 
     def floor_run() -> None:
-        system = build(model)
+        sample = road_input(np.arange(steps + 1) * dt)
+        system = build(model, road=RoadTable(dt, sample.u, sample.ud))
         with quiet():
             system.mbs.SolveDynamic(integration_settings(alpha, steps, dt, sensors=False),
                                     solverType=solver_type(alpha))
@@ -242,13 +249,48 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
                      EXUDYN_TARGET_RATIO,
                      note=(f"{model.name}, generalized-alpha, {steps} steps of {dt} s, best of "
                            f"{repeats}; harness: simulate() over a 1-cos bump (symbolic road "
-                           f"functions, sensors); floor: same model, road fixed, no user "
-                           f"functions, no sensors; both include building the system"))
+                           f"functions, sensors, mapping); floor: the same system and road "
+                           f"solved by Exudyn without sensors; both include building it"))
+
+
+def engine_build_benchmark(engine_name: str, *, vehicle: str = "tractor_semitrailer",
+                           repeats: int = 3) -> Benchmark:
+    """Time to build a vehicle in an engine from its description and linearise it there.
+
+    The default vehicle is the 9-DOF two-body tractor and semitrailer; the time covers the
+    layout, the engine's model, its preloads from the engine's own statics and the matrices
+    (``Engine.matrices``), best of ``repeats`` after a warm-up (imports excluded). The
+    baseline is not a measurement but the budget of issue 17 (1 s), so the ratio is the share
+    of the budget used.
+
+    Parameters
+    ----------
+    engine_name : str
+        A registered engine (``"mujoco"``, ``"exudyn"``).
+    vehicle : str
+        A shipped vehicle.
+    repeats : int
+        Timed runs [-].
+    """
+    from harness.engines import engine
+
+    model = load_vehicle(vehicle)
+    adapter = engine(engine_name)
+    adapter.matrices(model)
+    seconds = _best(lambda: adapter.matrices(model), repeats)
+    return Benchmark(f"engine-build-{engine_name}", seconds, ENGINE_BUILD_BUDGET, 1.0,
+                     note=(f"{vehicle} ({len(model.coordinates)} DOF, {len(model.bodies)} "
+                           f"bodies): build from the description, preload, linearise; best of "
+                           f"{repeats}; baseline = the {ENGINE_BUILD_BUDGET:g} s budget"))
 
 
 BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step": mujoco_step_benchmark,
+    "mujoco-step-euler": lambda: mujoco_step_benchmark(integrator="euler"),
+    "mujoco-step-implicitfast": lambda: mujoco_step_benchmark(integrator="implicitfast"),
     "exudyn-step": exudyn_step_benchmark,
+    "engine-build-mujoco": lambda: engine_build_benchmark("mujoco"),
+    "engine-build-exudyn": lambda: engine_build_benchmark("exudyn"),
     "linear-response": linear_response_benchmark,
 }
 

@@ -388,6 +388,6 @@ def test_rejects_bad_method_and_excitation(model, no_engine):
 # -- benchmark ------------------------------------------------------------------------------
 def test_benchmark_reports_both_costs(model):
     result = exudyn_step_benchmark(model, t_end=0.5, dt=1e-3, repeats=1)
-    assert result.name == "exudyn-step" and result.target_ratio == 2.0
+    assert result.name == "exudyn-step" and result.target_ratio == 1.3
     assert result.seconds > 0 and result.baseline_seconds > 0
     assert set(result.to_json()) >= {"seconds", "baseline_seconds", "ratio"}

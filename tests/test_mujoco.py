@@ -101,19 +101,20 @@ def _assert_eigenvalues(ours: np.ndarray, theirs: np.ndarray) -> None:
                  np.column_stack([theirs.real, theirs.imag]), EIGENVALUE)
 
 
-def _smooth_road(amplitude: float, delay: float = 0.25) -> Excitation:
-    """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, rear delayed [m]."""
+def _smooth_road(amplitude: float, inputs=("u1", "u2"), delay: float = 0.25) -> Excitation:
+    """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, each wheel ``delay`` [s]
+    after the one before it [m]."""
     omega = 2.0 * np.pi * 2.0
 
     def function(t: np.ndarray) -> InputSample:
-        phase = omega * (t[:, None] - np.array([0.0, delay]))
+        phase = omega * (t[:, None] - delay * np.arange(len(inputs)))
         on = phase > 0.0
         c, s = np.cos(phase), np.sin(phase)
         u = amplitude * (1.0 - c) ** 2 / 4.0
         ud = amplitude * omega * (1.0 - c) * s / 2.0
         udd = amplitude * omega**2 * (s * s + (1.0 - c) * c) / 2.0
         return InputSample(*(np.where(on, x, 0.0) for x in (u, ud, udd)))
-    return Excitation(("u1", "u2"), function, f"smooth {amplitude} m")
+    return Excitation(tuple(inputs), function, f"smooth {amplitude} m")
 
 
 # -- the MJCF on its own -------------------------------------------------------------------
@@ -380,9 +381,26 @@ def test_crosscheck_response_first_order(vehicle, reference, integrator):
                  FIRST_ORDER_RESPONSE)
 
 
+@pytest.mark.parametrize("integrator", ["euler", "implicit", "implicitfast"])
+def test_idle_drives_change_nothing_for_per_tree_integrators(integrator):
+    """The loop leaves the road drives idle for these integrators: bit-identical response."""
+    from harness.engines.mujoco.integrate import Integrator, _advance, road_plan, step_loop
+
+    model = load_vehicle("tractor_semitrailer")
+    method = Integrator.parse(integrator)
+    engine_model = mj.compiled(model)
+    engine_model.m.opt.timestep, engine_model.m.opt.integrator = 1e-3, method.mjt
+    plan = road_plan(engine_model, _smooth_road(0.01, model.input_names), 500, 1e-3)
+    driven = step_loop(engine_model, plan, _advance(method), drives=True)
+    idle = step_loop(engine_model, plan, _advance(method), drives=False)
+    cmap = engine_model.cmap
+    assert_close("q", cmap.q(idle.qpos), cmap.q(driven.qpos), EXACT)
+    assert_close("q''", cmap.v(idle.qacc), cmap.v(driven.qacc), EXACT)
+
+
 def test_benchmark_measures_both():
     b = mujoco_step_benchmark(t_end=0.2, repeats=1)
-    assert b.name == "mujoco-step" and b.target_ratio == 2.0
+    assert b.name == "mujoco-step" and b.target_ratio == 1.5
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
 
 

@@ -12,7 +12,7 @@ from harness.check.convergence import study
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import load_vehicle
+from harness.model.description import load_vehicle, vehicle_names
 from harness.sources import ENGINES, Source, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their
@@ -53,6 +53,24 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
     pair = compare_responses(name, rb, ra, None).worst
     bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
     assert pair <= bound, (pair, bound)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("vehicle_name", vehicle_names())
+def test_crosscheck_every_vehicle_responds_like_the_assembler(vehicle_name):
+    """Each shipped vehicle over a bump (its wheels delayed by their spacing) in both engines."""
+    model = load_vehicle(vehicle_name)
+    mat = assemble(model)
+    omega = 2 * np.pi * max(m.frequency_hz for m in modes(mat).modes)
+    scenario = get_scenario("bump-10")
+    exc = scenario.excitation(model)
+    ref = exact_response(mat, exc, t_end=scenario.duration, dt=scenario.dt, substeps=8)
+    for engine in ENGINES:
+        resp = respond(engine, model, exc, t_end=scenario.duration, dt=scenario.dt)
+        tol = response_tolerance(engine.value, resp.integrator, scenario.dt,
+                                 scenario.smoothness, omega)
+        result = compare_responses(scenario.name, resp, ref, tol)
+        assert result.verdict is Verdict.PASS, (vehicle_name, engine, result.worst, tol)
 
 
 @pytest.mark.slow

@@ -187,20 +187,28 @@ class Trajectory:
     qacc: np.ndarray
 
 
-def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
-    """Step through the grid: write the road, forward, record, integrate.
+#: The integrators whose step sees the road's acceleration: RK4 through its stages, discrete
+#: through its implicit solve, which couples the trees. The others (Euler, implicit,
+#: implicitfast) update each tree on its own (their implicit part keeps M's sparsity), so
+#: the road drives, whose position and velocity are written at every step anyway, act on the
+#: road's own acceleration only and are left idle.
+_STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
+
+
+def step_loop(engine: Compiled, road: RoadPlan, advance, *, drives: bool = True) -> Trajectory:
+    """Step through the grid: write the road (and its drives), forward, record, integrate.
 
     Everything per step is a write into a view cached before the loop; no array is allocated.
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
-    drives = Drives.of(engine)
+    addresses = Drives.of(engine)
     nt = len(road.qpos)
     out = Trajectory(np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv)))
     mujoco.mj_resetData(m, d)
     d.qfrc_applied[cmap.road_dof] = road.static
     qpos, qvel, qacc, act, ctrl = d.qpos, d.qvel, d.qacc, d.act, d.ctrl
-    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, drives.act,
-                                           drives.ctrl))
+    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, addresses.act,
+                                           addresses.ctrl))
     road_q, road_v, road_a, road_c = road.qpos, road.qvel, road.act, road.ctrl
     out_q, out_v, out_a = out.qpos, out.qvel, out.qacc
     forward = mujoco.mj_forward
@@ -208,8 +216,9 @@ def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
     for k in range(nt):
         qpos[rq] = road_q[k]
         qvel[rv] = road_v[k]
-        act[ra] = road_a[k]
-        ctrl[rc] = road_c[k]
+        if drives:
+            act[ra] = road_a[k]
+            ctrl[rc] = road_c[k]
         forward(m, d)
         out_q[k] = qpos
         out_v[k] = qvel
@@ -224,7 +233,8 @@ def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int
     engine.m.opt.timestep = dt
     engine.m.opt.integrator = integrator.mjt
     road = road_plan(engine, excitation, steps, dt)
-    raw = step_loop(engine, road, _advance(integrator))
+    raw = step_loop(engine, road, _advance(integrator),
+                    drives=integrator in _STAGED)
     cmap = engine.cmap
     return Response(source=SOURCE, coordinates=model.coordinate_names,
                     inputs=model.input_names, t=np.arange(steps + 1) * dt,
