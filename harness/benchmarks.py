@@ -21,7 +21,8 @@ from harness.check.compare import compare_responses
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
-from harness.inputs.roads import OneMinusCosine, excitation
+from harness.inputs.profiles import OneMinusCosine
+from harness.inputs.road import excitation
 from harness.model.description import Model, load_vehicle
 
 __all__ = ["BENCHMARKS", "Benchmark", "engine_build_benchmark", "exudyn_step_benchmark",
@@ -284,6 +285,12 @@ def engine_build_benchmark(engine_name: str, *, vehicle: str = "tractor_semitrai
                            f"{repeats}; baseline = the {ENGINE_BUILD_BUDGET:g} s budget"))
 
 
+def _sweep() -> Benchmark:
+    from harness.sweep.benchmark import sweep_benchmark
+
+    return sweep_benchmark()
+
+
 BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step": mujoco_step_benchmark,
     "mujoco-step-euler": lambda: mujoco_step_benchmark(integrator="euler"),
@@ -292,6 +299,7 @@ BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "engine-build-mujoco": lambda: engine_build_benchmark("mujoco"),
     "engine-build-exudyn": lambda: engine_build_benchmark("exudyn"),
     "linear-response": linear_response_benchmark,
+    "sweep": _sweep,
 }
 
 

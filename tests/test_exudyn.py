@@ -30,7 +30,8 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.inputs.roads import OneMinusCosine, excitation
+from harness.inputs.profiles import OneMinusCosine
+from harness.inputs.road import excitation
 from harness.model.description import BodyKind, Motion, load_vehicle, vehicle_names
 from harness.model.kinematics import point_motion
 from harness.testing import assert_close

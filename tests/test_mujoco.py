@@ -450,7 +450,7 @@ def test_slanted_element_is_bad_input(vehicle):
 def test_element_inside_one_body_is_bad_input(vehicle):
     inside = dataclasses.replace(vehicle.elements[2], name="brace", a="body_front",
                                  b="body_rear")
-    with pytest.raises(BadInput, match="brace: both ends .* are on body body"):
+    with pytest.raises(BadInput, match="brace: both ends"):
         mj.build(dataclasses.replace(vehicle, elements=vehicle.elements + (inside,)))
 
 

@@ -12,7 +12,7 @@ velocity ``q_j' = -1``                      ``K`` (damping)
 acceleration ``q_j'' = -1`` (kinetic load)  ``M`` (inertia)
 input displacement ``u_k = +1``             ``H`` (right-hand side)
 input velocity ``u_k' = +1``                ``G`` (right-hand side)
-unit load ``w_l = +1`` at a point           ``F`` with ``f(t) = F w(t)``
+unit time history ``w_l = +1`` of a load    ``F`` with ``f(t) = F w(t)``
 =========================================  ==========================
 
 The negative unit state for the free coordinates is the paper's choice: the forces the elements
@@ -33,16 +33,24 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import sympy
 
-from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.equations.matrices import (
+    LOAD_MATRIX,
+    MATRIX_NAMES,
+    Matrices,
+    SymbolicMatrices,
+    singular_inertia,
+)
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
+from harness.model.kinematics import body_point_motion
 
 __all__ = [
     "Backend",
-    "SymbolicMatrices",
     "UnitState",
     "assemble",
     "assemble_symbolic",
+    "check_inertia",
+    "check_rest_position",
     "fixation_forces",
     "load_matrix",
 ]
@@ -76,23 +84,6 @@ class UnitState:
     load: Mapping[int, float] = dataclasses.field(default_factory=dict)
 
 
-@dataclasses.dataclass(frozen=True)
-class SymbolicMatrices:
-    """The matrices in closed form (sympy), every parameter a symbol."""
-
-    coordinates: tuple[str, ...]
-    inputs: tuple[str, ...]
-    M: sympy.Matrix
-    K: sympy.Matrix
-    S: sympy.Matrix
-    G: sympy.Matrix
-    H: sympy.Matrix
-    F: sympy.Matrix
-
-    def matrix(self, name: str) -> sympy.Matrix:
-        return getattr(self, name)
-
-
 Tally = Callable[[object], None]
 
 
@@ -106,7 +97,6 @@ class _Kinematics:
     def __init__(self, model: Model, values: Mapping[str, object]) -> None:
         self.model = model
         self.values = values
-        self.index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
         self.input_index = {i.name: k for k, i in enumerate(model.inputs)}
         self._cache: dict[str, object] = {}
 
@@ -118,7 +108,8 @@ class _Kinematics:
 
     def coordinates_of(self, body_name: str) -> list[int]:
         """Indices of the coordinates that move a body (heave, and pitch if rigid)."""
-        return [j for (b, _motion), j in self.index.items() if b == body_name]
+        return [j for motion in Motion
+                if (j := self.model.coordinate_index(body_name, motion)) is not None]
 
     def point_motion(self, point_name: str, state: UnitState, field: str, input_field: str):
         """Vertical displacement (or its rate or acceleration) of a point in a unit state."""
@@ -129,10 +120,7 @@ class _Kinematics:
 
     def body_motion(self, body_name: str, x, coordinates: Mapping[int, float]):
         """Vertical motion of the point at offset ``x`` [m] of a body: heave + x * pitch."""
-        heave = coordinates.get(self.index[(body_name, Motion.HEAVE)], 0)
-        if self.model.body(body_name).kind is BodyKind.POINT_MASS:
-            return heave
-        return heave + x * coordinates.get(self.index[(body_name, Motion.PITCH)], 0)
+        return body_point_motion(self.model, body_name, x, lambda j: coordinates.get(j, 0))
 
     def coordinate_share(self, body_name: str, x, j: int):
         """How much the point at offset ``x`` of a body moves per unit of coordinate ``j``."""
@@ -185,9 +173,9 @@ def fixation_forces(model: Model, state: UnitState, values: Mapping[str, object]
     for body in model.bodies:
         _kinetic_load(kin, body, state, values, forces, tally)
     for l_index, load in enumerate(model.loads):
-        magnitude = state.load.get(l_index, 0)
-        if magnitude:
-            _distribute(kin, load.point, magnitude, forces, tally)
+        w = state.load.get(l_index, 0)
+        if w:
+            _distribute(kin, load.point, kin.offset(load.magnitude) * w, forces, tally)
     return forces
 
 
@@ -210,7 +198,7 @@ def _kinetic_load(kin: _Kinematics, body, state: UnitState, values, forces: list
     if acceleration != 0:
         _distribute_body(kin, body.name, cg, -mass * acceleration, forces, tally)
     if body.kind is BodyKind.RIGID:
-        j_pitch = kin.index[(body.name, Motion.PITCH)]
+        j_pitch = kin.model.coordinate_index(body.name, Motion.PITCH)
         alpha = state.qdd.get(j_pitch, 0)
         if alpha != 0:
             moment = -kin.offset(body.inertia) * alpha
@@ -246,23 +234,27 @@ def _columns(model: Model, values, tally: Tally) -> dict[str, list[list]]:
 def assemble(model: Model) -> Matrices:
     """Assemble M, K, S, G, H numerically (float64) by the deformation method.
 
+    F, the load matrix, comes with them (``Matrices.loads``, ``Matrices.F``).
+
     Raises
     ------
     BadInput
-        If S is singular: the model has no rest position (the message names the free
-        coordinates).
+        If M is singular to working precision, or S is singular: the model has no rest
+        position (the message names the free coordinates).
     """
     columns = _columns(model, model.values, _ignore)
     n, m = len(model.coordinates), len(model.inputs)
     arrays = {name: _from_columns(columns[name], n, m if name in "GH" else n)
               for name in MATRIX_NAMES}
+    check_inertia(model, arrays["M"])
     check_rest_position(model, arrays["S"])
     return Matrices("deformation", model.coordinate_names, model.input_names,
-                    parameters=model.values, **arrays)
+                    parameters=model.values, loads=tuple(ld.name for ld in model.loads),
+                    F=_from_columns(columns[LOAD_MATRIX], n, len(model.loads)), **arrays)
 
 
 def load_matrix(model: Model) -> np.ndarray:
-    """F, shape (n, n_loads): generalised forces [N, N m] per unit load [N], ``f = F w``."""
+    """F, shape (n, n_loads): generalised forces [N, N m] of each load's magnitude, ``f = F w``."""
     columns = _columns(model, model.values, _ignore)["F"]
     return _from_columns(columns, len(model.coordinates), len(model.loads))
 
@@ -298,3 +290,10 @@ def check_rest_position(model: Model, stiffness: np.ndarray) -> None:
             if abs(v) > 0.1 * np.abs(mode).max()]
     raise BadInput(f"{model.origin}: the stiffness matrix S is singular, so there is no rest "
                    f"position: {', '.join(free)} can move without deforming any spring")
+
+
+def check_inertia(model: Model, inertia: np.ndarray) -> None:
+    """Raise ``BadInput`` naming the coordinate if the inertia matrix is near singular."""
+    problem = singular_inertia(model.coordinate_names, inertia)
+    if problem:
+        raise BadInput(f"{model.origin}: {problem}")

@@ -15,6 +15,7 @@ import numpy as np
 
 from exudyn_models.roads import RoadTable
 from harness.analysis.response import Response
+from harness.engines import refuse_load_histories
 from harness.engines.exudyn.system import (
     STANDARD_GRAVITY,
     build,
@@ -94,6 +95,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
         raise BadInput(f"exudyn: the excitation must drive inputs {inputs}, got {got}")
     t = np.arange(steps + 1) * dt
     sample = excitation(t)
+    refuse_load_histories("exudyn", excitation, sample.w)
     system = build(model, gravity=gravity, road=RoadTable(dt, sample.u, sample.ud))
     recorder = _Recorder(system)
     with quiet():

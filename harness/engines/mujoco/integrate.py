@@ -45,6 +45,7 @@ import mujoco
 import numpy as np
 
 from harness.analysis.response import Response
+from harness.engines import refuse_load_histories
 from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation
@@ -140,6 +141,7 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -
     cmap, m, d = engine.cmap, engine.m, engine.d
     drives = Drives.of(engine)
     half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
+    refuse_load_histories("mujoco", excitation, half.w)
     u, ud, udd = half.u[::2], half.ud[::2], half.udd
     start, mid = udd[::2], np.vstack([udd[1::2], udd[-1:]])
     d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
