@@ -24,7 +24,8 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.model.description import Parameter, load_vehicle, vehicle_names
+from harness.model.description import Motion, Parameter, load_vehicle, vehicle_names
+from harness.model.kinematics import point_motion
 from harness.testing import assert_close
 
 MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
@@ -162,6 +163,33 @@ def test_crosscheck_mapping_moves_the_paper_points(vehicle, index):
     want = np.array([q[0], q[1], q[2] - b1 * q[3], q[2] + b2 * q[3], 0.0, 0.0])
     assert_close(f"site heights for q{index + 1}", moved, want, MAPPING)
     assert_close("q read back", cmap.q(d.qpos), q, MAPPING)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_mapping_of_every_vehicle(name):
+    """Each unit coordinate moves every site as the description's kinematics say."""
+    model = load_vehicle(name)
+    engine_model = mj.compiled(model)
+    m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
+    mujoco.mj_kinematics(m, d)
+    rest = {p.name: _site_z(m, d, p.name) for p in model.points}
+    for j, coordinate in enumerate(model.coordinates):
+        q = np.zeros(len(model.coordinates))
+        q[j] = MAPPING_PITCH
+        d.qpos[:] = cmap.qpos_of(q, np.zeros(len(model.inputs)))
+        mujoco.mj_kinematics(m, d)
+        motion = {(c.body, c.motion): q[k] for k, c in enumerate(model.coordinates)}
+        want, got = [], []
+        for p in model.points:
+            if p.body is None:
+                want.append(0.0)
+            else:
+                want.append(point_motion(motion[(p.body, Motion.HEAVE)],
+                                         model.evaluate(p.x, model.values),
+                                         motion.get((p.body, Motion.PITCH))))
+            got.append(_site_z(m, d, p.name) - rest[p.name])
+        assert_close(f"{name}: sites for a unit {coordinate.name}", got, want, MAPPING)
 
 
 @pytest.mark.parametrize("index", range(2))
@@ -466,6 +494,33 @@ def test_compile_failure_is_bad_input(vehicle):
     with pytest.raises(BadInput, match="does not compile") as info:
         mj.build(vehicle.with_values({"J": 1e-20}))
     assert "\n" not in str(info.value)
+
+
+def test_excitation_with_loads_is_bad_input(vehicle):
+    """The engines apply road inputs only: a load history is refused, never dropped."""
+    zero = Excitation.zero(("u1", "u2"))
+
+    def function(t):
+        sample = zero(t)
+        return InputSample(sample.u, sample.ud, sample.udd, np.ones((len(t), 1)))
+    loaded = Excitation(("u1", "u2"), function, "a load", loads=("body_force",))
+    with pytest.raises(BadInput, match="drives the loads body_force"):
+        mj.simulate(vehicle, loaded, t_end=0.01, dt=1e-3)
+    from harness.engines import exudyn as ex
+
+    with pytest.raises(BadInput, match="drives the loads body_force"):
+        ex.simulate(vehicle, loaded, t_end=0.01, dt=1e-3)
+
+
+def test_export_command_writes_the_shipped_file(tmp_path: Path, capsys):
+    from harness.cli import main
+
+    out = tmp_path / "three_axle.xml"
+    assert main(["export", "--engine", "mujoco", "--vehicle", "three_axle", "--out",
+                 str(out)]) == 0
+    assert out.read_text() == mj.mjcf_file("generated/three_axle.xml").read_text()
+    assert main(["export", "--engine", "exudyn"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
 
 
 @pytest.mark.parametrize(("t_end", "dt"), [(0.0, 1e-3), (1.0, 0.0), (1e-4, 1e-3),
