@@ -236,13 +236,10 @@ def test_rest_on_flat_road(model):
 
 
 # -- every vehicle, built from its description ------------------------------------------------
-def _moved_reference(model):
-    """The half car with the body's reference point at the front axle, cg b1 behind it."""
-    bodies = tuple(dataclasses.replace(b, x="-b1", cg="b1") if b.name == "body" else b
-                   for b in model.bodies)
-    offsets = {"body_front": "0", "body_rear": "b1 + b2"}
-    points = tuple(dataclasses.replace(p, x=offsets.get(p.name, p.x)) for p in model.points)
-    return dataclasses.replace(model, bodies=bodies, points=points)
+def _moved_reference():
+    """The half car described from its front axle (``half_car_front_reference.toml``), under
+    the half car's own name: an adapter that recognised models by name would go wrong here."""
+    return dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
 
 
 @pytest.mark.crosscheck
@@ -265,7 +262,7 @@ def test_every_vehicle_preloaded_by_the_static_solver(name):
 @pytest.mark.crosscheck
 def test_crosscheck_reference_point_at_the_front_axle(model):
     """Same name, other geometry: modelled by its geometry, the map carries the cg offset."""
-    moved = _moved_reference(model)
+    moved = _moved_reference()
     want = assemble(moved)
     _assert_matrices(ex.matrices(moved), want, EXUDYN_ROUTE, "moved reference")
     _assert_matrices(ex.matrices(moved, method=ex.LinearisationMethod.RESIDUAL), want,

@@ -298,14 +298,10 @@ def test_equilibrium_and_gravity_free_linearisation(vehicle):
 
 
 # -- every vehicle, generated from its description ----------------------------------------
-def _moved_reference(vehicle):
-    """The half car with the body's reference point (its heave, its pitch axis) at the front
-    axle: the same vehicle in other coordinates, with the centre of mass b1 behind it."""
-    bodies = tuple(dataclasses.replace(b, x="-b1", cg="b1") if b.name == "body" else b
-                   for b in vehicle.bodies)
-    offsets = {"body_front": "0", "body_rear": "b1 + b2"}
-    points = tuple(dataclasses.replace(p, x=offsets.get(p.name, p.x)) for p in vehicle.points)
-    return dataclasses.replace(vehicle, bodies=bodies, points=points)
+def _moved_reference():
+    """The half car described from its front axle (``half_car_front_reference.toml``), under
+    the half car's own name: an adapter that recognised models by name would go wrong here."""
+    return dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
 
 
 @pytest.mark.crosscheck
@@ -318,7 +314,7 @@ def test_crosscheck_every_vehicle_matrices(name):
 @pytest.mark.crosscheck
 def test_crosscheck_reference_point_at_the_front_axle(vehicle):
     """Same name, other geometry: modelled by its geometry, so the matrices still agree."""
-    moved = _moved_reference(vehicle)
+    moved = _moved_reference()
     reference = assemble(moved)
     assert relative_error(reference.M, assemble(vehicle).M) > 0.1  # other coordinates indeed
     _assert_matrices(mj.matrices(moved), reference, "reference point at the front axle")
