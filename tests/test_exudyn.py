@@ -236,12 +236,6 @@ def test_rest_on_flat_road(model):
 
 
 # -- every vehicle, built from its description ------------------------------------------------
-def _moved_reference():
-    """The half car described from its front axle (``half_car_front_reference.toml``), under
-    the half car's own name: an adapter that recognised models by name would go wrong here."""
-    return dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
-
-
 @pytest.mark.crosscheck
 @pytest.mark.parametrize("name", vehicle_names())
 def test_crosscheck_every_vehicle_matrices(name):
@@ -262,7 +256,8 @@ def test_every_vehicle_preloaded_by_the_static_solver(name):
 @pytest.mark.crosscheck
 def test_crosscheck_reference_point_at_the_front_axle(model):
     """Same name, other geometry: modelled by its geometry, the map carries the cg offset."""
-    moved = _moved_reference()
+    # the half car described from its front axle, under the half car's own name
+    moved = dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
     want = assemble(moved)
     _assert_matrices(ex.matrices(moved), want, EXUDYN_ROUTE, "moved reference")
     _assert_matrices(ex.matrices(moved, method=ex.LinearisationMethod.RESIDUAL), want,

@@ -298,12 +298,6 @@ def test_equilibrium_and_gravity_free_linearisation(vehicle):
 
 
 # -- every vehicle, generated from its description ----------------------------------------
-def _moved_reference():
-    """The half car described from its front axle (``half_car_front_reference.toml``), under
-    the half car's own name: an adapter that recognised models by name would go wrong here."""
-    return dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
-
-
 @pytest.mark.crosscheck
 @pytest.mark.parametrize("name", vehicle_names())
 def test_crosscheck_every_vehicle_matrices(name):
@@ -314,7 +308,8 @@ def test_crosscheck_every_vehicle_matrices(name):
 @pytest.mark.crosscheck
 def test_crosscheck_reference_point_at_the_front_axle(vehicle):
     """Same name, other geometry: modelled by its geometry, so the matrices still agree."""
-    moved = _moved_reference()
+    # the half car described from its front axle, under the half car's own name
+    moved = dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
     reference = assemble(moved)
     assert relative_error(reference.M, assemble(vehicle).M) > 0.1  # other coordinates indeed
     _assert_matrices(mj.matrices(moved), reference, "reference point at the front axle")
