@@ -1,6 +1,6 @@
 <!--
   The seed's 4-DOF two-axle road vehicle (Ferenczi 1975, section 5, Fig. 1), pitch plane,
-  written from its geometry at the default parameters of harness/vehicles/half_car.toml.
+  written from its geometry at the default parameters of harness/model/vehicles/half_car.toml.
 
   Frame: x points to the FRONT of the vehicle, z up, y to the left; the body's pitch hinge turns
   about +y, so a positive pitch lowers the front and raises the rear. The body's centre of mass
@@ -24,12 +24,15 @@
   the body's roll and yaw inertias do nothing either and are set equal to the pitch inertia J so
   that diaginertia satisfies the triangle inequality.
 
-  Names are the harness's handles (harness/engines/mujoco.py sets parameters through MjSpec by
-  these names): bodies front_axle, rear_axle, body, road_front, road_rear; joints
+  Names are the harness's handles (harness/engines/mujoco/anchor.py sets parameters through
+  MjSpec by these names): bodies front_axle, rear_axle, body, road_front, road_rear; joints
   front_axle_z, rear_axle_z, body_z, body_pitch, road_front_z, road_rear_z; sites road_*, hub_*,
   body_*; tendons tyre_front, tyre_rear, suspension_front, suspension_rear.
 
   Open it on its own:  python -m mujoco.viewer --mjcf=mjcf/half_car.xml
+  This file is the independent anchor: the harness builds every vehicle, the half car included,
+  from its description (harness/engines/mujoco/parts.py; exported to mjcf/generated/), and the
+  tests check that the generated half car equals this one.
 -->
 <mujoco model="half_car">
   <compiler angle="radian" inertiafromgeom="false"/>
