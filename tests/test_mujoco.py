@@ -165,13 +165,10 @@ def test_crosscheck_mapping_moves_the_paper_points(vehicle, index):
     assert_close("q read back", cmap.q(d.qpos), q, MAPPING)
 
 
-@pytest.mark.crosscheck
-@pytest.mark.parametrize("name", vehicle_names())
-def test_crosscheck_mapping_of_every_vehicle(name):
+def _check_mapping(model, engine_model) -> None:
     """Each unit coordinate moves every site as the description's kinematics say."""
-    model = load_vehicle(name)
-    engine_model = mj.compiled(model)
     m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
+    d.qpos[:] = cmap.qpos0
     mujoco.mj_kinematics(m, d)
     rest = {p.name: _site_z(m, d, p.name) for p in model.points}
     for j, coordinate in enumerate(model.coordinates):
@@ -189,7 +186,22 @@ def test_crosscheck_mapping_of_every_vehicle(name):
                                          model.evaluate(p.x, model.values),
                                          motion.get((p.body, Motion.PITCH))))
             got.append(_site_z(m, d, p.name) - rest[p.name])
-        assert_close(f"{name}: sites for a unit {coordinate.name}", got, want, MAPPING)
+        assert_close(f"{model.name}: sites for a unit {coordinate.name}", got, want, MAPPING)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_mapping_of_every_vehicle(name):
+    model = load_vehicle(name)
+    _check_mapping(model, mj.compiled(model))
+
+
+def test_mapping_check_catches_a_flipped_sign(vehicle):
+    """Negative control: the pitch's sign flipped in the map fails the mapping check."""
+    engine_model = mj.compiled(vehicle)
+    flipped = dataclasses.replace(engine_model.cmap, sign=engine_model.cmap.sign * [1, 1, 1, -1])
+    with pytest.raises(AssertionError, match="unit q4"):
+        _check_mapping(vehicle, dataclasses.replace(engine_model, cmap=flipped))
 
 
 @pytest.mark.parametrize("index", range(2))
