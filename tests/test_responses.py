@@ -13,7 +13,7 @@ from harness.check.judgement import judge_responses
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import load_vehicle
+from harness.model.description import load_vehicle, vehicle_names
 from harness.sources import ENGINES, Source, matrices_of, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their
@@ -25,30 +25,37 @@ ENGINE_PAIR_FACTOR = 1.0
 ENGINES_HERE = ENGINES
 
 
-@pytest.fixture(scope="module")
-def vehicle():
-    model = load_vehicle()
-    omegas = {e.value: 2 * np.pi * max(m.frequency_hz for m in modes(matrices_of(e, model)).modes)
-              for e in ENGINES}  # each engine's bound from its own matrices
-    return model, assemble(model), omegas
-
-
 #: The random roads' exact references cost ~10 s each (thousands of cosines per sample).
 SLOW_SCENARIOS = ("iso-b-20", "iso-d-10")
+
+
+def _omegas(model):
+    """Each engine's highest natural frequency from its own matrices [rad/s]."""
+    return {e.value: 2 * np.pi * max(m.frequency_hz for m in modes(matrices_of(e, model)).modes)
+            for e in ENGINES}
+
+
+def _judge(model, scenario):
+    """Every engine's response to ``scenario``, judged as the nightly job judges it."""
+    exc = scenario.excitation(model)
+    responses = {e.value: respond(e, model, exc, t_end=scenario.duration, dt=scenario.dt)
+                 for e in ENGINES_HERE}
+    return responses, judge_responses(
+        scenario.name, model, assemble(model), exc, smoothness=scenario.smoothness,
+        t_end=scenario.duration, dt=scenario.dt, responses=responses,
+        omega_max=_omegas(model))
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
 
 
 @pytest.mark.crosscheck
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SCENARIOS
                                   else n for n in scenario_names()])
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
-    model, mat, omegas = vehicle
-    scenario = get_scenario(name)
-    exc = scenario.excitation(model)
-    responses = {e.value: respond(e, model, exc, t_end=scenario.duration, dt=scenario.dt)
-                 for e in ENGINES_HERE}
-    judged = judge_responses(name, model, mat, exc, smoothness=scenario.smoothness,
-                             t_end=scenario.duration, dt=scenario.dt, responses=responses,
-                             omega_max=omegas)
+    responses, judged = _judge(vehicle, get_scenario(name))
     assert len(judged.comparisons) == len(ENGINES) >= 2
     for result in judged.comparisons:
         assert result.verdict is Verdict.PASS, (result.source, result.worst, result.tolerance)
@@ -56,6 +63,16 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
     pair = judged.cross[0].worst
     bound = ENGINE_PAIR_FACTOR * sum(c.tolerance.value for c in judged.comparisons)
     assert pair <= bound, (pair, bound)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("vehicle_name", vehicle_names())
+def test_crosscheck_every_vehicle_responds_like_the_assembler(vehicle_name):
+    """Each shipped vehicle over a bump (its wheels delayed by their spacing) in both engines."""
+    _, judged = _judge(load_vehicle(vehicle_name), get_scenario("bump-10"))
+    for result in judged.comparisons:
+        assert result.verdict is Verdict.PASS, (vehicle_name, result.source, result.worst,
+                                                result.tolerance)
 
 
 @pytest.mark.slow

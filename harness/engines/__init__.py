@@ -24,7 +24,8 @@ from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["Engine", "EngineUnavailable", "engine", "engine_names", "register"]
+__all__ = ["Engine", "EngineUnavailable", "engine", "engine_names", "refuse_load_histories",
+           "register"]
 
 
 class EngineUnavailable(BadInput):
@@ -59,6 +60,24 @@ class Engine(Protocol):
                  integrator: enum.Enum | str | None = None) -> Response:
         """The response on the grid ``t = k dt`` [s] up to ``t_end`` [s]."""
         ...
+
+
+def refuse_load_histories(engine_name: str, excitation: Excitation, w) -> None:
+    """BadInput if the excitation drives loads: the engines apply the road only.
+
+    Parameters
+    ----------
+    engine_name : str
+        For the message.
+    excitation : Excitation
+        The input, whose ``loads`` name the load histories it carries.
+    w : ndarray or None, shape (nt, n_loads)
+        Those histories on the engine's grid [-].
+    """
+    if excitation.loads and w is not None and bool((w != 0).any()):
+        raise BadInput(f"--source {engine_name}: the excitation drives the loads "
+                       f"{', '.join(excitation.loads)}; this engine applies road inputs only "
+                       "(loads act in the linear source)")
 
 
 #: name -> "module:attribute" of the engine object; imported on first use, since each engine

@@ -1,11 +1,12 @@
-"""The vehicle in MuJoCo: the MJCF with the model's parameter values, at static equilibrium.
+"""The hand-written half car (``mjcf/half_car.xml``): the independent anchor of the generator.
 
-The model is ``mjcf/half_car.xml`` (package data, found through ``importlib.resources``),
-written from the vehicle's geometry (axles on vertical slides, the body on a heave slide and a
-pitch hinge through its centre of mass, tyres and suspensions as spatial tendons between sites
-at the attachment points, a heavy road body on a vertical slide under each tyre). Only
-parameter *values* come from the harness: ``build`` sets them through ``mujoco.MjSpec`` by
-element name (``PARAMETER_TARGETS``) and never edits XML text.
+The MJCF was written by hand from the vehicle's geometry (axles on vertical slides, the body on
+a heave slide and a pitch hinge through its centre of mass, tyres and suspensions as spatial
+tendons between sites at the attachment points, a heavy road body on a vertical slide under
+each tyre). Only parameter *values* come from the harness: they are set through
+``mujoco.MjSpec`` by element name (``PARAMETER_TARGETS``), never by editing XML text. The tests
+check that the model generated from the description (``parts``) gives the same matrices and
+responses as this one.
 
 The vehicle faces +x in the MJCF (front axle at x = +b1, rear at x = -b2) and the pitch hinge
 turns about +y, so a positive hinge angle lowers the front and raises the rear: the paper's q4,
@@ -14,7 +15,6 @@ sign +1 (``COORDINATES``).
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import enum
 from collections.abc import Mapping
@@ -22,26 +22,26 @@ from importlib import resources
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
-from harness.engines.mujoco.coordinates import Axis, CoordinateMap
+from harness.engines.mujoco.blueprint import Blueprint
+from harness.engines.mujoco.coordinates import Axis
 from harness.errors import BadInput
 from harness.model.description import Model
 
-__all__ = ["COORDINATES", "INPUTS", "MJCF_PATH", "PARAMETER_TARGETS", "Compiled", "Gravity",
-           "build", "compiled", "mjcf_file"]
+__all__ = ["COORDINATES", "INPUTS", "MJCF_PATH", "PARAMETER_TARGETS", "ROAD_DRIVES",
+           "anchor_blueprint", "first_line", "mjcf_file"]
 
 MODEL_NAME = "half_car"
 
 
 def mjcf_file(name: str) -> Path:
-    """The shipped MJCF ``mjcf/<name>.xml`` (package data) as a file path."""
-    return Path(str(resources.files("mjcf").joinpath(f"{name}.xml")))
+    """A shipped MJCF file ``mjcf/<name>`` (package data) as a path."""
+    return Path(str(resources.files("mjcf").joinpath(name)))
 
 
-MJCF_PATH = mjcf_file(MODEL_NAME)
+MJCF_PATH = mjcf_file(f"{MODEL_NAME}.xml")
 
-#: The vehicle's free coordinates: front axle, rear axle, body heave, body pitch.
+#: The hand-written vehicle's free coordinates: front axle, rear axle, body heave, body pitch.
 COORDINATES = (
     Axis("q1", "front_axle_z", 1.0),
     Axis("q2", "rear_axle_z", 1.0),
@@ -53,13 +53,8 @@ INPUTS = (
     Axis("u1", "road_front_z", 1.0),
     Axis("u2", "road_rear_z", 1.0),
 )
-
-
-class Gravity(enum.Enum):
-    """Whether the built model has gravity (with preloaded springs) or none (unloaded springs)."""
-
-    ON = "on"
-    OFF = "off"
+#: The integrator actuators that drive the road joints of ``INPUTS``, in the same order.
+ROAD_DRIVES = ("road_front_drive", "road_rear_drive")
 
 
 class _Field(enum.Enum):
@@ -142,18 +137,11 @@ def _load_spec(path: Path) -> mujoco.MjSpec:
     try:
         return mujoco.MjSpec.from_file(str(path))
     except (ValueError, OSError) as exc:
-        raise BadInput(f"{path}: MuJoCo cannot read it: {_first_line(exc)}") from None
+        raise BadInput(f"{path}: MuJoCo cannot read it: {first_line(exc)}") from None
 
 
-def _compile(spec: mujoco.MjSpec, path: Path) -> mujoco.MjModel:
-    try:
-        return spec.compile()
-    except ValueError as exc:
-        raise BadInput(f"{path}: the vehicle does not compile with these parameters: "
-                       f"{_first_line(exc)}") from None
-
-
-def _first_line(exc: BaseException) -> str:
+def first_line(exc: BaseException) -> str:
+    """The first line of an exception's message (MuJoCo's are several lines long)."""
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
 
@@ -172,85 +160,20 @@ def _apply_parameters(spec: mujoco.MjSpec, model: Model, path: Path) -> None:
             _set(element, target, value)
 
 
-def _static_tendon_forces(m: mujoco.MjModel) -> np.ndarray:
-    """Tendon forces [N] (positive pushing the ends apart) that hold the reference pose."""
-    work = copy.copy(m)
-    work.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SPRING
-    d = mujoco.MjData(work)
-    mujoco.mj_forward(work, d)
-    cmap = CoordinateMap.of(work, COORDINATES, INPUTS)
-    moment = np.zeros((work.ntendon, work.nv))
-    mujoco.mju_sparse2dense(moment, d.ten_J, work.ten_J_rownnz, work.ten_J_rowadr,
-                            work.ten_J_colind)
-    need = d.qfrc_bias[cmap.dof] - d.qfrc_passive[cmap.dof]
-    forces, *_ = np.linalg.lstsq(moment[:, cmap.dof].T, need, rcond=None)
-    if not np.allclose(moment[:, cmap.dof].T @ forces, need, rtol=1e-12, atol=1e-9):
-        raise BadInput(f"{MJCF_PATH.name}: the tendons cannot hold the reference pose")
-    return forces
-
-
-def _preload(spec: mujoco.MjSpec, m: mujoco.MjModel, path: Path) -> None:
-    """Set every tendon's springlength so that the reference pose is the static equilibrium."""
-    forces = _static_tendon_forces(m)
-    d = mujoco.MjData(m)
-    mujoco.mj_fwdPosition(m, d)
-    for i in range(m.ntendon):
-        stiffness = m.tendon_stiffness[i]
-        if forces[i] != 0.0 and stiffness <= 0.0:
-            raise BadInput(f"{path.name}: tendon {m.tendon(i).name!r} has no stiffness and cannot "
-                           f"carry its static load of {forces[i]:.6g} N")
-        length = d.ten_length[i] + (forces[i] / stiffness if forces[i] != 0.0 else 0.0)
-        spec.tendon(m.tendon(i).name).springlength = [length, length]
-
-
-def build(model: Model, *, gravity: Gravity = Gravity.ON,
-          mjcf: str | Path = MJCF_PATH) -> mujoco.MjModel:
-    """Compile the MJCF with the parameter values of ``model``, at static equilibrium.
-
-    Parameters
-    ----------
-    model : Model
-        The half car (``model.name == "half_car"``) with its parameter values [SI].
-    gravity : Gravity
-        ``ON``: gravity on, each tendon's ``springlength`` preloaded by its static force [N] so
-        that the reference pose is the static equilibrium. ``OFF``: no gravity, unloaded springs
-        (the reference pose is the equilibrium as well).
-    mjcf : str or Path
-        The MJCF file [path]; the shipped ``mjcf/half_car.xml`` by default.
-
-    Returns
-    -------
-    mujoco.MjModel
+def anchor_blueprint(model: Model, mjcf: str | Path = MJCF_PATH) -> Blueprint:
+    """The hand-written MJCF with the parameter values of ``model`` (the half car only).
 
     Raises
     ------
     BadInput
         If the model is not the half car, a parameter has no element in the MJCF, an element is
-        missing, or the model does not compile.
+        missing, or a joint of the mapping is missing.
     """
     _check_vehicle(model)
     path = Path(mjcf)
     spec = _load_spec(path)
     _apply_parameters(spec, model, path)
-    if gravity is Gravity.OFF:
-        spec.option.gravity = [0.0, 0.0, 0.0]
     for axis in COORDINATES + INPUTS:
         if spec.joint(axis.joint) is None:
             raise BadInput(f"{path.name}: no joint {axis.joint!r} for {axis.paper}")
-    _preload(spec, _compile(spec, path), path)
-    return _compile(spec, path)
-
-
-@dataclasses.dataclass(frozen=True)
-class Compiled:
-    """A compiled model, its data and its coordinate map."""
-
-    m: mujoco.MjModel
-    d: mujoco.MjData
-    cmap: CoordinateMap
-
-
-def compiled(model: Model, gravity: Gravity = Gravity.ON) -> Compiled:
-    """``build`` the model and resolve its coordinate map."""
-    m = build(model, gravity=gravity)
-    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, COORDINATES, INPUTS))
+    return Blueprint(spec, COORDINATES, INPUTS, ROAD_DRIVES, path.name)
