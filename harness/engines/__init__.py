@@ -66,6 +66,7 @@ class Engine(Protocol):
 _FACTORIES: dict[str, str] = {
     "mujoco": "harness.engines.mujoco:ENGINE",
     "exudyn": "harness.engines.exudyn:ENGINE",
+    "drake": "harness.engines.drake:ENGINE",
 }
 _LOADED: dict[str, Engine] = {}
 

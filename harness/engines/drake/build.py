@@ -1,0 +1,374 @@
+"""A Drake ``MultibodyPlant`` of any model description, built from its geometry.
+
+Only the description's bodies, points, elements, inputs and parameter *values* are used; never a
+matrix. The plant is continuous (``MultibodyPlant(0.0)``), in the vertical x-z plane of Drake's
+world with the vehicle facing +x (the paper's x, positive rearwards, is Drake's -x):
+
+* a **point mass** is a body with its mass at its origin on a prismatic joint ``<body>.heave``
+  along +z from a frame of the world at the body's reference point;
+* a **rigid body** hangs on a massless carrier ``<body>.carrier``: the carrier slides on
+  ``<body>.heave`` and the body turns on the revolute joint ``<body>.pitch`` about +y through
+  its reference point; its centre of mass sits at its ``cg`` offset and its pitch inertia is the
+  description's, about the centre of mass;
+* an **input** is a road body ``road.<input>`` of ``ROAD_MASS`` on the prismatic joint
+  ``road.<input>.z`` with the actuator ``road.<input>.drive``, in the model instance ``road``,
+  whose gravity is switched off (``simulate`` drives it, see ``integrate``);
+* an **element** is a ``LinearSpringDamper`` between its two points, vertical.
+
+Heights: the roads are at z = 0 and the bodies at ``LEVEL_HEIGHT`` times their rank by
+distance from the road in the element graph (distinct for every body), so every element has a
+positive length. All points of a body lie at its pitch axis' height, so the pitch moves them
+horizontally only at second order and neither a preload nor gravity adds a stiffness
+(the gravity-free test shows it).
+
+What cannot be represented, refused with ``BadInput`` (one line): an element with both ends on
+one body (it cannot deform; the description's kinematics would give it a deformation
+``(x_b - x_a) theta``), and an element between two pitching bodies at different longitudinal
+positions (a ``LinearSpringDamper`` acts along the line between its points; the description's
+elements act vertically). A point on a body that only translates (a point mass, a road) moves
+with it wherever it sits, so an element's line is placed at its pitching end's position, or at
+end ``a``'s if neither end pitches. Loads are unit forces without magnitude in this round: they
+enter neither M, K, S, G, H nor the responses, and the plant has no force for them.
+
+Preloads (``Gravity.ON``): the springs' tensions T that hold the reference pose solve
+``J^T T = tau_g`` (J the Jacobian of the stiff elements' lengths by the vehicle's velocities
+from Drake's point Jacobians, tau_g Drake's gravity forces); each free length is then
+``L - T / c``, so that the reference pose is the static equilibrium. The tyres' static load on
+the roads is returned as ``road_static`` for the drive to cancel.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import enum
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    JacobianWrtVariable,
+    LinearSpringDamper,
+    PrismaticJoint,
+    RevoluteJoint,
+    RotationalInertia,
+    SpatialInertia,
+    UnitInertia,
+)
+
+from harness.arrays import frozen
+from harness.errors import BadInput
+from harness.model.description import BodyKind, Model, Motion
+
+from .coordinates import Axis, CoordinateMap
+
+__all__ = ["LEVEL_HEIGHT", "ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build"]
+
+#: Mass of every road body [kg]: the largest tyre force (a truck's static load, ~5e4 N, is
+#: cancelled by the drive; the dynamic part is < 1e4 N) moves it by F / m < 1e-16 m/s^2, below
+#: the round-off of the road accelerations it is driven with, so the road follows u''(t).
+ROAD_MASS = 1e20
+#: Vertical spacing of the bodies' reference points [m]; any positive value gives the same
+#: linearisation (the elements are vertical), 0.5 m is a car's.
+LEVEL_HEIGHT = 0.5
+#: Two pitching ends count as vertically aligned within this distance [m].
+ALIGN_ATOL = 1e-12
+#: Relative residual of the preload solve above which the springs cannot hold the pose.
+PRELOAD_RTOL = 1e-10
+
+
+class Gravity(enum.Enum):
+    """Gravity on with preloaded springs (the nightly model), or off with unloaded springs."""
+
+    ON = "on"
+    OFF = "off"
+
+
+@dataclasses.dataclass(frozen=True)
+class Spring:
+    """One description element as a ``LinearSpringDamper``.
+
+    Parameters
+    ----------
+    name : str
+        The element's name.
+    stiffness : float
+        [N/m]; 0 for a pure damper.
+    damping : float
+        [N s/m].
+    free_length : float
+        [m]; the length at the reference pose minus the preload's extension.
+    length : float
+        The length at the reference pose [m].
+    """
+
+    name: str
+    stiffness: float
+    damping: float
+    free_length: float
+    length: float
+
+
+@dataclasses.dataclass(frozen=True)
+class DrakeVehicle:
+    """A finalised plant of one description, with its coordinate map.
+
+    Parameters
+    ----------
+    plant : MultibodyPlant
+        Continuous, finalised; gravity per ``gravity``.
+    cmap : CoordinateMap
+        Paper coordinates and road inputs as Drake joints.
+    gravity : Gravity
+    springs : tuple of Spring
+        In the description's element order.
+    road_static : ndarray, shape (m,)
+        Generalized force [N] the preloaded tyres exert on each road joint at the reference
+        pose (Drake signs, road order of ``cmap``); zero without gravity.
+    road_mass : float
+        Mass of each road body [kg].
+    description : str
+        The model's name and origin, for messages.
+    """
+
+    plant: MultibodyPlant
+    cmap: CoordinateMap
+    gravity: Gravity
+    springs: tuple[Spring, ...]
+    road_static: np.ndarray
+    road_mass: float
+    description: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "road_static", frozen(self.road_static))
+
+    def context(self, *, q=None, qd=None, u=None, ud=None):
+        """A plant context at the given paper state (zeros where not given) [m, rad, /s]."""
+        cmap = self.cmap
+        n, m = len(cmap.coordinates), len(cmap.inputs)
+        context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(context, cmap.positions(
+            np.zeros(n) if q is None else q, np.zeros(m) if u is None else u))
+        self.plant.SetVelocities(context, cmap.velocities(
+            np.zeros(n) if qd is None else qd, np.zeros(m) if ud is None else ud))
+        return context
+
+
+# -- geometry ------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class _End:
+    """One element end: the Drake body it sits on, its paper x [m], whether that body pitches."""
+
+    body: str
+    x: float
+    pitches: bool
+
+
+def _joint_names(model: Model) -> tuple[tuple[Axis, ...], tuple[Axis, ...]]:
+    suffix = {Motion.HEAVE: "heave", Motion.PITCH: "pitch"}
+    coordinates = tuple(Axis(c.name, f"{c.body}.{suffix[c.motion]}", 1.0)
+                        for c in model.coordinates)
+    inputs = tuple(Axis(i.name, f"road.{i.name}.z", 1.0) for i in model.inputs)
+    return coordinates, inputs
+
+
+def _value(model: Model, text: str | None) -> float:
+    return 0.0 if text is None else float(model.evaluate(text, model.values))
+
+
+def _end(model: Model, point_name: str) -> _End:
+    point = model.point(point_name)
+    if point.input is not None:
+        x = _value(model, next(i.x for i in model.inputs if i.name == point.input))
+        return _End(f"road.{point.input}", x + _value(model, point.x), False)
+    body = model.body(point.body)
+    return _End(body.name, _value(model, body.x) + _value(model, point.x),
+                body.kind is BodyKind.RIGID)
+
+
+def _line_x(model: Model, name: str, a: _End, b: _End) -> float:
+    """Where the vertical line of an element lies [m, paper x]; BadInput if nowhere."""
+    where = f"drake: {model.name}: element {name}"
+    if a.body == b.body:
+        raise BadInput(f"{where}: both ends on {a.body}; an element on one body cannot deform")
+    if a.pitches and b.pitches and abs(a.x - b.x) > ALIGN_ATOL:
+        raise BadInput(f"{where}: ends on two pitching bodies at x = {a.x:g} m and {b.x:g} m; "
+                       "a LinearSpringDamper acts along its line, the element vertically")
+    return b.x if b.pitches and not a.pitches else a.x
+
+
+def _heights(model: Model) -> dict[str, float]:
+    """Height [m] of each body's reference point: rank by graph distance from the roads."""
+    owner = {p.name: (p.body if p.body is not None else None) for p in model.points}
+    neighbours: dict[str | None, set[str | None]] = {}
+    for e in model.elements:
+        a, b = owner[e.a], owner[e.b]
+        neighbours.setdefault(a, set()).add(b)
+        neighbours.setdefault(b, set()).add(a)
+    distance: dict[str | None, int] = {None: 0}
+    queue = collections.deque([None])
+    while queue:
+        node = queue.popleft()
+        for other in sorted(neighbours.get(node, ()), key=str):
+            if other not in distance:
+                distance[other] = distance[node] + 1
+                queue.append(other)
+    far = 1 + max(distance.values())
+    order = sorted(model.bodies, key=lambda b: (distance.get(b.name, far),
+                                                model.bodies.index(b)))
+    return {b.name: LEVEL_HEIGHT * (rank + 1) for rank, b in enumerate(order)}
+
+
+# -- the plant -----------------------------------------------------------------------------
+def _add_bodies(plant: MultibodyPlant, model: Model, vehicle, road) -> None:
+    world = plant.world_frame()
+    heights = _heights(model)
+    for body in model.bodies:
+        mass, x = _value(model, body.mass), _value(model, body.x)
+        frame = plant.AddFrame(FixedOffsetFrame(f"{body.name}.rest", world,
+                                                RigidTransform([-x, 0.0, heights[body.name]])))
+        if body.kind is BodyKind.POINT_MASS:
+            link = plant.AddRigidBody(body.name, vehicle,
+                                      SpatialInertia(mass, [0.0, 0.0, 0.0], UnitInertia(0, 0, 0)))
+            plant.AddJoint(PrismaticJoint(f"{body.name}.heave", frame, link.body_frame(),
+                                          [0.0, 0.0, 1.0]))
+            continue
+        j = _value(model, body.inertia)
+        carrier = plant.AddRigidBody(f"{body.name}.carrier", vehicle, SpatialInertia.Zero())
+        link = plant.AddRigidBody(body.name, vehicle, SpatialInertia.MakeFromCentralInertia(
+            mass, [-_value(model, body.cg), 0.0, 0.0], RotationalInertia(j, j, j)))
+        plant.AddJoint(PrismaticJoint(f"{body.name}.heave", frame, carrier.body_frame(),
+                                      [0.0, 0.0, 1.0]))
+        plant.AddJoint(RevoluteJoint(f"{body.name}.pitch", carrier.body_frame(),
+                                     link.body_frame(), [0.0, 1.0, 0.0]))
+    for i in model.inputs:
+        link = plant.AddRigidBody(f"road.{i.name}", road,
+                                  SpatialInertia(ROAD_MASS, [0.0, 0.0, 0.0], UnitInertia(0, 0, 0)))
+        frame = plant.AddFrame(FixedOffsetFrame(
+            f"road.{i.name}.rest", world, RigidTransform([-_value(model, i.x), 0.0, 0.0])))
+        joint = plant.AddJoint(PrismaticJoint(f"road.{i.name}.z", frame, link.body_frame(),
+                                              [0.0, 0.0, 1.0]))
+        plant.AddJointActuator(f"road.{i.name}.drive", joint)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Attachment:
+    """An element's two ends in Drake: bodies and positions in their frames [m]."""
+
+    name: str
+    body_a: str
+    p_a: np.ndarray
+    body_b: str
+    p_b: np.ndarray
+    stiffness: float
+    damping: float
+
+
+def _attachments(model: Model) -> tuple[_Attachment, ...]:
+    out = []
+    for e in model.elements:
+        a, b = _end(model, e.a), _end(model, e.b)
+        line = _line_x(model, e.name, a, b)
+        origin = {end.body: _origin_x(model, end.body) for end in (a, b)}
+        out.append(_Attachment(e.name, a.body, np.array([-(line - origin[a.body]), 0.0, 0.0]),
+                               b.body, np.array([-(line - origin[b.body]), 0.0, 0.0]),
+                               _value(model, e.stiffness), _value(model, e.damping)))
+    return tuple(out)
+
+
+def _origin_x(model: Model, drake_body: str) -> float:
+    """Paper x [m] of the origin of a Drake body (a description body or a road)."""
+    if drake_body.startswith("road.") and drake_body[5:] in model.input_names:
+        return _value(model, next(i.x for i in model.inputs if i.name == drake_body[5:]))
+    return _value(model, model.body(drake_body).x)
+
+
+def _plant(model: Model, gravity: Gravity, attachments, free_lengths) -> MultibodyPlant:
+    plant = MultibodyPlant(0.0)
+    vehicle, road = plant.AddModelInstance("vehicle"), plant.AddModelInstance("road")
+    _add_bodies(plant, model, vehicle, road)
+    for att, free in zip(attachments, free_lengths, strict=True):
+        plant.AddForceElement(LinearSpringDamper(
+            plant.GetBodyByName(att.body_a), att.p_a, plant.GetBodyByName(att.body_b), att.p_b,
+            free, att.stiffness, att.damping))
+    plant.set_gravity_enabled(road, False)
+    if gravity is Gravity.OFF:
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    return plant
+
+
+def _lengths_and_jacobian(plant: MultibodyPlant, attachments) -> tuple[np.ndarray, np.ndarray]:
+    """Element lengths [m] at the default pose and their Jacobian by the velocities (ne, nv)."""
+    context = plant.CreateDefaultContext()
+    world = plant.world_frame()
+    lengths, rows = [], []
+    for att in attachments:
+        ends = []
+        for body, p in ((att.body_a, att.p_a), (att.body_b, att.p_b)):
+            frame = plant.GetBodyByName(body).body_frame()
+            position = plant.CalcPointsPositions(context, frame, p.reshape(3, 1), world)[:, 0]
+            jac = plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, frame, p, world, world)
+            ends.append((position, jac))
+        (pa, ja), (pb, jb) = ends
+        length = float(np.linalg.norm(pb - pa))
+        lengths.append(length)
+        rows.append((pb - pa) / length @ (jb - ja))
+    return np.array(lengths), np.array(rows)
+
+
+def build(model: Model, *, gravity: Gravity = Gravity.ON) -> DrakeVehicle:
+    """The Drake plant of ``model``, at static equilibrium in its reference pose.
+
+    Parameters
+    ----------
+    model : Model
+        Any validated description with its parameter values [SI].
+    gravity : Gravity
+        ``ON``: Drake's standard gravity, springs preloaded; ``OFF``: no gravity, every
+        spring at its free length.
+
+    Raises
+    ------
+    BadInput
+        For an element the plant cannot represent (see the module docstring), or springs
+        that cannot hold the vehicle's weight.
+    """
+    attachments = _attachments(model)
+    probe = _plant(model, gravity, attachments, [1.0] * len(attachments))
+    lengths, jac = _lengths_and_jacobian(probe, attachments)
+    coordinates, inputs = _joint_names(model)
+    cmap = CoordinateMap.of(probe, coordinates, inputs)
+    tension = _preload(model, probe, jac, cmap, attachments) if gravity is Gravity.ON \
+        else np.zeros(len(attachments))
+    stiffness = np.array([a.stiffness for a in attachments])
+    free = lengths - np.divide(tension, stiffness, out=np.zeros_like(tension),
+                               where=stiffness > 0.0)
+    for att, length in zip(attachments, free, strict=True):
+        if length <= 0.0:
+            raise BadInput(f"drake: {model.name}: element {att.name}: its preload needs a free "
+                           f"length of {length:.3g} m")
+    plant = _plant(model, gravity, attachments, free)
+    springs = tuple(Spring(a.name, a.stiffness, a.damping, float(f), float(ln))
+                    for a, f, ln in zip(attachments, free, lengths, strict=True))
+    road_static = -(jac[:, cmap.road_v].T @ tension)
+    return DrakeVehicle(plant, CoordinateMap.of(plant, coordinates, inputs), gravity, springs,
+                        road_static, ROAD_MASS, f"{model.name} ({model.origin})")
+
+
+def _preload(model: Model, plant: MultibodyPlant, jac: np.ndarray, cmap: CoordinateMap,
+             attachments) -> np.ndarray:
+    """Tensions [N] of the elements that hold the reference pose against gravity."""
+    tau_g = plant.CalcGravityGeneralizedForces(plant.CreateDefaultContext())[cmap.v]
+    stiff = np.array([a.stiffness > 0.0 for a in attachments])
+    a = jac[np.ix_(stiff, cmap.v)].T
+    solution, *_ = np.linalg.lstsq(a, tau_g, rcond=None)
+    residual = np.linalg.norm(a @ solution - tau_g)
+    if residual > PRELOAD_RTOL * max(np.linalg.norm(tau_g), 1.0):
+        raise BadInput(f"drake: {model.name}: the springs cannot hold the vehicle's weight "
+                       f"(residual {residual:.3g} N)")
+    tension = np.zeros(len(attachments))
+    tension[stiff] = solution
+    return tension
