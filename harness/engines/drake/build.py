@@ -319,7 +319,7 @@ def _lengths_and_jacobian(plant: MultibodyPlant, attachments) -> tuple[np.ndarra
     return np.array(lengths), np.array(rows)
 
 
-def build(model: Model, *, gravity: Gravity = Gravity.ON) -> DrakeVehicle:
+def build(model: Model, *, gravity: Gravity = Gravity.ON, preload: bool = True) -> DrakeVehicle:
     """The Drake plant of ``model``, at static equilibrium in its reference pose.
 
     Parameters
@@ -329,6 +329,9 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON) -> DrakeVehicle:
     gravity : Gravity
         ``ON``: Drake's standard gravity, springs preloaded; ``OFF``: no gravity, every
         spring at its free length.
+    preload : bool
+        Solve the preloads (default); False leaves every spring at its rest length even with
+        gravity on, so the reference pose is no equilibrium (a fault for negative controls).
 
     Raises
     ------
@@ -341,8 +344,8 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON) -> DrakeVehicle:
     lengths, jac = _lengths_and_jacobian(probe, attachments)
     coordinates, inputs = _joint_names(model)
     cmap = CoordinateMap.of(probe, coordinates, inputs)
-    tension = _preload(model, probe, jac, cmap, attachments) if gravity is Gravity.ON \
-        else np.zeros(len(attachments))
+    tension = (_preload(model, probe, jac, cmap, attachments)
+               if gravity is Gravity.ON and preload else np.zeros(len(attachments)))
     stiffness = np.array([a.stiffness for a in attachments])
     free = lengths - np.divide(tension, stiffness, out=np.zeros_like(tension),
                                where=stiffness > 0.0)
