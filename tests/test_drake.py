@@ -327,17 +327,16 @@ def test_error_controlled_rk3_follows_its_accuracy(half_car, road, exact):
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-def test_error_controlled_implicit_euler_is_first_order_accurate(half_car, road, exact):
+def test_error_controlled_implicit_euler_is_first_order_accurate(half_car, road):
     """Drake's error control on implicit Euler: its error stays within the fixed step's bound.
 
     Short run: the Python road drive is evaluated in every finite-difference Jacobian.
     """
     t_end = 0.4
-    reference = _exact_on(exact, 1e-3)
+    reference = exact_response(assemble(half_car), road, t_end=t_end, dt=1e-3,
+                               substeps=REFERENCE_SUBSTEPS)
     ours = dk.simulate(half_car, road, t_end=t_end, dt=1e-3, integrator="implicit-euler")
-    steps = len(ours.t)
-    short = dataclasses.replace(reference, q=reference.q[:steps])
-    _assert_response("q of drake implicit-euler (error-controlled)", ours, short,
+    _assert_response("q of drake implicit-euler (error-controlled)", ours, reference,
                      response_tolerance("implicit-euler-fixed", 1e-3))
 
 

@@ -40,10 +40,11 @@ __all__ = ["ACCURACY", "Integrator", "RoadDrive", "RoadPrescription", "Scheme", 
            "simulate"]
 
 SOURCE = "drake"
-#: Target accuracy of the error-controlled integrators [-] (Drake's weighted, relative
-#: measure). On the 10 um convergence road the control never shortens a step below dt = 4e-3
-#: s at this value (measured), so these integrators show their order in dt as well.
-ACCURACY = 1e-6
+#: Target accuracy of the error-controlled integrators, relative to the road's largest
+#: displacement [-]. On the convergence road at dt = 1e-3 s (measured): RK3 5.7e-6 (its
+#: fixed step 1.5e-5), 1e-5 gives 1.4e-7; implicit Euler 2.6e-2 in 4200 steps, and far more
+#: steps without a gain below (its local error control: 3.5e-3 in 10000 steps at 1e-4).
+ACCURACY = 1e-3
 #: Published sample times may differ from k dt by accumulated round-off [s / s].
 GRID_RTOL = 1e-9
 
