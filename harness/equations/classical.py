@@ -5,7 +5,8 @@
   acceleration is collected into the matrices.
 - ``Method.LAGRANGE`` (paper's B): kinetic energy T, dissipation function D and potential U;
   Lagrange's equations of the second kind by differentiation, then ordered the same way.
-- ``Method.DEFORMATION`` (paper's C): ``harness.equations.deformation``: the columns one after another.
+- ``Method.DEFORMATION`` (paper's C): ``harness.equations.deformation``: the columns one after
+  another.
 
 ``derive(model, method)`` returns ``SymbolicMatrices`` for any of them, so that tests can prove
 the three identical. ``compare_methods`` measures the paper's claim that C is cheapest.
@@ -19,10 +20,12 @@ import time
 from collections.abc import Callable
 
 import sympy
-from sympy.physics.mechanics import dynamicsymbols
 
-from harness.equations.deformation import SymbolicMatrices, assemble_symbolic
-from harness.model.description import BodyKind, Model, Motion, chain_model
+from harness.equations.deformation import assemble_symbolic
+from harness.equations.matrices import SymbolicMatrices
+from harness.model.description import BodyKind, Model, Motion
+from harness.model.kinematics import body_point_motion
+from harness.model.zoo import chain_model
 
 __all__ = ["Method", "MethodCost", "compare_methods", "derive"]
 
@@ -37,7 +40,12 @@ class Method(enum.Enum):
 
 @dataclasses.dataclass(frozen=True)
 class _Variables:
-    """Plain symbols for coordinates, rates, accelerations and inputs of one model."""
+    """Symbols for coordinates, rates, accelerations, inputs and loads of one model.
+
+    Each is a ``sympy.Dummy``: unique, so a coordinate, an input, a load and a parameter may
+    share a name without their symbols colliding (a coordinate named like a parameter would
+    otherwise be that parameter to sympy).
+    """
 
     q: tuple[sympy.Symbol, ...]
     qd: tuple[sympy.Symbol, ...]
@@ -49,7 +57,7 @@ class _Variables:
     @classmethod
     def of(cls, model: Model) -> _Variables:
         def syms(fmt, names):
-            return tuple(sympy.Symbol(fmt.format(n), real=True) for n in names)
+            return tuple(sympy.Dummy(fmt.format(n), real=True) for n in names)
 
         cn, un = model.coordinate_names, model.input_names
         return cls(syms("{}", cn), syms("{}_d", cn), syms("{}_dd", cn), syms("{}", un),
@@ -65,11 +73,7 @@ def _point_motion(model: Model, point_name: str, coords, inputs):
 
 
 def _body_motion(model: Model, body_name: str, x, coords):
-    index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
-    heave = coords[index[(body_name, Motion.HEAVE)]]
-    if model.body(body_name).kind is BodyKind.POINT_MASS:
-        return heave
-    return heave + x * coords[index[(body_name, Motion.PITCH)]]
+    return body_point_motion(model, body_name, x, coords.__getitem__)
 
 
 def _order(model: Model, equations: list, v: _Variables, tally) -> SymbolicMatrices:
@@ -92,16 +96,16 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
     """Method A: force balance of every body along each of its coordinates (d'Alembert)."""
     v = _Variables.of(model)
     equations = {j: 0 for j in range(len(v.q))}
-    index = {(c.body, c.motion): j for j, c in enumerate(model.coordinates)}
+    index = model.coordinate_index
 
     def apply(point_name: str, force) -> None:
         point = model.point(point_name)
         if point.body is None:
             return
-        equations[index[(point.body, Motion.HEAVE)]] += force
+        equations[index(point.body, Motion.HEAVE)] += force
         if model.body(point.body).kind is BodyKind.RIGID:
             # moment about the body's reference point
-            equations[index[(point.body, Motion.PITCH)]] += force * model.expression(point.x)
+            equations[index(point.body, Motion.PITCH)] += force * model.expression(point.x)
 
     for e in model.elements:
         stretch = _point_motion(model, e.b, v.q, v.u) - _point_motion(model, e.a, v.q, v.u)
@@ -115,15 +119,15 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
         apply(e.b, -tension)
         apply(e.a, tension)
     for k, load in enumerate(model.loads):
-        apply(load.point, v.w[k])
+        apply(load.point, model.expression(load.magnitude) * v.w[k])
     lhs = [0] * len(v.q)
     for body in model.bodies:
         mass, cg = model.expression(body.mass), model.expression(body.cg)
         a_cg = _body_motion(model, body.name, cg, v.qdd)
-        jz = index[(body.name, Motion.HEAVE)]
+        jz = index(body.name, Motion.HEAVE)
         lhs[jz] += mass * a_cg
         if body.kind is BodyKind.RIGID:
-            jp = index[(body.name, Motion.PITCH)]
+            jp = index(body.name, Motion.PITCH)
             lhs[jp] += model.expression(body.inertia) * v.qdd[jp] + mass * a_cg * cg
     # m a = sum of forces  ->  m a - sum of forces = 0
     return _order(model, [lhs[j] - equations[j] for j in range(len(v.q))], v, tally)
@@ -131,11 +135,11 @@ def _newton(model: Model, tally) -> SymbolicMatrices:
 
 def _lagrange(model: Model, tally) -> SymbolicMatrices:
     """Method B: Lagrange's equations of the second kind from T, D and U."""
-    t = dynamicsymbols._t
+    t = sympy.Dummy("t", real=True)
     v = _Variables.of(model)
-    q = dynamicsymbols(" ".join(f"{c}_t" for c in model.coordinate_names), seq=True)
-    u = dynamicsymbols(" ".join(f"{i}_t" for i in model.input_names), seq=True) \
-        if model.inputs else []
+    # functions of time by kind and index: no name of the model can collide with them
+    q = [sympy.Function(f"q_{j}")(t) for j in range(len(model.coordinates))]
+    u = [sympy.Function(f"u_{k}")(t) for k in range(len(model.inputs))]
     qd = [qi.diff(t) for qi in q]
     ud = [ui.diff(t) for ui in u]
     kinetic = sympy.Integer(0)
@@ -143,8 +147,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
         cg = model.expression(body.cg)
         kinetic += model.expression(body.mass) * _body_motion(model, body.name, cg, qd) ** 2 / 2
         if body.kind is BodyKind.RIGID:
-            jp = model.coordinates.index(next(c for c in model.coordinates
-                                              if c.body == body.name and c.motion is Motion.PITCH))
+            jp = model.coordinate_index(body.name, Motion.PITCH)
             kinetic += model.expression(body.inertia) * qd[jp] ** 2 / 2
     dissipation, potential = sympy.Integer(0), sympy.Integer(0)
     for e in model.elements:
@@ -160,7 +163,7 @@ def _lagrange(model: Model, tally) -> SymbolicMatrices:
     for k, load in enumerate(model.loads):
         w = _point_motion(model, load.point, q, u)
         for j, qj in enumerate(q):
-            generalised_loads[j] += w.diff(qj) * v.w[k]
+            generalised_loads[j] += w.diff(qj) * model.expression(load.magnitude) * v.w[k]
     plain = {}
     for j in range(len(q)):
         plain[qd[j].diff(t)] = v.qdd[j]
