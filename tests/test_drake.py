@@ -14,7 +14,8 @@ import pytest
 
 from harness.analysis.linear import exact_response, state_space
 from harness.check.compare import Tolerance
-from harness.check.convergence import REFERENCE_SUBSTEPS, observed_order
+from harness.check.convergence import observed_order, study
+from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS as REFERENCE_SUBSTEPS
 from harness.engines import Engine, engine
 from harness.engines import drake as dk
 from harness.engines.drake.bench import drake_step
@@ -119,9 +120,10 @@ def _exact_on(exact, dt: float):
 
 def _assert_matrices(ours, reference, label: str, tolerance: Tolerance) -> None:
     assert_close(f"M of drake ({label})", ours.M, reference.M, MASS)
-    for name in ("K", "S", "G", "H"):
+    for name in ("K", "S", "G", "H", "F"):
         assert_close(f"{name} of drake ({label})", ours.matrix(name), reference.matrix(name),
                      tolerance)
+    assert ours.loads == reference.loads
 
 
 # -- the engine interface ------------------------------------------------------------------
@@ -293,6 +295,15 @@ def test_response_and_observed_order(half_car, road, exact, integrator):
 
 
 @pytest.mark.crosscheck
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_harness_convergence_study_runs_the_drake_engine(half_car, road):
+    result = study(half_car, road, scenario=CONVERGENCE_SCENARIO, source=dk.ENGINE,
+                   integrator="rk3-fixed", t_end=T_END, ladder=LADDER)
+    assert result.source == "drake"
+    assert abs(result.order - 3.0) <= ORDER_ATOL, result
+
+
 def test_negative_control_one_step_road_delay_fails_the_response(half_car, road, exact):
     dt = 1e-3
     tolerance = response_tolerance("rk3-fixed", dt)
@@ -346,15 +357,6 @@ def test_zero_road_stays_at_rest(half_car):
 
 
 # -- what the plant refuses ----------------------------------------------------------------
-def test_element_on_one_body_is_refused(half_car):
-    elements = half_car.elements + (dataclasses.replace(
-        half_car.elements[2], name="strut", a="body_front", b="body_rear"),)
-    model = dataclasses.replace(half_car, elements=elements)
-    with pytest.raises(BadInput, match="element strut: both ends on body") as info:
-        dk.build(model)
-    assert "\n" not in str(info.value)
-
-
 _TWO_BODIES = """
 [model]
 name = "two_bodies"

@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from harness.bench import Benchmark
+from harness.benchmarks import Benchmark
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import get_scenario
 from harness.model.description import Model, load_vehicle

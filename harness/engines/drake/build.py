@@ -21,14 +21,13 @@ positive length. All points of a body lie at its pitch axis' height, so the pitc
 horizontally only at second order and neither a preload nor gravity adds a stiffness
 (the gravity-free test shows it).
 
-What cannot be represented, refused with ``BadInput`` (one line): an element with both ends on
-one body (it cannot deform; the description's kinematics would give it a deformation
-``(x_b - x_a) theta``), and an element between two pitching bodies at different longitudinal
-positions (a ``LinearSpringDamper`` acts along the line between its points; the description's
-elements act vertically). A point on a body that only translates (a point mass, a road) moves
+What cannot be represented, refused with ``BadInput`` (one line): an element between two
+pitching bodies at different longitudinal positions (a ``LinearSpringDamper`` acts along the
+line between its points; the description's elements act vertically). A point on a body that only translates (a point mass, a road) moves
 with it wherever it sits, so an element's line is placed at its pitching end's position, or at
-end ``a``'s if neither end pitches. Loads are unit forces without magnitude in this round: they
-enter neither M, K, S, G, H nor the responses, and the plant has no force for them.
+end ``a``'s if neither end pitches. Loads give their column of F from Drake's point Jacobian
+(``linearise``); the plant applies no load force in time, so ``simulate`` refuses a load with
+a time history.
 
 Preloads (``Gravity.ON``): the springs' tensions T that hold the reference pose solve
 ``J^T T = tau_g`` (J the Jacobian of the stiff elements' lengths by the vehicle's velocities
@@ -63,7 +62,7 @@ from harness.model.description import BodyKind, Model, Motion
 
 from .coordinates import Axis, CoordinateMap
 
-__all__ = ["LEVEL_HEIGHT", "ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build"]
+__all__ = ["LEVEL_HEIGHT", "ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build", "point_frame"]
 
 #: Mass of every road body [kg]: the largest tyre force (a truck's static load, ~5e4 N, is
 #: cancelled by the drive; the dynamic part is < 1e4 N) moves it by F / m < 1e-16 m/s^2, below
@@ -190,8 +189,6 @@ def _end(model: Model, point_name: str) -> _End:
 def _line_x(model: Model, name: str, a: _End, b: _End) -> float:
     """Where the vertical line of an element lies [m, paper x]; BadInput if nowhere."""
     where = f"drake: {model.name}: element {name}"
-    if a.body == b.body:
-        raise BadInput(f"{where}: both ends on {a.body}; an element on one body cannot deform")
     if a.pitches and b.pitches and abs(a.x - b.x) > ALIGN_ATOL:
         raise BadInput(f"{where}: ends on two pitching bodies at x = {a.x:g} m and {b.x:g} m; "
                        "a LinearSpringDamper acts along its line, the element vertically")
@@ -275,6 +272,19 @@ def _attachments(model: Model) -> tuple[_Attachment, ...]:
                                b.body, np.array([-(line - origin[b.body]), 0.0, 0.0]),
                                _value(model, e.stiffness), _value(model, e.damping)))
     return tuple(out)
+
+
+def point_frame(model: Model, plant: MultibodyPlant, point_name: str):
+    """The Drake body frame a description point sits on and its position there [m].
+
+    A body point lies at its offset along the body (Drake's -x), at the body's height; an
+    input point at its road body's origin (a road only translates).
+    """
+    point = model.point(point_name)
+    if point.input is not None:
+        return plant.GetBodyByName(f"road.{point.input}").body_frame(), np.zeros(3)
+    return (plant.GetBodyByName(point.body).body_frame(),
+            np.array([-_value(model, point.x), 0.0, 0.0]))
 
 
 def _origin_x(model: Model, drake_body: str) -> float:

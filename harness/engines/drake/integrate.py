@@ -269,7 +269,8 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     Raises
     ------
     BadInput
-        For an unknown integrator, a bad grid, or an excitation of other inputs.
+        For an unknown integrator, a bad grid, an excitation of other inputs, or a load with
+        a time history.
     """
     integrator = Integrator.parse(Integrator.RK3_FIXED if integrator is None else integrator)
     steps, dt = _grid(t_end, dt), float(dt)
@@ -278,6 +279,10 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     if tuple(excitation.inputs) != model.input_names:
         raise BadInput(f"drake: the excitation drives {excitation.inputs}, the vehicle has "
                        f"inputs {model.input_names}")
+    timed = [ld.name for ld in model.loads if ld.time is not None]
+    if timed:
+        raise BadInput(f"drake: load {timed[0]} of {model.name} has a time history; the Drake "
+                       "plant applies no loads in time")
     vehicle = build(model)
     grid = excitation(np.arange(steps + 1) * dt - road_delay)
     drive = (road_table(vehicle, excitation, steps, dt, delay=road_delay)

@@ -8,7 +8,9 @@ and velocity; in paper coordinates (``CoordinateMap.block``, rows the free coord
 
     S = -(M_d A21)[q, q]   H = (M_d A21)[q, u]   K = -(M_d A22)[q, q]   G = (M_d A22)[q, u]
 
-The road bodies sit on their own kinematic trees, so ``M_d`` has no vehicle-road entries and
+F, the loads' generalized forces per unit of their time histories, is ``J_z^T`` of each load's
+point times its magnitude (Drake's translational Jacobian). The road bodies sit on their own
+kinematic trees, so ``M_d`` has no vehicle-road entries and
 the road mass never enters these rows. ``A`` comes from one of two routes (``Route``):
 
 ``autodiff``
@@ -26,16 +28,17 @@ import enum
 from collections.abc import Mapping
 
 import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import InputPortSelection, OutputPortSelection
 from pydrake.systems.primitives import FirstOrderTaylorApproximation
 
 from harness.arrays import frozen
-from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.equations.matrices import LOAD_MATRIX, MATRIX_NAMES, Matrices
 from harness.errors import BadInput, parse_enum
 from harness.model.description import Model
 from harness.testing import relative_error
 
-from .build import DrakeVehicle, Gravity, build
+from .build import DrakeVehicle, Gravity, build, point_frame
 
 __all__ = ["FD_STEP", "Equilibrium", "Modes", "Route", "equilibrium", "matrices", "modes",
            "state_matrix"]
@@ -114,7 +117,24 @@ def vehicle_matrices(vehicle: DrakeVehicle, model: Model, *, route: Route = Rout
                     inputs=model.input_names, M=block(mass, "q", "q"),
                     K=-block(per_velocity, "q", "q"), S=-block(per_position, "q", "q"),
                     G=block(per_velocity, "q", "u"), H=block(per_position, "q", "u"),
-                    parameters=model.values)
+                    parameters=model.values, loads=tuple(ld.name for ld in model.loads),
+                    F=load_matrix(vehicle, model))
+
+
+def load_matrix(vehicle: DrakeVehicle, model: Model) -> np.ndarray:
+    """F (n, n_loads) [N, N m per unit w]: each load's magnitude, upwards at its point,
+    as generalized forces ``J_z^T f`` from Drake's translational Jacobian of the point."""
+    plant, cmap = vehicle.plant, vehicle.cmap
+    context = vehicle.context()
+    world = plant.world_frame()
+    columns = []
+    for load in model.loads:
+        frame, position = point_frame(model, plant, load.point)
+        jacobian = plant.CalcJacobianTranslationalVelocity(
+            context, JacobianWrtVariable.kV, frame, position, world, world)
+        magnitude = float(model.evaluate(load.magnitude, model.values))
+        columns.append(cmap.paper_v(jacobian[2]) * magnitude)
+    return np.column_stack(columns) if columns else np.zeros((len(cmap.coordinates), 0))
 
 
 def matrices(model: Model, *, route: Route | str = Route.AUTODIFF,
@@ -212,5 +232,6 @@ def equilibrium(model: Model, *, route: Route | str = Route.AUTODIFF) -> Equilib
     tensions = {s.name: s.stiffness * (s.length - s.free_length) for s in loaded.springs}
     with_gravity = vehicle_matrices(loaded, model, route=route)
     without = matrices(model, route=route, gravity=Gravity.OFF)
-    errors = {k: relative_error(with_gravity.matrix(k), without.matrix(k)) for k in MATRIX_NAMES}
+    errors = {k: relative_error(with_gravity.matrix(k), without.matrix(k))
+              for k in (*MATRIX_NAMES, LOAD_MATRIX)}
     return Equilibrium(loaded.cmap.paper_v(vdot), tensions, errors)
