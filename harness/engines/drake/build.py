@@ -23,11 +23,11 @@ horizontally only at second order and neither a preload nor gravity adds a stiff
 
 What cannot be represented, refused with ``BadInput`` (one line): an element between two
 pitching bodies at different longitudinal positions (a ``LinearSpringDamper`` acts along the
-line between its points; the description's elements act vertically). A point on a body that only translates (a point mass, a road) moves
-with it wherever it sits, so an element's line is placed at its pitching end's position, or at
-end ``a``'s if neither end pitches. Loads give their column of F from Drake's point Jacobian
-(``linearise``); the plant applies no load force in time, so ``simulate`` refuses a load with
-a time history.
+line between its points; the description's elements act vertically). A point on a body that
+only translates (a point mass, a road) moves with it wherever it sits, so an element's line is
+placed at its pitching end's position, or at end ``a``'s if neither end pitches. Loads give
+their column of F from Drake's point Jacobian (``linearise``); the plant applies no load force
+in time, so ``simulate`` refuses a load with a time history.
 
 Preloads (``Gravity.ON``): the springs' tensions T that hold the reference pose solve
 ``J^T T = tau_g`` (J the Jacobian of the stiff elements' lengths by the vehicle's velocities
