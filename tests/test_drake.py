@@ -351,6 +351,19 @@ def test_error_controlled_implicit_euler_is_first_order_accurate(half_car, road)
                      response_tolerance("implicit-euler-fixed", 1e-3))
 
 
+@pytest.mark.crosscheck
+@pytest.mark.slow
+@pytest.mark.parametrize("integrator", [i.value for i in dk.Integrator])
+def test_every_integrator_is_at_least_first_order_accurate(half_car, road, integrator):
+    """Each of Drake's integrators, within explicit Euler's bound at the same step."""
+    t_end, dt = 0.3, 1e-3
+    reference = exact_response(assemble(half_car), road, t_end=t_end, dt=dt,
+                               substeps=REFERENCE_SUBSTEPS)
+    ours = dk.simulate(half_car, road, t_end=t_end, dt=dt, integrator=integrator)
+    _assert_response(f"q of drake {integrator}", ours, reference,
+                     response_tolerance("explicit-euler", dt))
+
+
 def test_zero_road_stays_at_rest(half_car):
     r = dk.simulate(half_car, Excitation.zero(half_car.input_names), t_end=0.5, dt=1e-3)
     assert np.max(np.abs(r.q)) <= REST.value

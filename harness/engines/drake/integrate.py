@@ -1,21 +1,28 @@
 """Time responses with Drake's own integrators, the road prescribed at the integrators' times.
 
-The diagram is the vehicle's plant and a ``RoadDrive``: a leaf system whose output, the
-actuation of the road bodies, is ``m_road * u''(t)`` evaluated from the excitation at the
-context's own time (plus the constant force that cancels the tyres' static load). The road
-bodies are ``ROAD_MASS`` heavy with gravity off, so each road joint's acceleration is exactly
-``u''(t)`` (the tyre forces change it by less than its round-off) at every time Drake
-evaluates the derivatives: every stage of every step, fixed or adapted. The road joints start
-at ``u(0)``, ``u'(0)`` and are integrated by the same integrator as the vehicle, so the
-vehicle and its road form one non-autonomous ODE that the integrator solves to its own order;
-the response records the road as the plant applied it (its joint positions and rates).
+The diagram is the vehicle's plant and a road drive whose output, the actuation of the road
+bodies, is ``m_road * u''(t)`` (plus the constant force that cancels the tyres' static load).
+The road bodies are ``ROAD_MASS`` heavy with gravity off, so each road joint's acceleration is
+``u''(t)`` to round-off (the tyre forces change it by less) at every time Drake evaluates the
+derivatives. The road joints start at ``u(0)``, ``u'(0)`` and are integrated by the same
+integrator as the vehicle: vehicle and road form one non-autonomous ODE that the integrator
+solves to its own order, and the response records the road as the plant applied it (its joint
+positions and rates). Two drives (``RoadPrescription``), both exact where Drake looks:
+
+``function``
+    ``RoadDrive``, a leaf system that evaluates the excitation at the context's own time: any
+    stage of any step, fixed or adapted (one Python call per derivative evaluation).
+``table``
+    ``road_table``, a C++ ``TrajectorySource``: a first-order hold through the excitation at
+    ``k dt / 2``, which are all the stage times of the fixed-step Euler, RK2 and RK3 schemes;
+    it equals ``function`` to round-off there (tested) and is the default for those schemes.
 
 ``Integrator`` lists Drake's integrators by their ``ResetIntegratorFromFlags`` schemes. The
-error-controlled ones run with ``dt`` as the largest step and ``ACCURACY`` as the target
-accuracy; their ``-fixed`` variants take exactly ``dt`` (the convergence study measures
-their orders). The grid values are published by ``VectorLogSink``s every ``dt`` (the
-simulator ends every step on a publish time); q'' is the plant's generalized-acceleration
-output at those times.
+error-controlled ones run with ``dt`` as the largest step and a target accuracy relative to
+the road's largest displacement (``ACCURACY``); their ``-fixed`` variants take exactly ``dt``
+(the convergence study measures their orders). The grid values are published by
+``VectorLogSink``s every ``dt`` (the simulator ends a step on every publish time); q'' is the
+plant's generalized-acceleration output at those times.
 """
 
 from __future__ import annotations
