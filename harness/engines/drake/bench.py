@@ -25,7 +25,7 @@ import numpy as np
 
 from harness.benchmarks import Benchmark
 from harness.inputs.excitation import Excitation
-from harness.inputs.scenarios import get_scenario
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
 from harness.model.description import Model, load_vehicle
 
 from .build import DrakeVehicle, build
@@ -41,8 +41,9 @@ from .integrate import (
 
 __all__ = ["TARGET_RATIO", "drake_step"]
 
-#: The road: an ISO 8608 class B random road at 20 m/s (any t_end; the road goes on).
-SCENARIO = "iso-b-20"
+#: The road: the smooth convergence cleat (a cheap closed form, so that the road generator's
+#: own cost does not hide the adapter's; an ISO road costs 0.13 ms per sample by itself).
+SCENARIO = CONVERGENCE_SCENARIO
 #: The benchmark's target: simulate at most twice as expensive per step as Drake alone.
 TARGET_RATIO = 2.0
 
@@ -50,7 +51,8 @@ TARGET_RATIO = 2.0
 def _baseline(vehicle: DrakeVehicle, excitation: Excitation, steps: int, dt: float,
               integrator: Integrator) -> Callable[[], None]:
     """Drake's own run of the plant with a TrajectorySource road."""
-    run = diagram(vehicle, road_table(vehicle, excitation, steps, dt), dt, accelerations=False)
+    table, _ = road_table(vehicle, excitation, steps, dt)
+    run = diagram(vehicle, table, dt, accelerations=False)
     configure(run, integrator, dt, ACCURACY)
     first = excitation(0.0)
 

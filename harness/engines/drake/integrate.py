@@ -38,7 +38,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from harness.analysis.response import Response
 from harness.errors import BadInput, parse_enum, positive_number
-from harness.inputs.excitation import Excitation
+from harness.inputs.excitation import Excitation, InputSample
 from harness.model.description import Model
 
 from .build import DrakeVehicle, build
@@ -149,16 +149,19 @@ class RoadDrive(LeafSystem):
 
 
 def road_table(vehicle: DrakeVehicle, excitation: Excitation, steps: int, dt: float, *,
-               delay: float = 0.0) -> TrajectorySource:
+               delay: float = 0.0) -> tuple[TrajectorySource, InputSample]:
     """The road actuation [N] as a first-order hold through ``t = k dt / 2``, k = 0 .. 2 steps.
 
     At those times it equals ``RoadDrive`` to round-off; they are all the stage times of
-    explicit Euler, RK2 (t, t + dt) and RK3 (t, t + dt/2, t + dt) at the step dt.
+    explicit Euler, RK2 (t, t + dt) and RK3 (t, t + dt/2, t + dt) at the step dt. Returns
+    the source and the excitation on the grid ``k dt`` (evaluated once with the table).
     """
     times = np.arange(2 * steps + 1) * (0.5 * dt)
-    force = (vehicle.road_mass * vehicle.cmap.road_sign * excitation(times - delay).udd
+    half = excitation(times - delay)
+    force = (vehicle.road_mass * vehicle.cmap.road_sign * half.udd
              - np.asarray(vehicle.road_static))
-    return TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, force.T))
+    grid = InputSample(half.u[::2], half.ud[::2], half.udd[::2])
+    return TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, force.T)), grid
 
 
 @dataclasses.dataclass(frozen=True)
@@ -291,10 +294,11 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
         raise BadInput(f"drake: load {timed[0]} of {model.name} has a time history; the Drake "
                        "plant applies no loads in time")
     vehicle = build(model)
-    grid = excitation(np.arange(steps + 1) * dt - road_delay)
-    drive = (road_table(vehicle, excitation, steps, dt, delay=road_delay)
-             if road is RoadPrescription.TABLE
-             else RoadDrive(vehicle, excitation, delay=road_delay))
+    if road is RoadPrescription.TABLE:
+        drive, grid = road_table(vehicle, excitation, steps, dt, delay=road_delay)
+    else:
+        drive = RoadDrive(vehicle, excitation, delay=road_delay)
+        grid = excitation(np.arange(steps + 1) * dt - road_delay)
     run = diagram(vehicle, drive, dt, accelerations=True)
     peak = float(np.max(np.abs(grid.u))) or 1.0
     configure(run, integrator, dt, accuracy * peak)
