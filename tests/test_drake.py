@@ -353,9 +353,13 @@ def test_error_controlled_implicit_euler_is_first_order_accurate(half_car, road)
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-@pytest.mark.parametrize("integrator", [i.value for i in dk.Integrator])
+@pytest.mark.parametrize("integrator", [i.value for i in dk.Integrator
+                                        if i is not dk.Integrator.IMPLICIT_EULER])
 def test_every_integrator_is_at_least_first_order_accurate(half_car, road, integrator):
-    """Each of Drake's integrators, within explicit Euler's bound at the same step."""
+    """Each of Drake's integrators, within explicit Euler's bound at the same step.
+
+    (Error-controlled implicit Euler has its own, tighter test below.)
+    """
     t_end, dt = 0.3, 1e-3
     reference = exact_response(assemble(half_car), road, t_end=t_end, dt=dt,
                                substeps=REFERENCE_SUBSTEPS)
