@@ -30,7 +30,7 @@ from harness.model.kinematics import point_motion
 from harness.testing import assert_close, relative_error
 
 MASS = Tolerance("DRAKE_MASS_RTOL", 1e-14,
-                 "CalcMassMatrix sums the same float64 masses and inertias (measured 0)")
+                 "CalcMassMatrix sums the same float64 masses and inertias (measured <= 1.1e-16)")
 AUTODIFF = Tolerance("DRAKE_AUTODIFF_RTOL", 1e-13,
                      "FirstOrderTaylorApproximation differentiates exactly; only round-off of "
                      "M_d A over the largest entry remains (measured <= 3.6e-16 on every "
@@ -38,7 +38,7 @@ AUTODIFF = Tolerance("DRAKE_AUTODIFF_RTOL", 1e-13,
 CENTRAL = Tolerance("DRAKE_CENTRAL_DIFFERENCE_RTOL", 1e-9,
                     "central differences of CalcTimeDerivatives at h = 1e-5: truncation "
                     "(sin of the pitch) ~h^2/6 and round-off ~1e-16 |x'| / h of the kN "
-                    "preloads (measured <= 1e-10)")
+                    "preloads (measured <= 2.1e-10)")
 EIGENVALUE = Tolerance("DRAKE_EIGENVALUE_RTOL", 1e-10,
                        "eigenvalues of matrices equal to 1e-15, by one eigensolver "
                        "(condition of the basis < 1e3)")
@@ -153,19 +153,10 @@ def test_matrices_equal_the_assembler_on_every_vehicle(name, route):
     _assert_matrices(ours, assemble(model), f"{name}, {route.value}", tolerance)
 
 
-def _moved_reference(model):
-    """The half car with the body's reference point at the front axle (other coordinates)."""
-    body = dataclasses.replace(model.body("body"), x="-b1", cg="b1")
-    points = tuple(dataclasses.replace(p, x={"body_front": "0", "body_rear": "b1 + b2"}[p.name])
-                   if p.name in ("body_front", "body_rear") else p for p in model.points)
-    bodies = tuple(body if b.name == "body" else b for b in model.bodies)
-    return dataclasses.replace(model, bodies=bodies, points=points, origin="moved reference")
-
-
 @pytest.mark.crosscheck
 def test_matrices_follow_the_geometry_not_the_name(half_car):
     """Same name, body reference at the front axle: Drake models the new coordinates."""
-    moved = _moved_reference(half_car)
+    moved = dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
     reference = assemble(moved)
     assert relative_error(reference.S, assemble(half_car).S) > 0.1  # other coordinates
     _assert_matrices(dk.matrices(moved), reference, "moved reference", AUTODIFF)
