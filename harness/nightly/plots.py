@@ -4,7 +4,8 @@ history.
 A sink: the errors drawn are the comparisons' own (``ResponseComparison.error``), tolerances
 and expected orders are the checks', history metrics the report's. Every axis names its
 quantity and unit; legends sit outside the data. Figures use matplotlib's constrained layout
-(a fraction of ``tight_layout``'s cost) at ``DPI``.
+at ``DPI`` (constrained layout at most; the scenario figures have fixed margins: any
+layout engine costs them more than their drawing).
 """
 
 from __future__ import annotations
@@ -47,19 +48,57 @@ def _scaled(unit: str, peak: float) -> tuple[float, str]:
     return 1000.0 ** (-power), f"{_PREFIX[power]}{unit}"
 
 
+def _margins(fig, height: float, *, left: float, top: float, right: float = 0.15,
+             bottom: float = 0.5, width: float = 11.0) -> None:
+    """Fixed margins [in]: a layout engine costs more than the drawing itself here."""
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top / height, hspace=0.28, wspace=0.16)
+
+
 def _save(fig, out: Path, name: str) -> str:
     fig.savefig(out / name, dpi=DPI)
     plt.close(fig)
     return name
 
 
-def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
+def _scenarios(result: RunResult, out: Path) -> list[str]:
+    """One figure per scenario, drawn into one reused figure per coordinate count: building
+    the axes and their ticks costs as much as drawing them."""
+    figures: dict[int, tuple] = {}
+    made = []
+    try:
+        for s in result.scenarios:
+            n = len(s.responses[_REFERENCE].coordinates)
+            if n not in figures:
+                height = 1.8 * n + 1.2
+                fig, axes = plt.subplots(n, 2, figsize=(11, height), sharex=True,
+                                         squeeze=False)
+                _margins(fig, height, left=0.75, top=1.0)
+                figures[n] = (fig, axes, height)
+            fig, axes, height = figures[n]
+            for ax in axes.flat:
+                for artist in [*ax.lines, *ax.texts]:
+                    artist.remove()
+                ax.set_axis_on()
+            for legend in list(fig.legends):
+                legend.remove()
+            _scenario(result, s, fig, axes, height)
+            for ax in axes.flat:
+                ax.relim()
+                ax.autoscale_view()
+            name = f"scenario-{s.name}.png"
+            fig.savefig(out / name, dpi=DPI)
+            made.append(name)
+    finally:
+        for fig, _axes, _height in figures.values():
+            plt.close(fig)
+    return made
+
+
+def _scenario(result: RunResult, s: ScenarioResult, fig, axes, height: float) -> None:
     ref = s.responses[_REFERENCE]
     coords = {c.name: c for c in result.model.coordinates}
     against = [c for c in s.comparisons if c.reference == _REFERENCE and c.errors.size]
-    n = len(ref.coordinates)
-    fig, axes = plt.subplots(n, 2, figsize=(11, 1.9 * n + 0.8), sharex=True, squeeze=False,
-                             layout="constrained")
     for j, name in enumerate(ref.coordinates):
         ax, ax_err = axes[j]
         unit = coords[name].unit if name in coords else "m"
@@ -69,18 +108,20 @@ def _scenario(result: RunResult, s: ScenarioResult, out: Path) -> str:
             ax.plot(resp.t, factor * resp.q[:, j], lw=2.4 if ref_line else 1.0,
                     ls="-" if ref_line else "--", color=_colour(source, k), label=source)
         what = coords[name].description if name in coords else name
-        ax.set_ylabel(f"{name} {what}\n[{shown}]", fontsize=7)
+        ax.set_ylabel(f"{name} [{shown}]", fontsize=8)
+        ax.set_title(f"{name}: {what} [{shown}]", fontsize=7, loc="left", pad=2)
         _errors(ax_err, ref.t, against, j, unit, list(s.responses))
-    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper left", ncol=4,
-               fontsize=7, title="response", title_fontsize=7)
+    top = 1 - 0.3 / height
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper left", ncol=4, fontsize=7,
+               bbox_to_anchor=(0.095, top), title="response", title_fontsize=7, frameon=False)
     handles, labels = axes[0, 1].get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="outside upper right", ncol=2, fontsize=7,
-                   title="error against the exact linear response", title_fontsize=7)
-    fig.suptitle(f"{s.name}: {s.definition.get('description', '')}", fontsize=9)
+        fig.legend(handles, labels, loc="upper right", ncol=2, fontsize=7, frameon=False,
+                   bbox_to_anchor=(0.99, top), title_fontsize=7,
+                   title="error against the exact linear response")
+    fig.suptitle(f"{s.name}: {s.definition.get('description', '')}", fontsize=9, y=0.999)
     for ax in axes[-1]:
         ax.set_xlabel("time t [s]")
-    return _save(fig, out, f"scenario-{s.name}.png")
 
 
 def _errors(ax, t: np.ndarray, against, j: int, unit: str, order: Sequence[str]) -> None:
@@ -98,17 +139,18 @@ def _errors(ax, t: np.ndarray, against, j: int, unit: str, order: Sequence[str])
         if c.tolerance is None or not math.isfinite(c.tolerance.value):
             continue
         bound = c.tolerance.value * c.metrics[j].reference_peak
-        if bound <= 1.5 * peak:
+        if bound <= 5 * peak:  # drawn while the error still fills a fifth of the axes
             for sign in (1, -1):
                 ax.axhline(sign * factor * bound, color=colour, ls=":", lw=1.0,
                            label=f"{c.source} tolerance" if sign > 0 else None)
         else:
-            notes.append(f"{c.source} tolerance +-{factor * bound:.3g} {shown} "
-                         f"({bound / peak:.0f}x the largest error)")
+            notes.append(f"{c.source} +-{factor * bound:.3g} ({bound / peak:.0f}x)")
     if notes:
-        ax.text(0.99, 0.03, "\n".join(notes), transform=ax.transAxes, ha="right", va="bottom",
-                fontsize=6, color="0.3")
-    ax.set_ylabel(f"error [{shown}]", fontsize=7)
+        ax.text(1.0, 1.0, "tolerance off scale: " + ", ".join(notes), transform=ax.transAxes,
+                ha="right", va="bottom", fontsize=6, color="0.3")
+    name = against[0].metrics[j].signal
+    ax.set_ylabel(f"error [{shown}]", fontsize=8)
+    ax.set_title(f"error of {name} vs exact linear [{shown}]", fontsize=7, loc="left", pad=2)
 
 
 def _convergence(result: RunResult, out: Path) -> str:
@@ -165,10 +207,10 @@ def _history(result: RunResult, previous: Sequence[Mapping], now: Mapping[str, f
         ys = np.array([_value(r.get("metrics", {}).get(name)) for r in runs])
         style = dict(color=colours[k % len(colours)], ls=["-", "--", ":"][k // len(colours) % 3])
         if name in drift:
-            ax.semilogy(x, ys, "o-", lw=2.8, ms=6, color="red", zorder=5,
+            ax.semilogy(x, ys, "o-", lw=3.0, ms=7, color="black", zorder=5,
                         label=f"DRIFT x{drift[name]:.1f}: {name}")
         else:
-            ax.semilogy(x, ys, ".", lw=0.9, alpha=0.8, label=name, **style)
+            ax.semilogy(x, ys, ".-", lw=0.9, alpha=0.8, label=name, **style)
     ax.axhline(HISTORY_FLOOR, color="0.5", lw=0.8, ls=":")
     ax.text(0, HISTORY_FLOOR * 2, "exactly 0 (drawn at the floor)", fontsize=6, color="0.4")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -207,7 +249,7 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
     """
     if metrics is None:
         metrics = key_metrics(result)
-    made = [_scenario(result, s, out) for s in result.scenarios]
+    made = _scenarios(result, out)
     if result.convergence:
         made.append(_convergence(result, out))
     made.append(_eigenvalues(result, out))
