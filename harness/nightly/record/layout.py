@@ -116,14 +116,12 @@ class Layout:
                 for s in self.responses]
 
     def _overview(self) -> rrb.Vertical:
+        """The vehicles above, a body acceleration and an error below (the verdicts are the
+        Report tab's: its eight-column table does not fit a third of the window)."""
         accel = [s for s in self.signals if s.field == "qdd"]
-        lower = [self._series(accel[0] if accel else self.signals[0])]
-        errors = self._error_views()
-        if errors:
-            lower.append(errors[0])
-        lower.append(rrb.TextDocumentView(origin="/report", name="Report"))
-        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), rrb.Horizontal(*lower),
-                            row_shares=[1, 1], name="Overview")
+        plots = [self._series(accel[0] if accel else self.signals[0]), *self._error_views()[:1]]
+        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), rrb.Horizontal(*plots),
+                            row_shares=[2, 3], name="Overview")
 
     def _vehicle(self) -> rrb.Vertical:
         overlaid = rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),

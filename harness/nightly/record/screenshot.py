@@ -115,7 +115,8 @@ def _tabs(blueprint: dict) -> list[tuple[str, list[tuple[str, str]]]]:
         if part.get("container_kind") != "Tabs":
             return [(" / ".join(names), sets)]
         out = []
-        for child in part.get("contents", []):
+        contents = part.get("contents", [])
+        for child in [contents] if isinstance(contents, str) else contents:  # one: unwrapped
             out += walk(child, [*names, name(child)], [*sets, (ref, child)])
         return out
 

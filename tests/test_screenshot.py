@@ -1,0 +1,49 @@
+"""A recording photographed in rerun's real viewer (headless, software Vulkan) shows its data.
+
+``crosscheck screenshot`` drives the native viewer binary of the rerun-sdk wheel through
+``rerun viewer-mcp``; on a machine without a GPU it needs Mesa's software Vulkan driver (apt
+``mesa-vulkan-drivers libvulkan1``, installed by ``.ci/run``). The test photographs the
+Overview and the Report of a two-source recording and checks that the engine's colour (the
+3D vehicle and its series) is on screen: a viewer that opens the file empty shows none.
+"""
+
+from __future__ import annotations
+
+import matplotlib.image
+import numpy as np
+import pytest
+from test_record import record_case
+
+from harness.nightly.record import screenshot, signals
+
+#: A pixel "is" a source's colour within this distance per channel [0..255]: the viewer shades
+#: 3D boxes and antialiases lines, so only a share of the drawn pixels is the exact colour.
+COLOUR_DISTANCE = 40
+#: Pixels of the engine's colour a tab with its vehicle and series must show (of 1.6e6): a few
+#: series lines and three 3D views give tens of thousands; text and icons give none.
+MIN_COLOURED_PIXELS = 2000
+
+
+def coloured_pixels(path, rgb) -> int:
+    """How many pixels of a PNG are within COLOUR_DISTANCE of ``rgb``."""
+    image = matplotlib.image.imread(path)[..., :3] * 255.0
+    return int((np.abs(image - np.array(rgb)).max(axis=-1) <= COLOUR_DISTANCE).sum())
+
+
+@pytest.mark.slow
+def test_every_requested_tab_is_photographed_with_its_data(tmp_path):
+    case = record_case(tmp_path / "two.rrd", ("mujoco",))
+    shots = screenshot.screenshot(case.info.path, tmp_path / "shots", time_s=1.0,
+                                  only=["Overview", "Report"])
+    assert [s.tab for s in shots] == ["Overview", "Report"]
+    assert [s.path.name for s in shots] == ["00-overview.png", "09-report.png"]  # 10 tabs
+    orange = signals.colour("mujoco", ["mujoco"])
+    overview, report = (s.path for s in shots)
+    assert coloured_pixels(overview, orange) >= MIN_COLOURED_PIXELS
+    assert coloured_pixels(report, orange) < MIN_COLOURED_PIXELS  # text only: the control
+
+
+def test_negative_control_a_blank_image_has_no_data_pixels(tmp_path):
+    blank = tmp_path / "blank.png"
+    matplotlib.image.imsave(blank, np.full((100, 160, 3), 0.05))
+    assert coloured_pixels(blank, signals.colour("mujoco", ["mujoco"])) == 0
