@@ -28,8 +28,8 @@ from harness.inputs.scenarios import get_scenario
 from harness.model.description import load_vehicle
 from harness.nightly import record, verdicts
 from harness.nightly.record import vehicle
-from harness.nightly.record.signals import display_unit
 from harness.nightly.record.writer import ERROR_LOG_FLOOR
+from harness.nightly.units import DisplayUnit, display_unit
 from harness.testing import assert_close
 
 #: sim_time is stored as integer nanoseconds, the SDK truncating the float seconds it is given:
@@ -171,10 +171,10 @@ def test_crosscheck_recording_holds_every_expected_entity(case):
 
 # -- the series -------------------------------------------------------------------------------
 def test_display_units_read_between_one_and_a_thousand():
-    assert display_unit("m", 0.05) == record.signals.DisplayUnit("mm", 1e3)
-    assert display_unit("m", 8e-5) == record.signals.DisplayUnit("um", 1e6)
-    assert display_unit("m/s^2", 81.0) == record.signals.DisplayUnit("m/s^2", 1.0)
-    assert display_unit("rad", 0.0) == record.signals.DisplayUnit("rad", 1.0)
+    assert display_unit("m", 0.05) == DisplayUnit("mm", 1e3)
+    assert display_unit("m", 8e-5) == DisplayUnit("um", 1e6)
+    assert display_unit("m/s^2", 81.0) == DisplayUnit("m/s^2", 1.0)
+    assert display_unit("rad", 0.0) == DisplayUnit("rad", 1.0)
     for peak in (3e-13, 2e-7, 0.9, 1.0, 999.0, 4e4):
         unit = display_unit("m", peak)
         assert 1.0 <= unit.factor * peak < 1000.0, (peak, unit)

@@ -24,6 +24,7 @@ from matplotlib.ticker import MaxNLocator, NullFormatter  # noqa: E402
 
 from harness.nightly.metrics import key_metrics  # noqa: E402
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
+from harness.nightly.units import display_unit  # noqa: E402
 
 __all__ = ["DPI", "write_plots"]
 
@@ -33,7 +34,6 @@ DPI = 80
 HISTORY_FLOOR = 1e-17
 _REFERENCE = "linear"
 _COLOURS = {"linear": "0.45", "mujoco": "tab:orange", "exudyn": "tab:blue", "drake": "tab:green"}
-_PREFIX = {0: "", -1: "m", -2: "u", -3: "n", -4: "p", -5: "f"}
 
 
 def _colour(source: str, k: int) -> str:
@@ -41,11 +41,8 @@ def _colour(source: str, k: int) -> str:
 
 
 def _scaled(unit: str, peak: float) -> tuple[float, str]:
-    """(factor, unit) so that ``peak`` reads between 1 and 1000."""
-    if not (math.isfinite(peak) and peak > 0):
-        return 1.0, unit
-    power = max(min(math.floor(math.log10(peak) / 3), 0), min(_PREFIX))
-    return 1000.0 ** (-power), f"{_PREFIX[power]}{unit}"
+    shown = display_unit(unit, peak)
+    return shown.factor, shown.label
 
 
 def _margins(fig, height: float, *, left: float, top: float, right: float = 0.15,
@@ -210,7 +207,7 @@ def _history(result: RunResult, previous: Sequence[Mapping], now: Mapping[str, f
             ax.semilogy(x, ys, "o-", lw=3.0, ms=7, color="black", zorder=5,
                         label=f"DRIFT x{drift[name]:.1f}: {name}")
         else:
-            ax.semilogy(x, ys, ".-", lw=0.9, alpha=0.8, label=name, **style)
+            ax.semilogy(x, ys, marker=".", lw=0.9, alpha=0.8, label=name, **style)
     ax.axhline(HISTORY_FLOOR, color="0.5", lw=0.8, ls=":")
     ax.text(0, HISTORY_FLOOR * 2, "exactly 0 (drawn at the floor)", fontsize=6, color="0.4")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))

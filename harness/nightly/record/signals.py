@@ -1,15 +1,13 @@
-"""What a recording plots: the signals of a response, their colours and display units.
+"""What a recording plots: the signals of a response and their colours.
 
 A signal is a linear combination of one response's coordinates (a coordinate itself, or the
-vertical acceleration ``heave'' + x pitch''`` at a point of a body). Display units scale a
-series so that its largest value reads between 1 and 1000 (``mm``, ``um``...): the viewer's
-axis ticks of a 1e-5 m error are otherwise all "0".
+vertical acceleration ``heave'' + x pitch''`` at a point of a body). Each is shown in a display
+unit (``harness.nightly.units``).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -18,8 +16,7 @@ import rerun as rr
 from harness.analysis.response import Response
 from harness.model.description import BodyKind, Model, Motion
 
-__all__ = ["REFERENCE_COLOUR", "DisplayUnit", "Signal", "colour", "display_unit", "join",
-           "signals"]
+__all__ = ["REFERENCE_COLOUR", "Signal", "colour", "join", "signals"]
 
 #: The reference's colour: a mid grey reads on the viewer's dark and light themes alike.
 REFERENCE_COLOUR = (128, 128, 128)
@@ -29,8 +26,6 @@ _COLOURS = {"linear": REFERENCE_COLOUR, "deformation": REFERENCE_COLOUR,
             "mujoco": (255, 127, 14), "exudyn": (31, 119, 180), "drake": (44, 160, 44)}
 _SPARE_COLOURS = ((214, 39, 40), (148, 103, 189), (140, 86, 75), (227, 119, 194),
                   (188, 189, 34), (23, 190, 207))
-#: SI prefixes for display units, by power of 1000.
-_PREFIXES = {0: "", -1: "m", -2: "u", -3: "n", -4: "p", -5: "f", 1: "k", 2: "M"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,34 +70,6 @@ class Signal:
         for name, w in self.weights.items():
             out = out + w * data[:, index[name]]
         return out
-
-
-@dataclasses.dataclass(frozen=True)
-class DisplayUnit:
-    """How a series is shown: ``shown = factor * value`` in ``label``.
-
-    Parameters
-    ----------
-    label : str
-        The unit shown (``"mm"``, ``"um/s^2"``...).
-    factor : float
-        Multiplier from the SI value [-], a power of 1000.
-    """
-
-    label: str
-    factor: float
-
-
-def display_unit(unit: str, peak: float) -> DisplayUnit:
-    """The SI-prefixed unit in which ``peak`` [``unit``] reads between 1 and 1000.
-
-    Units that do not start with a plain base unit (``rad``, ``m``...) are prefixed as a
-    whole; a zero or non-finite peak keeps the SI unit.
-    """
-    if not (math.isfinite(peak) and peak > 0):
-        return DisplayUnit(unit, 1.0)
-    power = max(min(math.floor(math.log10(peak) / 3), max(_PREFIXES)), min(_PREFIXES))
-    return DisplayUnit(f"{_PREFIXES[power]}{unit}", 1000.0 ** (-power))
 
 
 def join(*parts: str) -> str:
