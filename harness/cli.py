@@ -71,12 +71,14 @@ def _matrices_text(mat: Matrices) -> str:
     with np.printoptions(linewidth=120, precision=6, suppress=False):
         for name in MATRIX_NAMES:
             lines += [f"{name} =", str(mat.matrix(name))]
+        if mat.loads:
+            lines += [f"loads: {' '.join(mat.loads)}", "F =", str(mat.F)]
     return "\n".join(lines)
 
 
 def _cmd_matrices(args: argparse.Namespace) -> int:
-    from harness.equations.classical import Method
-    from harness.sources import Source, matrices_of, symbolic_text
+    from harness.equations.classical import Method, derive
+    from harness.sources import Source, matrices_of
 
     model = model_from_args(args)
     source = Source.parse(args.source)
@@ -84,17 +86,23 @@ def _cmd_matrices(args: argparse.Namespace) -> int:
     if args.symbolic or fmt is Format.LATEX:
         if source not in (Source.DEFORMATION, Source.NEWTON, Source.LAGRANGE):
             raise BadInput(f"--symbolic: source {source.value} has no closed form")
-        closed = symbolic_text(model, Method(source.value))
+        loads = [ld.name for ld in model.loads]
+        names = (*MATRIX_NAMES, "F") if loads else MATRIX_NAMES
+        derived = derive(model, Method(source.value))
+        closed = {name: derived.matrix(name) for name in names}
         if fmt is Format.LATEX:
-            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in names)
+                  + (f"\nloads = {', '.join(loads)}" if loads else ""))
         elif fmt is Format.JSON:
             print(json.dumps({"source": source.value, "coordinates": list(model.coordinate_names),
                               "inputs": list(model.input_names),
+                              **({"loads": loads} if loads else {}),
                               "matrices": {k: [[str(e) for e in closed[k].row(i)]
                                                for i in range(closed[k].rows)]
-                                           for k in MATRIX_NAMES}}, indent=1))
+                                           for k in names}}, indent=1))
         else:
-            print("\n".join(f"{name} = {closed[name]}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {closed[name]}" for name in names)
+                  + (f"\nloads: {' '.join(loads)}" if loads else ""))
         return 0
     mat = matrices_of(source, model)
     print(json.dumps(mat.to_json(), indent=1) if fmt is Format.JSON else _matrices_text(mat))
@@ -288,6 +296,55 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
         print(f"{shot.path}: {shot.tab}")
     return 0
 
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    if args.seeds < 0:
+        raise BadInput(f"--seeds {args.seeds}: must be 0 or more")
+    config = SensitivityConfig(engines=tuple(args.engines or SensitivityConfig.engines),
+                               faults=tuple(args.faults or ()),
+                               seeds=tuple(range(1, args.seeds + 1)),
+                               bisection=not args.no_bisection)
+    report = run(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(json.dumps(report.to_json(), indent=2) if args.format == "json" else report.table())
+    return 0 if report.targets.met else 1
+
+# -- population sweeps -------------------------------------------------------------------
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from harness.sweep.job import SweepOptions, sweep_job
+
+    options = SweepOptions(args.vehicle, args.model, args.population, tuple(args.vary),
+                           args.ranges, args.seed, tuple(args.scenarios or ()),
+                           tuple(args.engines or ()), tuple(args.integrators or ()),
+                           tuple(args.dt or ()))
+    return sweep_job(options, out=args.out, resume=args.resume, scheduler=args.scheduler,
+                     workers=args.workers, progress=not args.no_progress)
+
+
+def _sweep_options(p: argparse.ArgumentParser) -> None:
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--vehicle", default=None, help=f"base vehicle (default {DEFAULT_VEHICLE})")
+    group.add_argument("--model", default=None, help="base vehicle from a TOML parameter file")
+    p.add_argument("--population", type=int, default=None, metavar="SIZE",
+                   help="number of vehicles (default 10, or 1 if nothing is varied)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=LO:HI[:log]",
+                   help="a parameter range [SI], uniform or log-uniform; repeatable")
+    p.add_argument("--ranges", default=None, metavar="FILE", help="TOML file of [vary.NAME]")
+    p.add_argument("--seed", type=int, default=None, help="Latin hypercube seed (default 0)")
+    p.add_argument("--scenarios", nargs="+", default=None, help="default: bump-10")
+    p.add_argument("--engines", nargs="+", default=None, help="default: every engine")
+    p.add_argument("--integrators", nargs="+", default=None, metavar="[ENGINE:]NAME",
+                   help="default: each engine's own")
+    p.add_argument("--dt", nargs="+", type=float, default=None, metavar="DT",
+                   help="steps [s] (default: each scenario's)")
+    p.add_argument("--out", required=True, help="the sweep's folder (rows, summary)")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: one per core)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
 
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
@@ -363,6 +420,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tab", action="append", default=None, metavar="NAME",
                    help="only tabs whose name contains NAME (repeatable)")
     p.set_defaults(func=_cmd_screenshot)
+
+    p = sub.add_parser("sensitivity", help="fault catalogue: what each check detects, from what "
+                       "size (exit 1 if a detection target is missed)")
+    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn")
+    p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
+    p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_sensitivity)
+
+    p = sub.add_parser("sweep", help="a population sweep on Dask: where the engines disagree")
+    _sweep_options(p)
+    p.set_defaults(func=_cmd_sweep)
     return parser
 
 

@@ -40,7 +40,7 @@ from harness.errors import BadInput
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
 from harness.nightly.provenance import new_run_id, provenance
-from harness.sources import ENGINES, Source, engine_module, matrices_of, respond
+from harness.sources import ENGINES, Source, engine_of, matrices_of, respond
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -217,7 +217,7 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, progress
     excitation = scenario.excitation(model)
     studies, checks = [], []
     for engine in config.engines:
-        module = _guard(engine.value, "convergence", failures, lambda e=engine: engine_module(e))
+        module = _guard(engine.value, "convergence", failures, lambda e=engine: engine_of(e))
         if module is None:
             continue
         for (source, name), expected in EXPECTED_ORDERS.items():
