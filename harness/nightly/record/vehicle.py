@@ -161,7 +161,7 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
 
     road = road_surface(model, response, at, scale, speed)
     rec.send_columns(root + "/road", indexes=times,
-                     columns=rr.LineStrips3D.columns(strips=list(road)))
+                     columns=rr.LineStrips3D.columns(strips=road))  # (nf, k, 3): one array
     rec.log(root + "/road", rr.LineStrips3D.from_fields(colors=[_ROAD_COLOUR], radii=[0.012]),
             static=True)
     written.add(root + "/road")
@@ -171,7 +171,7 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
         b = np.stack([geo.point(e.b) for e in model.elements], axis=1)
         strips = _zigzags(a, b).reshape(nf * len(model.elements), -1, 3)
         rec.send_columns(root + "/elements", indexes=times,
-                         columns=rr.LineStrips3D.columns(strips=list(strips))
+                         columns=rr.LineStrips3D.columns(strips=strips)
                          .partition([len(model.elements)] * nf))
         rec.log(root + "/elements", rr.LineStrips3D.from_fields(colors=[colour], radii=[0.01]),
                 static=True)
