@@ -1,0 +1,137 @@
+"""A vehicle in MuJoCo, compiled at its static equilibrium, and its MJCF export.
+
+``build`` takes the spec generated from the description (``parts.blueprint``) or, given an
+``mjcf`` file, the hand-written anchor (``anchor.anchor_blueprint``), and preloads every tendon
+from MuJoCo's own statics: at the reference pose, with the springs switched off, the tendon
+forces ``f`` that balance gravity solve ``J^T f = qfrc_bias - qfrc_passive`` on the vehicle's
+degrees of freedom (least squares over the tendons that have a stiffness: any solution holds
+the pose, for any topology), and each spring length becomes ``length + f / stiffness``.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from harness.engines.mujoco.anchor import MJCF_PATH, anchor_blueprint, first_line
+from harness.engines.mujoco.blueprint import Blueprint, Gravity
+from harness.engines.mujoco.coordinates import CoordinateMap
+from harness.engines.mujoco.parts import blueprint
+from harness.errors import BadInput
+from harness.model.description import Model
+
+__all__ = ["MJCF_PATH", "STATICS_RTOL", "Compiled", "build", "compiled", "export_xml"]
+
+#: The preloads must reproduce the static load to round-off of weight-sized sums [-].
+STATICS_RTOL = 1e-12
+#: ... and absolutely [N], for loads near zero.
+STATICS_ATOL = 1e-9
+
+
+@dataclasses.dataclass(frozen=True)
+class Compiled:
+    """A compiled model, its data, its coordinate map and its road drives."""
+
+    m: mujoco.MjModel
+    d: mujoco.MjData
+    cmap: CoordinateMap
+    drives: tuple[str, ...]
+
+
+def _compile(spec: mujoco.MjSpec, origin: str) -> mujoco.MjModel:
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise BadInput(f"mujoco: {origin}: the vehicle does not compile with these parameters: "
+                       f"{first_line(exc)}") from None
+
+
+def _static_tendon_forces(m: mujoco.MjModel, plan: Blueprint) -> np.ndarray:
+    """Tendon forces [N] (positive pushing the ends apart) that hold the reference pose."""
+    work = copy.copy(m)
+    work.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SPRING
+    d = mujoco.MjData(work)
+    mujoco.mj_forward(work, d)
+    cmap = CoordinateMap.of(work, plan.coordinates, plan.inputs)
+    moment = np.zeros((work.ntendon, work.nv))
+    mujoco.mju_sparse2dense(moment, d.ten_J, work.ten_J_rownnz, work.ten_J_rowadr,
+                            work.ten_J_colind)
+    need = d.qfrc_bias[cmap.dof] - d.qfrc_passive[cmap.dof]
+    springs = np.flatnonzero(m.tendon_stiffness > 0.0)
+    jt = moment[np.ix_(springs, cmap.dof)].T
+    solved, *_ = np.linalg.lstsq(jt, need, rcond=None)
+    if not np.allclose(jt @ solved, need, rtol=STATICS_RTOL, atol=STATICS_ATOL):
+        raise BadInput(f"mujoco: {plan.origin}: the springs cannot hold the reference pose "
+                       "against gravity (a body rests on dampers only?)")
+    forces = np.zeros(m.ntendon)
+    forces[springs] = solved
+    return forces
+
+
+def _preload(plan: Blueprint, m: mujoco.MjModel) -> None:
+    """Set every tendon's springlength so that the reference pose is the static equilibrium."""
+    forces = _static_tendon_forces(m, plan)
+    d = mujoco.MjData(m)
+    mujoco.mj_fwdPosition(m, d)
+    for i in range(m.ntendon):
+        stiffness = m.tendon_stiffness[i]
+        length = d.ten_length[i] + (forces[i] / stiffness if forces[i] != 0.0 else 0.0)
+        plan.spec.tendon(m.tendon(i).name).springlength = [length, length]
+
+
+def _prepared(model: Model, gravity: Gravity, mjcf: str | Path | None) -> Blueprint:
+    plan = blueprint(model) if mjcf is None else anchor_blueprint(model, mjcf)
+    if gravity is Gravity.OFF:
+        plan.spec.option.gravity = [0.0, 0.0, 0.0]
+    _preload(plan, _compile(plan.spec, plan.origin))
+    return plan
+
+
+def build(model: Model, *, gravity: Gravity = Gravity.ON,
+          mjcf: str | Path | None = None) -> mujoco.MjModel:
+    """Compile the vehicle of ``model`` at its static equilibrium.
+
+    Parameters
+    ----------
+    model : Model
+        The vehicle with its parameter values [SI].
+    gravity : Gravity
+        ``ON``: gravity on, each tendon's ``springlength`` preloaded by its static force [N] so
+        that the reference pose is the static equilibrium. ``OFF``: no gravity, unloaded springs
+        (the reference pose is the equilibrium as well).
+    mjcf : str or Path, optional
+        A hand-written MJCF of the half car [path] (``MJCF_PATH``: the anchor) whose elements
+        take the parameter values by name; by default the model is generated from the
+        description's geometry.
+
+    Raises
+    ------
+    BadInput
+        For a part MuJoCo cannot represent, or a model that does not compile.
+    """
+    plan = _prepared(model, gravity, mjcf)
+    return _compile(plan.spec, plan.origin)
+
+
+def compiled(model: Model, gravity: Gravity = Gravity.ON, *,
+             mjcf: str | Path | None = None) -> Compiled:
+    """``build`` the model and resolve its coordinate map and road drives."""
+    plan = _prepared(model, gravity, mjcf)
+    m = _compile(plan.spec, plan.origin)
+    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, plan.coordinates, plan.inputs),
+                    plan.drives)
+
+
+def export_xml(model: Model) -> str:
+    """The MJCF of the vehicle generated from ``model``, preloaded, as MuJoCo writes it.
+
+    The file opens on its own (``python -m mujoco.viewer --mjcf=FILE``) at the static
+    equilibrium; the road drives are idle there.
+    """
+    plan = _prepared(model, Gravity.ON, None)
+    _compile(plan.spec, plan.origin)
+    return plan.spec.to_xml()
