@@ -85,6 +85,7 @@ def refuse_load_histories(engine_name: str, excitation: Excitation, w) -> None:
 _FACTORIES: dict[str, str] = {
     "mujoco": "harness.engines.mujoco:ENGINE",
     "exudyn": "harness.engines.exudyn:ENGINE",
+    "drake": "harness.engines.drake:ENGINE",
 }
 _LOADED: dict[str, Engine] = {}
 
