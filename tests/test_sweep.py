@@ -14,7 +14,7 @@ import signal
 import numpy as np
 import pytest
 
-from harness.check.compare import Tolerance
+from harness.check.tolerances import Tolerance
 from harness.cli import build_parser, main, model_from_args
 from harness.errors import BadInput
 from harness.sweep.compute import Outcome, run_case

@@ -22,11 +22,10 @@ from harness.check.compare import (
     compare_matrices,
     compare_modes,
     compare_responses,
-    response_tolerance,
 )
+from harness.check.tolerances import SCENARIO_REFERENCE_SUBSTEPS, response_tolerance
 from harness.equations.deformation import assemble
 from harness.model.description import Model
-from harness.nightly.pipeline import REFERENCE_SUBSTEPS
 from harness.sources import Source, matrices_of, respond
 from harness.sweep.plan import Case, Task
 
@@ -199,7 +198,7 @@ def _road(vehicle: _Vehicle, name: str, dt: float) -> _Road:
     excitation = scenario.excitation(vehicle.model)
     reference, message = _guarded(lambda: exact_response(
         vehicle.reference, excitation, t_end=scenario.duration, dt=dt,
-        substeps=REFERENCE_SUBSTEPS))
+        substeps=SCENARIO_REFERENCE_SUBSTEPS))
     return _Road(scenario, excitation, reference, message)
 
 

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
-from harness.check.compare import Verdict, response_tolerance
+from harness.check.compare import Verdict
+from harness.check.tolerances import response_tolerance
 from harness.sweep.compute import Outcome
 from harness.sweep.plan import SweepSpec
 from harness.sweep.store import ResultStore
