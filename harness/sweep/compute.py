@@ -17,6 +17,7 @@ from collections.abc import Callable
 import numpy as np
 
 from harness.analysis.linear import ModalTable, exact_response, modes
+from harness.analysis.response import Response
 from harness.check.compare import (
     Verdict,
     compare_matrices,
@@ -25,6 +26,9 @@ from harness.check.compare import (
 )
 from harness.check.tolerances import SCENARIO_REFERENCE_SUBSTEPS, response_tolerance
 from harness.equations.deformation import assemble
+from harness.equations.matrices import Matrices
+from harness.inputs.excitation import Excitation
+from harness.inputs.scenarios import Scenario, get_scenario
 from harness.model.description import Model
 from harness.sources import Source, matrices_of, respond
 from harness.sweep.plan import Case, Task
@@ -130,7 +134,7 @@ class _Vehicle:
     """What every task of a case shares."""
 
     model: Model
-    reference: object
+    reference: Matrices
     table: ModalTable
     omega_max: float
     min_damping_ratio: float
@@ -183,23 +187,24 @@ def _row(case: Case, task: Task, vehicle: _Vehicle, road: _Road, checks: dict,
 
 @dataclasses.dataclass(frozen=True)
 class _Road:
-    """A scenario's input on one vehicle, and the exact reference at one step."""
+    """A scenario's input on one vehicle, and the exact reference at one step (None and the
+    message if either could not be computed)."""
 
-    scenario: object
-    excitation: object
-    reference: object
+    scenario: Scenario
+    excitation: Excitation | None
+    reference: Response | None
     message: str
 
 
 def _road(vehicle: _Vehicle, name: str, dt: float) -> _Road:
-    from harness.inputs.scenarios import get_scenario
-
     scenario = get_scenario(name)
-    excitation = scenario.excitation(vehicle.model)
+    excitation, message = _guarded(lambda: scenario.excitation(vehicle.model))
+    if excitation is None:
+        return _Road(scenario, None, None, f"road: {message}")
     reference, message = _guarded(lambda: exact_response(
         vehicle.reference, excitation, t_end=scenario.duration, dt=dt,
         substeps=SCENARIO_REFERENCE_SUBSTEPS))
-    return _Road(scenario, excitation, reference, message)
+    return _Road(scenario, excitation, reference, f"reference: {message}")
 
 
 def run_case(case: Case, base: Model) -> list[Row]:
@@ -223,7 +228,7 @@ def run_case(case: Case, base: Model) -> list[Row]:
         road = roads[task.scenario, task.dt]
         here = {**shared, "omega_max_dt": vehicle.omega_max * task.dt}
         if road.reference is None:
-            rows.extend(failed_rows(case, f"reference: {road.message}", (task,), **here))
+            rows.extend(failed_rows(case, road.message, (task,), **here))
             continue
         here["road_amplitude"] = float(np.abs(road.reference.u).max())
         engine_checks = {k: v for k, v in checks[task.engine].items() if k != "message"}

@@ -17,7 +17,7 @@ import pyarrow as pa
 
 from harness.check.compare import Verdict
 from harness.check.tolerances import response_tolerance
-from harness.sweep.compute import Outcome
+from harness.sweep.compute import DIVERGENCE_ERROR, Outcome
 from harness.sweep.plan import SweepSpec
 from harness.sweep.store import ResultStore
 
@@ -71,6 +71,12 @@ class AccuracyMap:
 
     def count(self, verdict: Verdict) -> int:
         return sum(v == verdict.value for v in self.verdict)
+
+    @property
+    def first_failure(self) -> float:
+        """The smallest omega_max dt [-] of a row that did not pass (NaN if all passed)."""
+        bad = np.array([v != Verdict.PASS.value for v in self.verdict], dtype=bool)
+        return float(self.omega_dt[bad].min()) if bad.any() else math.nan
 
 
 @dataclasses.dataclass(frozen=True)
@@ -192,19 +198,23 @@ def _markdown(spec: SweepSpec, a: Analysis, pngs: dict[tuple[str, str], str],
              "Engine matrices against the assembler, worst relative error: "
              + ", ".join(f"{e} {v:.2e}" for e, v in a.matrix_worst.items()) + ".", "",
              "## Accuracy and stability per engine and integrator", "",
-             "| engine | integrator | rows | pass | fail | error | stable up to omega_max dt | "
-             "diverged from | boundary |", "|---|---|---|---|---|---|---|---|---|"]
+             "| engine | integrator | rows | pass | fail | error | first not passing at "
+             "omega_max dt | stable up to | diverged from | stability boundary |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for m in a.maps:
         s = m.stability
         boundary = ("none found" if not s.diverged else
                     "sharp" if s.sharp else "overlaps (depends on the vehicle)")
         lines.append(f"| {m.engine} | {m.integrator} | {len(m.verdict)} | "
                      f"{m.count(Verdict.PASS)} | {m.count(Verdict.FAIL)} | "
-                     f"{m.count(Verdict.ERROR)} | {_g(s.stable_max)} | {_g(s.diverged_min)} | "
-                     f"{boundary} |")
+                     f"{m.count(Verdict.ERROR)} | {_g(m.first_failure)} | {_g(s.stable_max)} | "
+                     f"{_g(s.diverged_min)} | {boundary} |")
     lines += ["", "Each map plots the peak-normalised response error against omega_max dt "
               "(highest natural frequency times the step), coloured by verdict, with the "
-              "tolerance `response_tolerance` gives at that omega_max dt.", ""]
+              "tolerance `response_tolerance` gives at that omega_max dt. Its bound "
+              "(omega_max dt)^p exceeds 1 once omega_max dt does: a pass there only says the "
+              "response stayed bounded. Rows whose error exceeds "
+              f"{DIVERGENCE_ERROR:g} (or is not finite) count as diverged.", ""]
     for m in a.maps:
         lines += [f"![{m.engine} {m.integrator}]({pngs[(m.engine, m.integrator)]})", ""]
     lines += ["## The worst rows", "",
