@@ -14,6 +14,7 @@ import contextlib
 import dataclasses
 import logging
 import os
+import secrets
 import signal
 import sys
 import time
@@ -151,14 +152,23 @@ class _Collector:
             self.flush()
 
     def flush(self) -> None:
-        self.written += self.store.append(self.buffer)
-        self.buffer, self.last = [], time.monotonic()
+        rows, self.buffer = self.buffer, []
+        try:
+            self.written += self.store.append(rows)
+        except BaseException:  # an interrupt mid-write: the part was not renamed into place
+            self.buffer = rows + self.buffer
+            raise
+        self.last = time.monotonic()
 
 
 def _rows_of(future, case: Case) -> list[Row]:
+    """The case's rows, or failed rows saying why Dask could not deliver them."""
     if future.status == "finished":
         return future.result()
-    exc = future.exception()
+    try:
+        exc = future.exception()
+    except Exception as cause:  # noqa: BLE001 - cancelled by the scheduler, say
+        exc = cause
     return failed_rows(case, f"dask: {type(exc).__name__}: {exc}".splitlines()[0])
 
 
@@ -217,10 +227,11 @@ def run_sweep(spec: SweepSpec, *, out: str | Path, resume: bool = False,
         return SweepRun(Path(out), total, len(done), 0, 0, 0, 0.0, 0, False)
     with contextlib.ExitStack() as stack:
         active = client or stack.enter_context(connect(scheduler, workers))
-        n_workers = len(active.scheduler_info(n_workers=-1)["workers"])
+        n_workers = len(active.nthreads())
         bar = stack.enter_context(_bar(total, len(done), progress))
+        token = secrets.token_hex(4)  # a run's own Dask keys: a stopped run's may linger
         futures = active.map(run_case, pending, base=model, pure=False,
-                             key=[f"case-{c.case_id}" for c in pending])
+                             key=[f"case-{c.case_id}-{token}" for c in pending])
         by_key = {f.key: c for f, c in zip(futures, pending, strict=True)}
         try:
             for future in as_completed(futures):
