@@ -71,12 +71,14 @@ def _matrices_text(mat: Matrices) -> str:
     with np.printoptions(linewidth=120, precision=6, suppress=False):
         for name in MATRIX_NAMES:
             lines += [f"{name} =", str(mat.matrix(name))]
+        if mat.loads:
+            lines += [f"loads: {' '.join(mat.loads)}", "F =", str(mat.F)]
     return "\n".join(lines)
 
 
 def _cmd_matrices(args: argparse.Namespace) -> int:
-    from harness.equations.classical import Method
-    from harness.sources import Source, matrices_of, symbolic_text
+    from harness.equations.classical import Method, derive
+    from harness.sources import Source, matrices_of
 
     model = model_from_args(args)
     source = Source.parse(args.source)
@@ -84,17 +86,23 @@ def _cmd_matrices(args: argparse.Namespace) -> int:
     if args.symbolic or fmt is Format.LATEX:
         if source not in (Source.DEFORMATION, Source.NEWTON, Source.LAGRANGE):
             raise BadInput(f"--symbolic: source {source.value} has no closed form")
-        closed = symbolic_text(model, Method(source.value))
+        loads = [ld.name for ld in model.loads]
+        names = (*MATRIX_NAMES, "F") if loads else MATRIX_NAMES
+        derived = derive(model, Method(source.value))
+        closed = {name: derived.matrix(name) for name in names}
         if fmt is Format.LATEX:
-            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {sympy.latex(closed[name])}" for name in names)
+                  + (f"\nloads = {', '.join(loads)}" if loads else ""))
         elif fmt is Format.JSON:
             print(json.dumps({"source": source.value, "coordinates": list(model.coordinate_names),
                               "inputs": list(model.input_names),
+                              **({"loads": loads} if loads else {}),
                               "matrices": {k: [[str(e) for e in closed[k].row(i)]
                                                for i in range(closed[k].rows)]
-                                           for k in MATRIX_NAMES}}, indent=1))
+                                           for k in names}}, indent=1))
         else:
-            print("\n".join(f"{name} = {closed[name]}" for name in MATRIX_NAMES))
+            print("\n".join(f"{name} = {closed[name]}" for name in names)
+                  + (f"\nloads: {' '.join(loads)}" if loads else ""))
         return 0
     mat = matrices_of(source, model)
     print(json.dumps(mat.to_json(), indent=1) if fmt is Format.JSON else _matrices_text(mat))
@@ -244,6 +252,24 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- export -------------------------------------------------------------------------------
+def _cmd_export(args: argparse.Namespace) -> int:
+    if args.engine != "mujoco":
+        raise BadInput(f"--engine {args.engine}: only mujoco has a model file to export (MJCF)")
+    from harness.engines.mujoco import export_xml
+
+    text = export_xml(model_from_args(args))
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        try:
+            with open(args.out, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise BadInput(f"--out {args.out}: cannot write it ({exc.strerror})") from None
+    return 0
+
+
 # -- the nightly job ----------------------------------------------------------------------
 def _config(args: argparse.Namespace, **extra):
     from harness.nightly.pipeline import RunConfig
@@ -274,6 +300,32 @@ def _cmd_record(args: argparse.Namespace) -> int:
     config = _config(args, scenarios=(args.scenario,), convergence=False)
     return record_one(config, out=args.out)
 
+
+def _cmd_screenshot(args: argparse.Namespace) -> int:
+    from harness.nightly.record.screenshot import screenshot
+
+    try:
+        shots = screenshot(args.file, args.out, time_s=args.time, only=args.tab)
+    except RuntimeError as exc:
+        print(f"crosscheck: screenshot failed: {exc} (see {args.out}/viewer.log)",
+              file=sys.stderr)
+        return 1
+    for shot in shots:
+        print(f"{shot.path}: {shot.tab}")
+    return 0
+
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    if args.seeds < 0:
+        raise BadInput(f"--seeds {args.seeds}: must be 0 or more")
+    config = SensitivityConfig(engines=tuple(args.engines or SensitivityConfig.engines),
+                               faults=tuple(args.faults or ()),
+                               seeds=tuple(range(1, args.seeds + 1)),
+                               bisection=not args.no_bisection)
+    report = run(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(json.dumps(report.to_json(), indent=2) if args.format == "json" else report.table())
+    return 0 if report.targets.met else 1
 
 # -- population sweeps -------------------------------------------------------------------
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -361,6 +413,12 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=_cmd_bench)
 
+    p = sub.add_parser("export", help="write an engine's model of a vehicle (MJCF for mujoco)")
+    p.add_argument("--engine", default="mujoco", help="the engine (mujoco)")
+    p.add_argument("--out", default=None, help="the file to write (default: stdout)")
+    _model_options(p)
+    p.set_defaults(func=_cmd_export)
+
     p = sub.add_parser("run", help="the nightly cross-check: report, recordings, history")
     p.add_argument("--out", default=None, help="report folder (default reports/<run-id>)")
     p.add_argument("--engines", nargs="+", default=None, help="mujoco exudyn (default: both)")
@@ -378,6 +436,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engines", nargs="+", default=None)
     _model_options(p)
     p.set_defaults(func=_cmd_record)
+
+    p = sub.add_parser("screenshot", help="one PNG per tab of a recording, in rerun's viewer")
+    p.add_argument("file", help="the .rrd file")
+    p.add_argument("--out", default="screenshots", help="folder for the PNGs")
+    p.add_argument("--time", type=float, default=None, help="time cursor [s] (default: end)")
+    p.add_argument("--tab", action="append", default=None, metavar="NAME",
+                   help="only tabs whose name contains NAME (repeatable)")
+    p.set_defaults(func=_cmd_screenshot)
+
+    p = sub.add_parser("sensitivity", help="fault catalogue: what each check detects, from what "
+                       "size (exit 1 if a detection target is missed)")
+    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn")
+    p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
+    p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=_cmd_sensitivity)
 
     p = sub.add_parser("sweep", help="a population sweep on Dask: where the engines disagree")
     _sweep_options(p)

@@ -12,7 +12,7 @@ from harness.check.convergence import study
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import load_vehicle
+from harness.model.description import load_vehicle, vehicle_names
 from harness.sources import ENGINES, Source, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their
@@ -20,18 +20,8 @@ from harness.sources import ENGINES, Source, respond
 ENGINE_PAIR_FACTOR = 1.0
 
 
-def _available():
-    out = []
-    for engine in ENGINES:
-        try:
-            __import__(f"harness.engines.{engine.value}")
-            out.append(engine)
-        except ImportError:
-            pass
-    return out
-
-
-ENGINES_HERE = _available()
+#: Every engine: a missing engine is a failure of the tests, never a skip.
+ENGINES_HERE = ENGINES
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +32,7 @@ def vehicle():
     return model, mat, omega
 
 
+@pytest.mark.crosscheck
 @pytest.mark.parametrize("name", scenario_names())
 def test_crosscheck_scenario_on_every_engine(vehicle, name):
     model, mat, omega = vehicle
@@ -57,18 +48,35 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
         assert result.verdict is Verdict.PASS, (engine, result.worst, tol)
         np.testing.assert_array_equal(resp.t, ref.t)
         responses[engine], tolerances[engine] = resp, tol.value
-    if len(responses) == 2:
-        (a, ra), (b, rb) = responses.items()
-        pair = compare_responses(name, rb, ra, None).worst
-        bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
-        assert pair <= bound, (pair, bound)
+    assert len(responses) == 2
+    (a, ra), (b, rb) = responses.items()
+    pair = compare_responses(name, rb, ra, None).worst
+    bound = ENGINE_PAIR_FACTOR * (tolerances[a] + tolerances[b])
+    assert pair <= bound, (pair, bound)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("vehicle_name", vehicle_names())
+def test_crosscheck_every_vehicle_responds_like_the_assembler(vehicle_name):
+    """Each shipped vehicle over a bump (its wheels delayed by their spacing) in both engines."""
+    model = load_vehicle(vehicle_name)
+    mat = assemble(model)
+    omega = 2 * np.pi * max(m.frequency_hz for m in modes(mat).modes)
+    scenario = get_scenario("bump-10")
+    exc = scenario.excitation(model)
+    ref = exact_response(mat, exc, t_end=scenario.duration, dt=scenario.dt, substeps=8)
+    for engine in ENGINES:
+        resp = respond(engine, model, exc, t_end=scenario.duration, dt=scenario.dt)
+        tol = response_tolerance(engine.value, resp.integrator, scenario.dt,
+                                 scenario.smoothness, omega)
+        result = compare_responses(scenario.name, resp, ref, tol)
+        assert result.verdict is Verdict.PASS, (vehicle_name, engine, result.worst, tol)
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 @pytest.mark.parametrize(("source", "integrator"), list(EXPECTED_ORDERS))
 def test_crosscheck_convergence_order(source, integrator):
-    if Source(source) not in ENGINES_HERE:
-        pytest.skip(f"{source} not installed")
     model = load_vehicle()
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     result = study(model, scenario.excitation(model), scenario=scenario.name,
@@ -78,10 +86,9 @@ def test_crosscheck_convergence_order(source, integrator):
 
 
 @pytest.mark.slow
+@pytest.mark.crosscheck
 def test_crosscheck_half_sine_lowers_the_order():
     """u' jumps at the half-sine's ends: the input, not the engine, limits the order."""
-    if Source.EXUDYN not in ENGINES_HERE:
-        pytest.skip("exudyn not installed")
     model = load_vehicle()
     rough, smooth = get_scenario("bump-10"), get_scenario(CONVERGENCE_SCENARIO)
     ladder = (4e-3, 2e-3, 1e-3)
@@ -89,11 +96,10 @@ def test_crosscheck_half_sine_lowers_the_order():
                     integrator="generalized-alpha", t_end=s.duration, ladder=ladder).order
               for s in (rough, smooth)]
     assert orders[1] > 1.9
-    if Source.MUJOCO in ENGINES_HERE:
-        rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
-                     integrator="rk4", t_end=s.duration, ladder=ladder).order
-               for s in (rough, smooth)]
-        assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
+    rk4 = [study(model, s.excitation(model), scenario=s.name, source=Source.MUJOCO,
+                 integrator="rk4", t_end=s.duration, ladder=ladder).order
+           for s in (rough, smooth)]
+    assert rk4[0] < 2.0 < 3.5 < rk4[1], rk4
 
 
 def test_response_csv_columns(capsys):

@@ -124,7 +124,7 @@ def response_tolerance(source: str, integrator: str, dt: float, smoothness,
     source, integrator : str
     dt : float
         The engine's step [s].
-    smoothness : harness.inputs.roads.Smoothness
+    smoothness : harness.inputs.profiles.Smoothness
         Of the road input (only recorded: the orders above are those measured on the roughest
         shipped inputs).
     omega_max : float
