@@ -14,11 +14,11 @@ from harness.check.detection import (
     control,
     evaluate,
     prepare,
-    resolve_engine,
     threshold,
 )
 from harness.check.faults import SIZE_RANGE, Fault, FaultKind, FaultyEngine, catalogue, find_fault
 from harness.cli import main
+from harness.engines import engine
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
 from harness.model.description import load_vehicle
@@ -32,7 +32,7 @@ SCENARIOS = ("bump-10", "cleat-10")
 def study(request):
     """The true reference for one engine (a missing engine fails here, it is never skipped)."""
     model = load_vehicle("half_car")
-    return prepare(resolve_engine(request.param), model,
+    return prepare(engine(request.param), model,
                    tuple(get_scenario(n) for n in SCENARIOS))
 
 
@@ -108,8 +108,9 @@ def test_matrix_check_fails_on_fault(study, name, size):
 
 
 @pytest.mark.crosscheck
-@pytest.mark.xfail(strict=True, reason="the adapters build from parameter values only and "
-                   "ignore a moved point (issue 11 item 3); strict: passes once they do not")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="the adapters build from parameter values only and ignore a moved "
+                   "point (issue 11 item 3); strict: passes once they do not")
 def test_matrix_check_fails_on_moved_point(study):
     assert _verdict(study, "point-body_front", "matrices", 1e-3) is Verdict.FAIL
 
@@ -132,7 +133,8 @@ def test_response_check_fails_on_fault(study, name, size, scenario):
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="c3 x 1.001 moves the response by ~5e-3 and the RK4 and "
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="c3 x 1.001 moves the response by ~5e-3 and the RK4 and "
                    "generalized-alpha tolerances on main are 5.6e-3 (issue 11 item 2)")
 def test_response_check_fails_on_tenth_of_percent(study):
     verdicts = [_verdict(study, "c3", f"response {s}", 1e-3) for s in SCENARIOS]
@@ -150,7 +152,7 @@ def test_order_check_fails_on_fault(study, name):
 @pytest.mark.crosscheck
 @pytest.mark.slow
 def test_mujoco_order_check_fails_on_another_integrator():
-    study = prepare(resolve_engine("mujoco"), load_vehicle("half_car"), ())
+    study = prepare(engine("mujoco"), load_vehicle("half_car"), ())
     assert _verdict(study, "integrator", "order rk4") is Verdict.FAIL
 
 

@@ -29,7 +29,7 @@ from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenari
 from harness.model.description import Model
 
 __all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Study", "Threshold", "bisect",
-           "Road", "control", "evaluate", "prepare", "resolve_engine", "threshold"]
+           "Road", "control", "evaluate", "prepare", "threshold"]
 
 #: Halvings of log(size) after the bracket: 8 decades / 2^4 leaves a bracket of a factor 3.2.
 BISECTION_STEPS = 4
@@ -308,38 +308,3 @@ def timed(action: Callable[[], object]) -> tuple[object, float]:
     value = action()
     return value, time.perf_counter() - start
 
-
-class _ModuleEngine:
-    """Transitional: an engine module of the flat layout seen through the Engine protocol.
-
-    Used only while ``harness.engines.<name>`` has no ``ENGINE`` object yet (issue 10 step 2).
-    """
-
-    DEFAULTS = {"mujoco": "rk4", "exudyn": "generalized-alpha"}
-
-    def __init__(self, module) -> None:
-        self.module = module
-        self.name = module.SOURCE
-        self.Integrator = module.Integrator
-        self.default_integrator = module.Integrator(self.DEFAULTS[self.name])
-
-    def build(self, model):
-        return self.module.build(model)
-
-    def matrices(self, model):
-        return self.module.matrices(model)
-
-    def simulate(self, model, excitation, *, t_end, dt, integrator=None):
-        return self.module.simulate(model, excitation, t_end=t_end, dt=dt,
-                                    integrator=integrator or self.default_integrator)
-
-
-def resolve_engine(name: str):
-    """The registered engine ``name`` (``harness.engines.engine``)."""
-    import importlib
-
-    from harness.engines import engine
-    try:
-        return engine(name)
-    except AttributeError:
-        return _ModuleEngine(importlib.import_module(f"harness.engines.{name}"))

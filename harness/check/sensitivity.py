@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from harness.check import detection
 from harness.check.detection import CheckResult, Study, Threshold
 from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.description import DEFAULT_VEHICLE, load_vehicle
@@ -273,7 +274,7 @@ def run(config: SensitivityConfig = SensitivityConfig(), *,
     model = load_vehicle(config.vehicle)
     faults = _faults(config, model)
     scenarios = _scenarios(config)
-    engines = tuple(detection.resolve_engine(name) for name in config.engines)
+    engines = tuple(engine_named(name) for name in config.engines)
     if not engines:
         raise BadInput("--engines: give at least one engine")
 
