@@ -187,8 +187,8 @@ class SensitivityReport:
                       "|---" * (len(heads) + 2) + "|"]
             for o in (o for o in self.outcomes if o.engine == engine):
                 cells = [_cell(o, c) for c in checks]
-                lines.append(f"| {o.fault.name} | {o.fault.size:g} {o.fault.unit} | "
-                             + " | ".join(cells) + " |")
+                size = f"{o.fault.size:g} {o.fault.unit}" if o.fault.continuous else "-"
+                lines.append(f"| {o.fault.name} | {size} | " + " | ".join(cells) + " |")
             lines.append("")
         lines += [_legend(), "", *self._target_lines(),
                   f"Wall time: {self.seconds:.0f} s."]
