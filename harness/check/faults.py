@@ -28,8 +28,9 @@ exact linear response keep computing the true vehicle. What each kind does:
 ``DAMPER_DROPPED``
     One element's damping parameter set to zero.
 ``INTEGRATOR``
-    The engine integrates with another of its own integrators than the one asked for and
-    labels the response with the one asked for.
+    The engine integrates with another of its own integrators than the one asked for (the
+    first other member of its ``Integrator`` enum: MuJoCo's Euler for RK4, Exudyn's
+    trapezoidal rule for generalized-alpha) and labels the response with the one asked for.
 ``STEP``
     The engine integrates with the step ``dt (1 + size)`` and reports the declared ``dt``.
 
