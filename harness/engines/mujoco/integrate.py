@@ -39,18 +39,19 @@ from __future__ import annotations
 import dataclasses
 import enum
 from collections.abc import Callable
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from harness.analysis.response import Response
-from harness.engines.mujoco.build import Compiled, compiled
-from harness.engines.mujoco.coordinates import CoordinateMap
+from harness.engines import refuse_load_histories
+from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["ROAD_DRIVES", "Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
+__all__ = ["Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
            "simulate"]
 
 SOURCE = "mujoco"
@@ -78,10 +79,6 @@ class Integrator(enum.Enum):
         return parse_enum(cls, value, "--integrator: not a MuJoCo integrator")
 
 
-#: The integrator actuators that drive the road joints of ``INPUTS``, in the same order.
-ROAD_DRIVES = ("road_front_drive", "road_rear_drive")
-
-
 @dataclasses.dataclass(frozen=True)
 class Drives:
     """Addresses of the road drives: ``act`` in ``d.act``, ``ctrl`` in ``d.ctrl``; gains [N]."""
@@ -91,9 +88,11 @@ class Drives:
     gain: np.ndarray
 
     @classmethod
-    def of(cls, m: mujoco.MjModel, cmap: CoordinateMap) -> Drives:
+    def of(cls, engine: Compiled) -> Drives:
+        """The drives of ``engine``'s road joints, in the order of its inputs."""
+        m, cmap = engine.m, engine.cmap
         act, ctrl, gain = [], [], []
-        for name, dof in zip(ROAD_DRIVES, cmap.road_dof, strict=True):
+        for name, dof in zip(engine.drives, cmap.road_dof, strict=True):
             aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
             if aid < 0 or m.actuator_actnum[aid] != 1 or m.actuator_gainprm[aid, 0] == 0.0:
                 raise BadInput(f"mujoco: no integrator actuator {name!r} with a gain")
@@ -140,8 +139,9 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -
     by ctrl * dt / 2 by then): RK4 then integrates the road as the non-autonomous system it is.
     """
     cmap, m, d = engine.cmap, engine.m, engine.d
-    drives = Drives.of(m, cmap)
+    drives = Drives.of(engine)
     half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
+    refuse_load_histories("mujoco", excitation, half.w)
     u, ud, udd = half.u[::2], half.ud[::2], half.udd
     start, mid = udd[::2], np.vstack([udd[1::2], udd[-1:]])
     d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
@@ -189,20 +189,28 @@ class Trajectory:
     qacc: np.ndarray
 
 
-def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
-    """Step through the grid: write the road, forward, record, integrate.
+#: The integrators whose step sees the road's acceleration: RK4 through its stages, discrete
+#: through its implicit solve, which couples the trees. The others (Euler, implicit,
+#: implicitfast) update each tree on its own (their implicit part keeps M's sparsity), so
+#: the road drives, whose position and velocity are written at every step anyway, act on the
+#: road's own acceleration only and are left idle.
+_STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
+
+
+def step_loop(engine: Compiled, road: RoadPlan, advance, *, drives: bool = True) -> Trajectory:
+    """Step through the grid: write the road (and its drives), forward, record, integrate.
 
     Everything per step is a write into a view cached before the loop; no array is allocated.
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
-    drives = Drives.of(m, cmap)
+    addresses = Drives.of(engine)
     nt = len(road.qpos)
     out = Trajectory(np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv)))
     mujoco.mj_resetData(m, d)
     d.qfrc_applied[cmap.road_dof] = road.static
     qpos, qvel, qacc, act, ctrl = d.qpos, d.qvel, d.qacc, d.act, d.ctrl
-    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, drives.act,
-                                           drives.ctrl))
+    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, addresses.act,
+                                           addresses.ctrl))
     road_q, road_v, road_a, road_c = road.qpos, road.qvel, road.act, road.ctrl
     out_q, out_v, out_a = out.qpos, out.qvel, out.qacc
     forward = mujoco.mj_forward
@@ -210,8 +218,9 @@ def step_loop(engine: Compiled, road: RoadPlan, advance) -> Trajectory:
     for k in range(nt):
         qpos[rq] = road_q[k]
         qvel[rv] = road_v[k]
-        act[ra] = road_a[k]
-        ctrl[rc] = road_c[k]
+        if drives:
+            act[ra] = road_a[k]
+            ctrl[rc] = road_c[k]
         forward(m, d)
         out_q[k] = qpos
         out_v[k] = qvel
@@ -226,7 +235,8 @@ def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int
     engine.m.opt.timestep = dt
     engine.m.opt.integrator = integrator.mjt
     road = road_plan(engine, excitation, steps, dt)
-    raw = step_loop(engine, road, _advance(integrator))
+    raw = step_loop(engine, road, _advance(integrator),
+                    drives=integrator in _STAGED)
     cmap = engine.cmap
     return Response(source=SOURCE, coordinates=model.coordinate_names,
                     inputs=model.input_names, t=np.arange(steps + 1) * dt,
@@ -235,7 +245,8 @@ def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int
 
 
 def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
-             integrator: Integrator | str = Integrator.RK4) -> Response:
+             integrator: Integrator | str = Integrator.RK4,
+             mjcf: str | Path | None = None) -> Response:
     """The MuJoCo vehicle's response to a prescribed road, from rest at the equilibrium.
 
     The excitation is evaluated once, on the grid and at the half steps (RK4's stage times).
@@ -249,7 +260,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     Parameters
     ----------
     model : Model
-        The half car [SI].
+        The vehicle [SI].
     excitation : Excitation
         The road inputs u1, u2 [m] with their rates [m/s] and accelerations [m/s^2].
     t_end : float
@@ -259,6 +270,8 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     integrator : Integrator or str
         ``euler``, ``rk4``, ``implicit``, ``implicitfast`` or ``discrete`` (see the module
         docstring for what each does with the tendon damping).
+    mjcf : str or Path, optional
+        The hand-written anchor MJCF instead of the model generated from the description.
 
     Returns
     -------
@@ -278,6 +291,6 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     if tuple(excitation.inputs) != model.input_names:
         raise BadInput(f"mujoco: the excitation drives {excitation.inputs}, the vehicle has "
                        f"inputs {model.input_names}")
-    return integrate(compiled(model), model, excitation, steps, float(dt), integrator)
+    return integrate(compiled(model, mjcf=mjcf), model, excitation, steps, float(dt), integrator)
 
 
