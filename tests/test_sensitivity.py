@@ -108,11 +108,13 @@ def test_matrix_check_fails_on_fault(study, name, size):
 
 
 @pytest.mark.crosscheck
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="the adapters build from parameter values only and ignore a moved "
-                   "point (issue 11 item 3); strict: passes once they do not")
-def test_matrix_check_fails_on_moved_point(study):
-    assert _verdict(study, "point-body_front", "matrices", 1e-3) is Verdict.FAIL
+def test_moved_point_is_refused_never_modelled_wrongly(study):
+    """A body attachment point moved alone makes its element slanted: the engine refuses."""
+    faulty = FaultyEngine(study.engine, _fault(study, "point-body_front", 1e-3))
+    with pytest.raises(BadInput) as info:
+        faulty.matrices(study.model)
+    assert "\n" not in str(info.value) and "suspension_front" in str(info.value)
+    assert evaluate(study, faulty, "matrices").verdict is Verdict.ERROR
 
 
 RESPONSE_CONTROLS = [

@@ -10,8 +10,9 @@ exact linear response keep computing the true vehicle. What each kind does:
 ``POINT``
     One attachment point on a rigid body moved by ``size`` metres along x (its offset
     expression becomes ``(x) + size``). Points on point masses are left out: a point mass only
-    heaves, so where on it an element attaches does not enter a vertical model. An engine that
-    builds from parameter values only ignores this fault, which the study then shows.
+    heaves, so where on it an element attaches does not enter a vertical model. The engines
+    judge a model by its geometry and refuse the slanted element this makes (one-line
+    BadInput): the study reports that as the check's ERROR, a fault never modelled wrongly.
 ``SIGN``
     One coordinate's sign flipped in the wrapper's output (matrices ``P A P``, ``P G``; the
     response's column): a wrong sign in an adapter's coordinate map.
