@@ -201,7 +201,8 @@ class SensitivityReport:
             return f"- {what}: " + ("met" if not misses else "missed by " + ", ".join(misses))
 
         out = [line("every fault caught by at least one check", t.uncaught)]
-        if self.config.bisection:
+        params = sum(o.fault.kind is FaultKind.PARAMETER for o in self.outcomes)
+        if self.config.bisection and params:
             out += [line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
                          t.matrices_above_target),
                     line(f"every parameter caught at {RESPONSE_TARGET:g} by a response check "
