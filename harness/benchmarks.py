@@ -12,6 +12,7 @@ from harness.analysis.response import Response
 from harness.bench import Benchmark
 from harness.check.compare import compare_responses
 from harness.equations.deformation import assemble
+from harness.equations.scaling import assemble_benchmark
 from harness.errors import BadInput
 from harness.model.description import load_vehicle
 from harness.sources import Source, engine_module
@@ -82,6 +83,7 @@ BENCHMARKS = {
     "mujoco-step": _engine(Source.MUJOCO),
     "exudyn-step": _engine(Source.EXUDYN),
     "linear-response": linear_response_benchmark,
+    "assemble": assemble_benchmark,
 }
 
 

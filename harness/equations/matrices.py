@@ -117,7 +117,8 @@ class SymbolicMatrices:
         return getattr(self, name)
 
 
-def singular_inertia(coordinates: tuple[str, ...], inertia: np.ndarray) -> str | None:
+def singular_inertia(coordinates: tuple[str, ...], inertia: np.ndarray, *,
+                     blocks: list[list[int]] | None = None) -> str | None:
     """What is wrong with an inertia matrix near singular (None if it is not).
 
     Parameters
@@ -126,11 +127,18 @@ def singular_inertia(coordinates: tuple[str, ...], inertia: np.ndarray) -> str |
         Row names.
     inertia : ndarray, shape (n, n)
         M [kg, kg m, kg m^2], symmetric.
+    blocks : list of list of int, optional
+        Index sets of M's diagonal blocks, when M is known to be block diagonal (one per body):
+        the eigenvalues are then the blocks', found in O(n).
     """
-    eigenvalues, vectors = np.linalg.eigh(inertia)
-    if eigenvalues[0] > SINGULAR_INERTIA_RTOL * eigenvalues[-1]:
+    found = []  # (eigenvalue, coordinate index of its eigenvector's largest entry)
+    for index in blocks or [list(range(len(coordinates)))]:
+        values, vectors = np.linalg.eigh(inertia[np.ix_(index, index)])
+        found += [(v, index[int(np.argmax(np.abs(vectors[:, i])))]) for i, v in enumerate(values)]
+    smallest, culprit = min(found)
+    largest = max(v for v, _ in found)
+    if smallest > SINGULAR_INERTIA_RTOL * largest:
         return None
-    culprit = coordinates[int(np.argmax(np.abs(vectors[:, 0])))]
     return (f"the inertia matrix M is singular to working precision (smallest eigenvalue "
-            f"{eigenvalues[0]:.3g}, largest {eigenvalues[-1]:.3g}, ratio below "
-            f"{SINGULAR_INERTIA_RTOL:g}): the mass or inertia of {culprit} is out of scale")
+            f"{smallest:.3g}, largest {largest:.3g}, ratio below {SINGULAR_INERTIA_RTOL:g}): "
+            f"the mass or inertia of {coordinates[culprit]} is out of scale")
