@@ -16,13 +16,13 @@ import time
 
 import numpy as np
 
-from harness.bench import Benchmark
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.zoo import chain_model
 from harness.testing import relative_error
 
-__all__ = ["ASSEMBLE_TARGET_RATIO", "CHAIN_SIZES", "ChainCost", "assemble_benchmark"]
+__all__ = ["ASSEMBLE_TARGET_RATIO", "CHAIN_SIZES", "AssemblyScaling", "ChainCost",
+           "assembly_scaling", "chain_cost", "growth_exponent", "incidence_matrices"]
 
 #: Chain sizes measured (issue 16).
 CHAIN_SIZES = (64, 256, 1024)
@@ -106,14 +106,32 @@ def growth_exponent(sizes, seconds) -> float:
     return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0])
 
 
-def assemble_benchmark() -> Benchmark:
+@dataclasses.dataclass(frozen=True)
+class AssemblyScaling:
+    """The chain costs at every size and how they grow.
+
+    Parameters
+    ----------
+    costs : tuple of ChainCost
+        One per size, in ``CHAIN_SIZES`` order.
+    exponent, baseline_exponent : float
+        Growth ``seconds ~ n^exponent`` of the assembler and of the baseline [-].
+    """
+
+    costs: tuple[ChainCost, ...]
+    exponent: float
+    baseline_exponent: float
+
+    def describe(self) -> str:
+        """One line: each size's times and ratio, and both growth exponents."""
+        table = "; ".join(f"n={c.n}: {c.seconds:.3g} s vs {c.baseline_seconds:.3g} s "
+                          f"(ratio {c.ratio:.2f})" for c in self.costs)
+        return (f"chain against numpy S = A^T diag(c) A (products only); {table}; growth "
+                f"n^{self.exponent:.2f} (baseline n^{self.baseline_exponent:.2f})")
+
+
+def assembly_scaling(sizes=CHAIN_SIZES) -> AssemblyScaling:
     """``crosscheck bench --only assemble``: chains of 64, 256 and 1024 masses."""
-    costs = [chain_cost(n) for n in CHAIN_SIZES]
-    ours = growth_exponent(CHAIN_SIZES, [c.seconds for c in costs])
-    theirs = growth_exponent(CHAIN_SIZES, [c.baseline_seconds for c in costs])
-    table = "; ".join(f"n={c.n}: {c.seconds:.3g} s vs {c.baseline_seconds:.3g} s "
-                      f"(ratio {c.ratio:.2f})" for c in costs)
-    last = costs[-1]
-    return Benchmark("assemble", last.seconds, last.baseline_seconds, ASSEMBLE_TARGET_RATIO,
-                     f"chain n = 1024 against numpy S = A^T diag(c) A (products only); "
-                     f"{table}; growth n^{ours:.2f} (baseline n^{theirs:.2f})")
+    costs = tuple(chain_cost(n) for n in sizes)
+    return AssemblyScaling(costs, growth_exponent(sizes, [c.seconds for c in costs]),
+                           growth_exponent(sizes, [c.baseline_seconds for c in costs]))

@@ -129,7 +129,7 @@ def write_report(result: RunResult, out: Path, history: Path,
     previous = read_history(history)
     last = previous[-1]["metrics"] if previous else None
     drifted = drift(key_metrics(result), last)
-    made = plots.write_plots(result, out, previous)
+    made = plots.write_plots(result, out, previous, metrics=key_metrics(result), drifted=drifted)
     summary = summary_json(result, drifted, recordings, made)
     write_atomic(out / "summary.json", json.dumps(summary, indent=1))
     write_atomic(out / "summary.md", summary_markdown(result, drifted, made, recordings))
