@@ -7,10 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from harness.analysis.linear import undamped_frequencies_hz
+from harness.check.compare import Tolerance
 from harness.equations.classical import Method, compare_methods, derive
 from harness.equations.deformation import assemble, assemble_symbolic
 from harness.equations.matrices import MATRIX_NAMES
+from harness.errors import BadInput
 from harness.model.zoo import chain_model, load_vehicle
+from harness.testing import assert_close
 
 #: Numeric backend vs closed form evaluated in float64: both round each product once or twice,
 #: so they agree to a few ulps of the largest entry.
@@ -100,3 +103,41 @@ def test_loads_enter_f():
 def test_methods_on_chain_with_no_damping(method):
     closed = derive(chain_model(2, damping=False), method)
     assert closed.K.is_zero_matrix and closed.G.is_zero_matrix
+
+
+def test_a_unit_state_visits_only_the_attached_elements():
+    from harness.equations.deformation import UnitState, _Kinematics
+
+    model = chain_model(10)
+    kin = _Kinematics(model, model.values)
+    assert kin.elements_moved_by(UnitState(q={5: -1})) == [5, 6]  # e6 below, e7 above mass6
+    assert kin.elements_moved_by(UnitState(u={0: 1})) == [0]
+    assert kin.elements_moved_by(UnitState(qdd={5: -1})) == []
+
+
+def test_near_singular_stiffness_is_refused_though_cholesky_succeeds():
+    # c2 = 1e-13 c1: S is positive definite, its eigenvalue ratio about c2 / c1 < 1e-12
+    model = chain_model(2, damping=False)
+    c1 = model.values["c1"]
+    with pytest.raises(BadInput, match="singular"):
+        assemble(model.with_values({"c2": 1e-13 * c1}))
+    assert assemble(model.with_values({"c2": 1e-10 * c1})).S[1, 1] > 0
+
+
+def test_the_scaling_baseline_gives_the_same_matrices():
+    from harness.equations import scaling
+
+    cost = scaling.chain_cost(8, repeat=1)
+    assert cost.n == 8 and cost.seconds > 0 and cost.baseline_seconds > 0
+    assert_close("exponent of n^2", scaling.growth_exponent([1, 2, 4], [1.0, 4.0, 16.0]), 2.0,
+                 Tolerance("FIT_RTOL", 1e-12, "a least-squares line through exact points"))
+
+
+def test_the_scaling_check_fails_on_a_wrong_baseline(monkeypatch):
+    from harness.equations import scaling
+
+    right = scaling.incidence_matrices
+    monkeypatch.setattr(scaling, "incidence_matrices",
+                        lambda arrays: {**right(arrays), "S": 2 * right(arrays)["S"]})
+    with pytest.raises(AssertionError, match="S of the baseline differs"):
+        scaling.chain_cost(8, repeat=1)
