@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from harness.analysis.benchmark import RESPONSE_TARGET_RATIO, describe, response_costs
 from harness.analysis.linear import exact_response, state_space
 from harness.analysis.response import Response
 from harness.check.compare import compare_responses
@@ -261,12 +262,19 @@ def _assemble() -> Benchmark:
                      f"ratio at n = {last.n}; {scaling.describe()}")
 
 
+def _linear_modal() -> Benchmark:
+    half, chain = response_costs()
+    return Benchmark("linear-modal", half.exact, min(half.lsim, half.ivp), RESPONSE_TARGET_RATIO,
+                     f"against the faster of lsim and solve_ivp; {describe(half, chain)}")
+
+
 BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step": mujoco_step_benchmark,
     "exudyn-step": exudyn_step_benchmark,
     "linear-response": linear_response_benchmark,
     "sweep": _sweep,
     "assemble": _assemble,
+    "linear-modal": _linear_modal,
 }
 
 

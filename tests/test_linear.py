@@ -5,14 +5,17 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from harness.analysis.linear import (
+    Transition,
     exact_response,
     frequency_response,
     modes,
     state_space,
     undamped_frequencies_hz,
 )
+from harness.check.compare import Tolerance
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation, InputSample
+from harness.testing import assert_close
 
 #: FOH-exact vs an adaptive RK45 at rtol 1e-10: the reference's own error plus the hold error
 #: (dt/substeps)^2 * |u''| / 8 with h = 1.25e-4 s on a 2 Hz sine (~1e-7 of the peak).
@@ -82,3 +85,21 @@ def test_foh_exact_agrees_with_adaptive(half_car, substeps):
     # the equation of motion holds at every sample
     lhs = resp.qdd @ mat.M.T + resp.qd @ mat.K.T + resp.q @ mat.S.T
     np.testing.assert_allclose(lhs, resp.ud @ mat.G.T + resp.u @ mat.H.T, atol=1e-9)
+
+
+#: The modal recursion against the plain state loop: the same exact discretisation, round-off
+#: cond(V) * eps * steps at most (cond about 1e2 for the zoo, 2000 steps).
+MODAL_VS_LOOP = Tolerance("MODAL_VS_LOOP_RTOL", 1e-10,
+                          "one exact recursion two ways; round-off cond(V) eps per step")
+
+
+def test_modal_recursion_equals_the_state_loop(any_model):
+    mat = assemble(any_model)
+    exc = _sine(mat.inputs)
+    transition = Transition.first_order_hold(state_space(mat), 1e-3)
+    sample = exc(np.arange(2001) * 1e-3)
+    w = np.hstack([sample.u, sample.ud])
+    x0 = np.zeros(2 * len(mat.coordinates))
+    modal = transition.run(x0, w)
+    loop = transition._run_loop(x0, w[:-1] @ transition.Gamma0.T + w[1:] @ transition.Gamma1.T)
+    assert_close(f"states of {any_model.name}", modal, loop, MODAL_VS_LOOP)

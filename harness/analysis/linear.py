@@ -31,8 +31,8 @@ __all__ = [
 ]
 
 
-#: Largest condition number of Phi's eigenvector basis for the modal recursion: its round-off
-#: is cond * eps (1e-8 at most), far below any integrator error it is compared with.
+#: Largest (1-norm) condition number of Phi's eigenvector basis for the modal recursion: its
+#: round-off is cond * eps (1e-8 at most), far below any integrator error it is compared with.
 MODAL_RECURSION_MAX_COND = 1e8
 
 
@@ -204,25 +204,36 @@ class Transition:
     def run(self, x0: np.ndarray, w: np.ndarray) -> np.ndarray:
         """States at every sample, shape (nt, nx), for inputs ``w`` of shape (nt, nw).
 
-        The recursion runs in modal coordinates of ``Phi`` (one first-order filter per
-        eigenvalue, ``scipy.signal.lfilter``) when its eigenvectors are well conditioned,
-        else as a plain loop; both are O(steps) with ``Phi`` prepared once.
+        The recursion runs in modal coordinates of ``Phi`` when its eigenvectors are well
+        conditioned, else as a plain loop; both are O(steps) with ``Phi`` prepared once.
         """
-        drive = w[:-1] @ self.Gamma0.T + w[1:] @ self.Gamma1.T
         lam, vec = np.linalg.eig(self.Phi)
-        if np.linalg.cond(vec) < MODAL_RECURSION_MAX_COND:
-            return self._run_modal(x0, drive, lam, vec)
-        return self._run_loop(x0, drive)
+        try:
+            inverse = np.linalg.inv(vec)
+        except np.linalg.LinAlgError:
+            inverse = None
+        if inverse is not None and _cond_1(vec, inverse) < MODAL_RECURSION_MAX_COND:
+            return self._run_modal(x0, w, lam, vec, inverse)
+        return self._run_loop(x0, w[:-1] @ self.Gamma0.T + w[1:] @ self.Gamma1.T)
 
-    def _run_modal(self, x0, drive, lam, vec) -> np.ndarray:
-        z_drive = np.linalg.solve(vec, drive.T)  # (nx, nt-1)
-        z = np.empty((len(lam), drive.shape[0] + 1), complex)
-        z0 = np.linalg.solve(vec, x0.astype(complex))
+    def _run_modal(self, x0, w, lam, vec, inverse) -> np.ndarray:
+        """One first-order recursion per real mode and per conjugate pair (one of the two).
+
+        The inputs and the start are real, so the modal coordinate of a conjugate eigenvalue
+        is the conjugate of its partner's and ``x = sum_real v z + 2 Re sum_upper v z``. The
+        inputs go straight to modal coordinates through ``V^-1 Gamma`` (prepared once): per
+        sample O(nw) per mode, then O(nx) per mode back to the states.
+        """
+        keep = lam.imag >= 0.0  # LAPACK returns real eigenvalues with an exact zero imaginary
+        inverse = inverse[keep]
+        drive = w[:-1] @ (inverse @ self.Gamma0).T + w[1:] @ (inverse @ self.Gamma1).T
+        z0 = inverse @ x0.astype(complex)
+        z = np.empty((int(keep.sum()), len(w)), complex)
         z[:, 0] = z0
-        for i, li in enumerate(lam):
-            out, _ = scipy.signal.lfilter([1.0], [1.0, -li], z_drive[i], zi=[li * z0[i]])
-            z[i, 1:] = out
-        return np.real(vec @ z).T
+        for i, li in enumerate(lam[keep]):
+            z[i, 1:], _ = scipy.signal.lfilter([1.0], [1.0, -li], drive[:, i], zi=[li * z0[i]])
+        back = vec[:, keep] * np.where(lam[keep].imag > 0.0, 2.0, 1.0)
+        return (back.real @ z.real - back.imag @ z.imag).T  # Re(V z) in real products
 
     def _run_loop(self, x0, drive) -> np.ndarray:
         x = np.empty((drive.shape[0] + 1, len(x0)))
@@ -242,6 +253,11 @@ def _load_histories(matrices: Matrices, excitation: Excitation, sample) -> np.nd
         if name in given:
             w[:, j] = given[name]
     return w
+
+
+def _cond_1(matrix: np.ndarray, inverse: np.ndarray) -> float:
+    """The 1-norm condition number from a matrix and its inverse, O(n^2)."""
+    return float(np.abs(matrix).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
 
 
 def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
