@@ -17,9 +17,10 @@ from harness.testing import assert_close
 
 #: Numeric backend vs closed form evaluated in float64: both round each product once or twice,
 #: so they agree to a few ulps of the largest entry.
-BACKEND_RTOL = 1e-12
+BACKEND = Tolerance("BACKEND_RTOL", 1e-12, "each entry rounded once or twice either way")
 #: Closed-form quarter-car frequencies vs a generalised eigenvalue solver: round-off only.
-FREQUENCY_RTOL = 1e-10
+FREQUENCY = Tolerance("FREQUENCY_RTOL", 1e-10, "a closed-form quartic root against LAPACK's "
+                      "generalised eigenvalues: round-off of both")
 
 
 def test_three_methods_identical(any_model):
@@ -63,9 +64,8 @@ def test_numeric_backend_equals_symbolic(name, factors):
     subs = {model.symbols[k]: v for k, v in model.values.items()}
     for name_ in MATRIX_NAMES:
         exact = np.array(closed.matrix(name_).xreplace(subs), dtype=float)
-        scale = np.abs(exact).max()
-        np.testing.assert_allclose(numeric.matrix(name_), exact, rtol=0,
-                                   atol=BACKEND_RTOL * scale, err_msg=name_)
+        assert_close(f"{name_} numeric against closed form", numeric.matrix(name_), exact,
+                     BACKEND)
 
 
 def test_quarter_car_frequencies_match_closed_form():
@@ -77,15 +77,15 @@ def test_quarter_car_frequencies_match_closed_form():
     disc = np.sqrt(b**2 - 4 * mw * mb * cs * ct)
     omega2 = np.array([(b - disc), (b + disc)]) / (2 * mw * mb)
     expected = np.sqrt(omega2) / (2 * np.pi)
-    np.testing.assert_allclose(undamped_frequencies_hz(assemble(model)), expected,
-                               rtol=FREQUENCY_RTOL)
+    assert_close("quarter-car frequencies", undamped_frequencies_hz(assemble(model)), expected,
+                 FREQUENCY)
 
 
 def test_single_mass_frequency():
     model = chain_model(1, damping=False)
     f = undamped_frequencies_hz(assemble(model))
     expected = np.sqrt(model.values["c1"] / model.values["m1"]) / (2 * np.pi)
-    np.testing.assert_allclose(f, [expected], rtol=FREQUENCY_RTOL)
+    assert_close("single-mass frequency", f, [expected], FREQUENCY)
 
 
 def test_compare_methods_reports_every_method():

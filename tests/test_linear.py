@@ -21,7 +21,12 @@ from harness.testing import assert_close
 #: (dt/substeps)^2 * |u''| / 8 with h = 1.25e-4 s on a 2 Hz sine (~1e-7 of the peak).
 FOH_VS_ADAPTIVE_RTOL = 1e-6
 #: Static limit of the frequency response: round-off of one 4x4 solve.
-STATIC_RTOL = 1e-10
+STATIC = Tolerance("STATIC_RTOL", 1e-10, "round-off of one 4x4 solve, relative to the largest")
+#: The modes' eigenvalues against numpy's of the same A: the same LAPACK call, sorted.
+EIGENVALUES = Tolerance("EIGENVALUE_RTOL", 1e-12, "one LAPACK eigenvalue problem both ways")
+#: The equation of motion at every sample: qdd is solved from it, so only that solve's round-off
+#: separates the two sides (relative to the largest force).
+RESIDUAL = Tolerance("EQUATION_OF_MOTION_RTOL", 1e-10, "round-off of one 4x4 solve per sample")
 
 
 def _sine(inputs, amplitude=0.01, hz=2.0, delay=0.1):
@@ -46,7 +51,8 @@ def test_modes_are_the_eigenvalues(half_car):
     eig = np.linalg.eigvals(state_space(mat).A)
     upper = np.sort_complex(eig[eig.imag > 0])
     got = np.sort_complex(np.array([m.eigenvalue for m in table.modes]))
-    np.testing.assert_allclose(got, upper, rtol=1e-12)
+    assert_close("eigenvalues", np.column_stack([got.real, got.imag]),
+                 np.column_stack([upper.real, upper.imag]), EIGENVALUES)
     freqs = [m.frequency_hz for m in table.modes]
     assert freqs == sorted(freqs)
     assert all(0 < m.damping_ratio < 1 for m in table.modes)
@@ -60,8 +66,8 @@ def test_undamped_frequencies_bracket_the_damped(half_car):
 def test_static_frequency_response(half_car):
     mat = assemble(half_car)
     fr = frequency_response(mat, np.array([0.0]))
-    np.testing.assert_allclose(fr.displacement[0].real, np.linalg.solve(mat.S, mat.H),
-                               rtol=STATIC_RTOL, atol=1e-14)
+    assert_close("static frequency response", fr.displacement[0].real,
+                 np.linalg.solve(mat.S, mat.H), STATIC)
 
 
 @pytest.mark.parametrize("substeps", [8])
@@ -84,7 +90,7 @@ def test_foh_exact_agrees_with_adaptive(half_car, substeps):
     assert err.max() < FOH_VS_ADAPTIVE_RTOL, err
     # the equation of motion holds at every sample
     lhs = resp.qdd @ mat.M.T + resp.qd @ mat.K.T + resp.q @ mat.S.T
-    np.testing.assert_allclose(lhs, resp.ud @ mat.G.T + resp.u @ mat.H.T, atol=1e-9)
+    assert_close("equation of motion", lhs, resp.ud @ mat.G.T + resp.u @ mat.H.T, RESIDUAL)
 
 
 #: The modal recursion against the plain state loop: the same exact discretisation, round-off

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
+from harness.check.compare import Tolerance
 from harness.errors import BadInput
 from harness.inputs.iso8608 import N0, IsoClass, IsoRandomRoad
 from harness.inputs.profiles import (
@@ -23,6 +24,7 @@ from harness.inputs.profiles import (
 from harness.inputs.road import FadeIn, excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.zoo import load_vehicle, vehicle_names
+from harness.testing import assert_close
 
 #: Relative finite-difference step, h = eps max(1, |s|): truncation (k h)^2/6 stays below 1e-8
 #: for the sharpest profile here (cleat edges, k ~ 1/edge), rounding eps_mach/eps ~ 1e-10.
@@ -51,7 +53,12 @@ CHECK_BAND = (0.02, 2.5)
 #: Welch sampling: spacing [m] (Nyquist 6.25 cycles/m > n_max), points, segment length.
 WELCH_DS, WELCH_POINTS, WELCH_NPERSEG = 0.08, 1 << 16, 1 << 14
 #: Variance of the synthesised lines against the PSD's integral: rounding only.
-VARIANCE_RTOL = 1e-12
+VARIANCE = Tolerance("VARIANCE_RTOL", 1e-12, "the lines' powers sum to the PSD integral exactly "
+                     "for w = 2; only the rounding of 256 terms")
+#: The wheelbase from the inputs' x against b1 + b2: one float addition each way.
+WHEELBASE = Tolerance("WHEELBASE_RTOL", 1e-15, "one rounding of a difference of two lengths")
+#: u'' = v^2 z'': v * v * z'' in the excitation against v**2 * z'' here, one rounding apart.
+CHAIN_RULE = Tolerance("CHAIN_RULE_RTOL", 1e-15, "v*v and v**2 may round differently once")
 
 PROFILES = {
     "half-sine": HalfSine(0.05, 1.0, 1.0),
@@ -154,7 +161,7 @@ def test_each_wheel_sees_the_lead_wheel_delayed(vehicle: str, name: str) -> None
     lead = int(np.argmin(x))
     if vehicle == "half_car":
         b1, b2 = model.values["b1"], model.values["b2"]
-        np.testing.assert_allclose(x[1] - x[0], b1 + b2)
+        assert_close("wheelbase", x[1] - x[0], b1 + b2, WHEELBASE)
     t = np.linspace(0.0, 3.0, 3001) + 1.234e-5  # no sample on a kink of the half-sine
     now = exc(t)
     for k, xk in enumerate(x):
@@ -169,8 +176,8 @@ def test_excitation_rates_are_speed_times_slopes() -> None:
     t = np.linspace(0.0, 0.5, 501)
     sample, road = excitation(profile, model, speed)(t), profile.evaluate(speed * t)
     np.testing.assert_array_equal(sample.u[:, 0], road.z)
-    np.testing.assert_allclose(sample.ud[:, 0], speed * road.dz, rtol=0, atol=0)
-    np.testing.assert_allclose(sample.udd[:, 0], speed**2 * road.ddz, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(sample.ud[:, 0], speed * road.dz)
+    assert_close("u''", sample.udd[:, 0], speed**2 * road.ddz, CHAIN_RULE)
 
 
 def test_start_offset_shifts_the_road() -> None:
@@ -193,7 +200,7 @@ def test_same_seed_same_road_bit_for_bit() -> None:
 def test_variance_is_the_psd_integral() -> None:
     road = IsoRandomRoad(IsoClass.E)
     expected = IsoClass.E.gd_n0 * N0**2 * (1.0 / road.n_min - 1.0 / road.n_max)
-    np.testing.assert_allclose(road.variance, expected, rtol=VARIANCE_RTOL)
+    assert_close("variance", road.variance, expected, VARIANCE)
 
 
 def _third_octave_ratios(road: IsoRandomRoad) -> np.ndarray:

@@ -15,7 +15,6 @@ The per-state cost is the time divided by the number of states (2n).
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 import scipy.signal
@@ -23,6 +22,7 @@ from scipy.integrate import solve_ivp
 
 from harness.analysis.linear import exact_response, state_space
 from harness.equations.deformation import assemble
+from harness.equations.scaling import best_time
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import chain_model, load_vehicle
@@ -67,15 +67,6 @@ class ResponseCost:
     def per_state(self) -> float:
         """Exact response time per state [s]."""
         return self.exact / self.states
-
-
-def _best(action, repeat: int) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.perf_counter()
-        action()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def _table(excitation: Excitation, t: np.ndarray) -> Excitation:
@@ -123,9 +114,9 @@ def response_cost(model, *, repeat: int = 3, with_ivp: bool = True) -> ResponseC
         rtol /= 10
     return ResponseCost(
         model.name, 2 * n,
-        _best(lambda: exact_response(mat, coarse, t_end=_T_END, dt=_DT), repeat),
-        _best(lambda: scipy.signal.lsim(lti, w, t, interp=True), 1),
-        _best(lambda: ivp(rtol), 1) if with_ivp else None, error, rtol if with_ivp else None)
+        best_time(lambda: exact_response(mat, coarse, t_end=_T_END, dt=_DT), repeat),
+        best_time(lambda: scipy.signal.lsim(lti, w, t, interp=True), 1),
+        best_time(lambda: ivp(rtol), 1) if with_ivp else None, error, rtol if with_ivp else None)
 
 
 def response_costs() -> tuple[ResponseCost, ResponseCost]:

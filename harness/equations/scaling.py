@@ -22,7 +22,7 @@ from harness.model.zoo import chain_model
 from harness.testing import relative_error
 
 __all__ = ["ASSEMBLE_TARGET_RATIO", "CHAIN_SIZES", "AssemblyScaling", "ChainCost",
-           "assembly_scaling", "chain_cost", "growth_exponent", "incidence_matrices"]
+           "assembly_scaling", "best_time", "chain_cost", "growth_exponent", "incidence_matrices"]
 
 #: Chain sizes measured (issue 16).
 CHAIN_SIZES = (64, 256, 1024)
@@ -56,7 +56,8 @@ class ChainCost:
         return self.seconds / self.baseline_seconds
 
 
-def _best(action, repeat: int) -> float:
+def best_time(action, repeat: int) -> float:
+    """The best wall time of ``repeat`` calls of ``action`` [s]."""
     best = float("inf")
     for _ in range(repeat):
         start = time.perf_counter()
@@ -97,8 +98,8 @@ def chain_cost(n: int, *, repeat: int = 3) -> ChainCost:
         error = relative_error(ours.matrix(name), theirs[name])
         if not error <= SAME_MATRICES_RTOL:
             raise AssertionError(f"chain {n}: {name} of the baseline differs by {error:.3g}")
-    return ChainCost(n, _best(lambda: assemble(model), repeat),
-                     _best(lambda: incidence_matrices(arrays), repeat))
+    return ChainCost(n, best_time(lambda: assemble(model), repeat),
+                     best_time(lambda: incidence_matrices(arrays), repeat))
 
 
 def growth_exponent(sizes, seconds) -> float:
