@@ -4,7 +4,11 @@ A model is a TOML file (see ``harness/model/vehicles/*.toml``): a ``[model]`` ta
 ``[parameters.NAME]`` table per parameter with ``value``, ``unit`` and ``description``, and
 arrays of tables ``[[bodies]]``, ``[[coordinates]]``, ``[[inputs]]``, ``[[points]]``,
 ``[[elements]]`` and optionally ``[[loads]]``. Masses, inertias, stiffnesses, dampings and
-positions are expressions over parameter names (``"m1"``, ``"-b1"``, ``"b2 + b3"``).
+positions are expressions over parameter names (``"m1"``, ``"-b1"``, ``"b2 + b3"``), read by the
+whitelist of ``harness.model.expressions`` (never executed). A load has a ``point`` on a body,
+optionally a ``magnitude`` [N] (an expression over parameters of unit N; default 1 N) and a
+``time`` history ``w(t)`` [-] (an expression in ``t`` [s], e.g. ``"sin(2*pi*1.5*t)"``; without
+one the load has its column of F but excites nothing).
 """
 
 from __future__ import annotations
