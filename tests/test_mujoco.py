@@ -24,7 +24,8 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.model.description import Parameter, load_vehicle
+from harness.model.description import Motion, Parameter, load_vehicle, vehicle_names
+from harness.model.kinematics import point_motion
 from harness.testing import assert_close
 
 MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
@@ -64,6 +65,12 @@ REST = Tolerance("REST_ATOL", 1e-12, "zero road: the vehicle must not move from 
                  "equilibrium beyond round-off [m, rad]")
 PLAIN_MJCF_QACC = Tolerance("PLAIN_MJCF_QACC_ATOL", 1e-9, "the hand-written MJCF's "
                             "springlengths are printed to 7-12 digits (measured 1.5e-10 m/s^2)")
+EXPORTED_QACC = Tolerance("EXPORTED_QACC_ATOL", 1e-2, "MjSpec.to_xml writes springlengths to "
+                          "6 digits: up to 5e-7 m times c / m = 2e5 / 40 s^-2 gives 2.5e-3 "
+                          "m/s^2 (measured 2.9e-3 worst, tractor_semitrailer)")
+ANCHOR = Tolerance("ANCHOR_RTOL", 1e-12, "the generated and the hand-written half car are the "
+                   "same MuJoCo model (same bodies, sites, tendons, values): round-off of "
+                   "differently ordered sums at most (measured 0)")
 EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
 MJCF_DEFAULTS = Tolerance("MJCF_DEFAULTS_RTOL", 1e-11, "the shipped MJCF's numbers are the "
                           "TOML defaults printed to 12 digits (springlengths)")
@@ -95,19 +102,20 @@ def _assert_eigenvalues(ours: np.ndarray, theirs: np.ndarray) -> None:
                  np.column_stack([theirs.real, theirs.imag]), EIGENVALUE)
 
 
-def _smooth_road(amplitude: float, delay: float = 0.25) -> Excitation:
-    """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, rear delayed [m]."""
+def _smooth_road(amplitude: float, inputs=("u1", "u2"), delay: float = 0.25) -> Excitation:
+    """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, each wheel ``delay`` [s]
+    after the one before it [m]."""
     omega = 2.0 * np.pi * 2.0
 
     def function(t: np.ndarray) -> InputSample:
-        phase = omega * (t[:, None] - np.array([0.0, delay]))
+        phase = omega * (t[:, None] - delay * np.arange(len(inputs)))
         on = phase > 0.0
         c, s = np.cos(phase), np.sin(phase)
         u = amplitude * (1.0 - c) ** 2 / 4.0
         ud = amplitude * omega * (1.0 - c) * s / 2.0
         udd = amplitude * omega**2 * (s * s + (1.0 - c) * c) / 2.0
         return InputSample(*(np.where(on, x, 0.0) for x in (u, ud, udd)))
-    return Excitation(("u1", "u2"), function, f"smooth {amplitude} m")
+    return Excitation(tuple(inputs), function, f"smooth {amplitude} m")
 
 
 # -- the MJCF on its own -------------------------------------------------------------------
@@ -125,7 +133,7 @@ def test_mjcf_loads_in_plain_mujoco_at_equilibrium():
 
 def test_mjcf_defaults_are_the_toml_defaults(vehicle):
     plain = mujoco.MjModel.from_xml_path(str(mj.MJCF_PATH))
-    built = mj.build(vehicle)
+    built = mj.build(vehicle, mjcf=mj.MJCF_PATH)
     for field in ("body_mass", "body_inertia", "body_pos", "site_pos", "tendon_stiffness",
                   "tendon_damping", "tendon_lengthspring"):
         assert_close(field, getattr(built, field), getattr(plain, field), MJCF_DEFAULTS)
@@ -155,6 +163,45 @@ def test_crosscheck_mapping_moves_the_paper_points(vehicle, index):
     want = np.array([q[0], q[1], q[2] - b1 * q[3], q[2] + b2 * q[3], 0.0, 0.0])
     assert_close(f"site heights for q{index + 1}", moved, want, MAPPING)
     assert_close("q read back", cmap.q(d.qpos), q, MAPPING)
+
+
+def _check_mapping(model, engine_model) -> None:
+    """Each unit coordinate moves every site as the description's kinematics say."""
+    m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
+    d.qpos[:] = cmap.qpos0
+    mujoco.mj_kinematics(m, d)
+    rest = {p.name: _site_z(m, d, p.name) for p in model.points}
+    for j, coordinate in enumerate(model.coordinates):
+        q = np.zeros(len(model.coordinates))
+        q[j] = MAPPING_PITCH
+        d.qpos[:] = cmap.qpos_of(q, np.zeros(len(model.inputs)))
+        mujoco.mj_kinematics(m, d)
+        motion = {(c.body, c.motion): q[k] for k, c in enumerate(model.coordinates)}
+        want, got = [], []
+        for p in model.points:
+            if p.body is None:
+                want.append(0.0)
+            else:
+                want.append(point_motion(motion[(p.body, Motion.HEAVE)],
+                                         model.evaluate(p.x, model.values),
+                                         motion.get((p.body, Motion.PITCH))))
+            got.append(_site_z(m, d, p.name) - rest[p.name])
+        assert_close(f"{model.name}: sites for a unit {coordinate.name}", got, want, MAPPING)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_mapping_of_every_vehicle(name):
+    model = load_vehicle(name)
+    _check_mapping(model, mj.compiled(model))
+
+
+def test_mapping_check_catches_a_flipped_sign(vehicle):
+    """Negative control: the pitch's sign flipped in the map fails the mapping check."""
+    engine_model = mj.compiled(vehicle)
+    flipped = dataclasses.replace(engine_model.cmap, sign=engine_model.cmap.sign * [1, 1, 1, -1])
+    with pytest.raises(AssertionError, match="unit q4"):
+        _check_mapping(vehicle, dataclasses.replace(engine_model, cmap=flipped))
 
 
 @pytest.mark.parametrize("index", range(2))
@@ -262,6 +309,54 @@ def test_equilibrium_and_gravity_free_linearisation(vehicle):
                      GRAVITY_FREE)
 
 
+# -- every vehicle, generated from its description ----------------------------------------
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", vehicle_names())
+def test_crosscheck_every_vehicle_matrices(name):
+    model = load_vehicle(name)
+    _assert_matrices(mj.ENGINE.matrices(model), assemble(model), name)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_reference_point_at_the_front_axle(vehicle):
+    """Same name, other geometry: modelled by its geometry, so the matrices still agree."""
+    # the half car described from its front axle, under the half car's own name
+    moved = dataclasses.replace(load_vehicle("half_car_front_reference"), name="half_car")
+    reference = assemble(moved)
+    assert relative_error(reference.M, assemble(vehicle).M) > 0.1  # other coordinates indeed
+    _assert_matrices(mj.matrices(moved), reference, "reference point at the front axle")
+
+
+@pytest.mark.parametrize("name", vehicle_names())
+def test_shipped_mjcf_is_the_exporters_output(name):
+    shipped = mj.mjcf_file(f"generated/{name}.xml")
+    assert shipped.read_text() == mj.export_xml(load_vehicle(name)), (
+        f"{shipped} is stale: crosscheck export --engine mujoco --vehicle {name} --out {shipped}")
+
+
+@pytest.mark.parametrize("name", vehicle_names())
+def test_shipped_mjcf_opens_alone_at_equilibrium(name):
+    m = mujoco.MjModel.from_xml_path(str(mj.mjcf_file(f"generated/{name}.xml")))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert_close(f"{name} qacc at rest", d.qacc, np.zeros(m.nv), EXPORTED_QACC)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_generated_half_car_is_the_hand_written_one(vehicle):
+    generated = mj.matrices(vehicle)
+    by_hand = mj.matrices(vehicle, mjcf=mj.MJCF_PATH)
+    for name in MATRIX_NAMES:
+        assert_close(f"{name} generated vs hand-written", generated.matrix(name),
+                     by_hand.matrix(name), ANCHOR)
+    road = _smooth_road(0.01)
+    for integrator in ("rk4", "euler"):
+        ours = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator)
+        theirs = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator,
+                             mjcf=mj.MJCF_PATH)
+        assert_close(f"{integrator} q generated vs hand-written", ours.q, theirs.q, ANCHOR)
+
+
 # -- simulation ----------------------------------------------------------------------------
 def test_simulation_starts_at_rest_and_is_finite(vehicle):
     road = _smooth_road(0.01)
@@ -317,9 +412,26 @@ def test_crosscheck_response_first_order(vehicle, reference, integrator):
                  FIRST_ORDER_RESPONSE)
 
 
+@pytest.mark.parametrize("integrator", ["euler", "implicit", "implicitfast"])
+def test_idle_drives_change_nothing_for_per_tree_integrators(integrator):
+    """The loop leaves the road drives idle for these integrators: bit-identical response."""
+    from harness.engines.mujoco.integrate import Integrator, _advance, road_plan, step_loop
+
+    model = load_vehicle("tractor_semitrailer")
+    method = Integrator.parse(integrator)
+    engine_model = mj.compiled(model)
+    engine_model.m.opt.timestep, engine_model.m.opt.integrator = 1e-3, method.mjt
+    plan = road_plan(engine_model, _smooth_road(0.01, model.input_names), 500, 1e-3)
+    driven = step_loop(engine_model, plan, _advance(method), drives=True)
+    idle = step_loop(engine_model, plan, _advance(method), drives=False)
+    cmap = engine_model.cmap
+    assert_close("q", cmap.q(idle.qpos), cmap.q(driven.qpos), EXACT)
+    assert_close("q''", cmap.v(idle.qacc), cmap.v(driven.qacc), EXACT)
+
+
 def test_benchmark_measures_both():
     b = mujoco_step_benchmark(t_end=0.2, repeats=1)
-    assert b.name == "mujoco-step" and b.target_ratio == 2.0
+    assert b.name == "mujoco-step" and b.target_ratio == 1.5
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
 
 
@@ -331,22 +443,49 @@ def test_unknown_integrator_is_bad_input(vehicle):
     assert "\n" not in str(info.value)
 
 
-def test_other_vehicle_is_bad_input():
+def test_anchor_is_the_half_car_only():
     with pytest.raises(BadInput, match="half_car vehicle only"):
-        mj.build(load_vehicle("quarter_car"))
+        mj.build(load_vehicle("quarter_car"), mjcf=mj.MJCF_PATH)
 
 
-def test_parameter_without_element_is_bad_input(vehicle):
+def test_anchor_parameter_without_element_is_bad_input(vehicle):
+    model = _with_bump_stop(vehicle)
+    with pytest.raises(BadInput, match="parameter c5 of half_car has no element"):
+        mj.build(model, mjcf=mj.MJCF_PATH)
+
+
+def _with_bump_stop(vehicle):
+    """The half car with a second spring (c5) in parallel with the front suspension."""
     extra = dict(vehicle.parameters)
     extra["c5"] = Parameter("c5", 1.0e4, "N/m", "a bump stop the MJCF does not have")
     elements = vehicle.elements + (dataclasses.replace(vehicle.elements[2], name="bump_stop",
                                                        stiffness="c5", damping=None),)
-    model = dataclasses.replace(vehicle, parameters=extra, elements=elements)
-    with pytest.raises(BadInput, match="parameter c5 of half_car has no element"):
-        mj.build(model)
+    return dataclasses.replace(vehicle, parameters=extra, elements=elements)
 
 
-def test_missing_element_is_bad_input(vehicle, tmp_path: Path):
+@pytest.mark.crosscheck
+def test_crosscheck_generated_model_takes_an_extra_element(vehicle):
+    """What the hand-written file cannot hold, the generator builds: a parallel bump stop."""
+    model = _with_bump_stop(vehicle)
+    _assert_matrices(mj.matrices(model), assemble(model), "half car with a bump stop")
+
+
+def test_slanted_element_is_bad_input(vehicle):
+    points = tuple(dataclasses.replace(p, x="-b1 + 0.1") if p.name == "body_front" else p
+                   for p in vehicle.points)
+    with pytest.raises(BadInput, match="suspension_front.*would not be vertical") as info:
+        mj.build(dataclasses.replace(vehicle, points=points))
+    assert "\n" not in str(info.value)
+
+
+def test_element_inside_one_body_is_bad_input(vehicle):
+    inside = dataclasses.replace(vehicle.elements[2], name="brace", a="body_front",
+                                 b="body_rear")
+    with pytest.raises(BadInput, match="brace: both ends"):
+        mj.build(dataclasses.replace(vehicle, elements=vehicle.elements + (inside,)))
+
+
+def test_anchor_missing_element_is_bad_input(vehicle, tmp_path: Path):
     broken = tmp_path / "half_car.xml"
     broken.write_text(mj.MJCF_PATH.read_text().replace('name="tyre_rear"', 'name="tyre_back"'))
     with pytest.raises(BadInput, match="no tendon named 'tyre_rear' for parameter c2"):
@@ -354,9 +493,37 @@ def test_missing_element_is_bad_input(vehicle, tmp_path: Path):
 
 
 def test_compile_failure_is_bad_input(vehicle):
+    """A pitch inertia of 1e-20 kg m^2 is below MuJoCo's smallest value."""
     with pytest.raises(BadInput, match="does not compile") as info:
         mj.build(vehicle.with_values({"J": 1e-20}))
     assert "\n" not in str(info.value)
+
+
+def test_excitation_with_loads_is_bad_input(vehicle):
+    """The engines apply road inputs only: a load history is refused, never dropped."""
+    zero = Excitation.zero(("u1", "u2"))
+
+    def function(t):
+        sample = zero(t)
+        return InputSample(sample.u, sample.ud, sample.udd, np.ones((len(t), 1)))
+    loaded = Excitation(("u1", "u2"), function, "a load", loads=("body_force",))
+    with pytest.raises(BadInput, match="drives the loads body_force"):
+        mj.simulate(vehicle, loaded, t_end=0.01, dt=1e-3)
+    from harness.engines import exudyn as ex
+
+    with pytest.raises(BadInput, match="drives the loads body_force"):
+        ex.simulate(vehicle, loaded, t_end=0.01, dt=1e-3)
+
+
+def test_export_command_writes_the_shipped_file(tmp_path: Path, capsys):
+    from harness.cli import main
+
+    out = tmp_path / "three_axle.xml"
+    assert main(["export", "--engine", "mujoco", "--vehicle", "three_axle", "--out",
+                 str(out)]) == 0
+    assert out.read_text() == mj.mjcf_file("generated/three_axle.xml").read_text()
+    assert main(["export", "--engine", "exudyn"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
 
 
 @pytest.mark.parametrize(("t_end", "dt"), [(0.0, 1e-3), (1.0, 0.0), (1e-4, 1e-3),
