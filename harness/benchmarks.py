@@ -15,10 +15,12 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from harness.analysis.benchmark import RESPONSE_TARGET_RATIO, describe, response_costs
 from harness.analysis.linear import exact_response, state_space
 from harness.analysis.response import Response
 from harness.check.compare import compare_responses
 from harness.equations.deformation import assemble
+from harness.equations.scaling import ASSEMBLE_TARGET_RATIO, assembly_scaling
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.inputs.profiles import OneMinusCosine
@@ -291,6 +293,19 @@ def _sweep() -> Benchmark:
     return sweep_benchmark()
 
 
+def _assemble() -> Benchmark:
+    scaling = assembly_scaling()
+    last = scaling.costs[-1]
+    return Benchmark("assemble", last.seconds, last.baseline_seconds, ASSEMBLE_TARGET_RATIO,
+                     f"ratio at n = {last.n}; {scaling.describe()}")
+
+
+def _linear_modal() -> Benchmark:
+    half, chain = response_costs()
+    return Benchmark("linear-modal", half.exact, min(half.lsim, half.ivp), RESPONSE_TARGET_RATIO,
+                     f"against the faster of lsim and solve_ivp; {describe(half, chain)}")
+
+
 BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step": mujoco_step_benchmark,
     "mujoco-step-euler": lambda: mujoco_step_benchmark(integrator="euler"),
@@ -300,6 +315,8 @@ BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "engine-build-exudyn": lambda: engine_build_benchmark("exudyn"),
     "linear-response": linear_response_benchmark,
     "sweep": _sweep,
+    "assemble": _assemble,
+    "linear-modal": _linear_modal,
 }
 
 

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from harness.check import detection
 from harness.check.detection import CheckResult, Study, Threshold
 from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.description import DEFAULT_VEHICLE, load_vehicle
@@ -186,8 +187,8 @@ class SensitivityReport:
                       "|---" * (len(heads) + 2) + "|"]
             for o in (o for o in self.outcomes if o.engine == engine):
                 cells = [_cell(o, c) for c in checks]
-                lines.append(f"| {o.fault.name} | {o.fault.size:g} {o.fault.unit} | "
-                             + " | ".join(cells) + " |")
+                size = f"{o.fault.size:g} {o.fault.unit}" if o.fault.continuous else "-"
+                lines.append(f"| {o.fault.name} | {size} | " + " | ".join(cells) + " |")
             lines.append("")
         lines += [_legend(), "", *self._target_lines(),
                   f"Wall time: {self.seconds:.0f} s."]
@@ -200,7 +201,8 @@ class SensitivityReport:
             return f"- {what}: " + ("met" if not misses else "missed by " + ", ".join(misses))
 
         out = [line("every fault caught by at least one check", t.uncaught)]
-        if self.config.bisection:
+        params = sum(o.fault.kind is FaultKind.PARAMETER for o in self.outcomes)
+        if self.config.bisection and params:
             out += [line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
                          t.matrices_above_target),
                     line(f"every parameter caught at {RESPONSE_TARGET:g} by a response check "
@@ -273,7 +275,7 @@ def run(config: SensitivityConfig = SensitivityConfig(), *,
     model = load_vehicle(config.vehicle)
     faults = _faults(config, model)
     scenarios = _scenarios(config)
-    engines = tuple(detection.resolve_engine(name) for name in config.engines)
+    engines = tuple(engine_named(name) for name in config.engines)
     if not engines:
         raise BadInput("--engines: give at least one engine")
 
