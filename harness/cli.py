@@ -44,10 +44,11 @@ class _Parser(argparse.ArgumentParser):
         raise BadInput(f"{self.prog}: {message}")
 
 
-def _model_options(parser: argparse.ArgumentParser) -> None:
+def _model_options(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--vehicle", default=None,
-                       help=f"a shipped vehicle by name (default {DEFAULT_VEHICLE})")
+    group.add_argument("--vehicle", default=None, nargs="+" if many else None,
+                       help=f"a shipped vehicle by name (default {DEFAULT_VEHICLE})"
+                       + ("; several names or 'all': the zoo, a folder each" if many else ""))
     group.add_argument("--model", default=None, help="a TOML parameter file")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a parameter [SI units], repeatable")
@@ -314,10 +315,16 @@ def _config(args: argparse.Namespace, **extra):
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from harness.nightly import zoo
     from harness.nightly.job import job
 
+    names, many = args.vehicle, zoo.is_zoo(args.vehicle)
+    args = argparse.Namespace(**{**vars(args), "vehicle": None if many else (names or [None])[0]})
     config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
                      jobs=args.jobs, convergence=not args.no_convergence)
+    if many:
+        return zoo.zoo_job(zoo.zoo_configs(config, names), out=args.out,
+                           record=not args.no_record, history=args.history)
     config.model()  # bad input stops here, before anything is computed
     return job(config, out=args.out, record=not args.no_record, history=args.history)
 
@@ -467,7 +474,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=1, help="processes for the scenarios")
     p.add_argument("--no-convergence", action="store_true", help="skip the convergence study")
     p.add_argument("--no-record", action="store_true", help="write no rerun recordings")
-    _model_options(p)
+    _model_options(p, many=True)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("record", help="write one rerun recording of one scenario")

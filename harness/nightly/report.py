@@ -50,6 +50,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "passed": not any(r.failed for r in rows),
         "verdict": headline(rows),
         "failure_count": failure_count(rows),
+        "verdict_counts": _verdict_counts(rows),
         "provenance": result.provenance,
         "timings_s": dict(result.timings),
         "failures": [f.to_json() for f in result.failures],
@@ -69,6 +70,14 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "recordings": recordings,
         "plots": plots,
     })
+
+
+def _verdict_counts(rows) -> dict[str, int]:
+    """How many checks passed, failed, erred, or only inform (no verdict)."""
+    counts = {"pass": 0, "fail": 0, "error": 0, "informative": 0}
+    for r in rows:
+        counts[r.verdict.value if r.verdict else "informative"] += 1
+    return counts
 
 
 def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
