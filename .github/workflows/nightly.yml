@@ -1,4 +1,5 @@
-# The nightly validation job: the README's main-job command, reports kept as an artifact.
+# The nightly validation job: every shipped vehicle (the zoo), reports kept as an artifact.
+# One history file per vehicle: reports/history.<vehicle>.jsonl (harness/nightly/zoo.py).
 name: nightly-crosscheck
 on:
   schedule:
@@ -7,7 +8,7 @@ on:
 jobs:
   crosscheck:
     runs-on: ubuntu-latest
-    timeout-minutes: 30
+    timeout-minutes: 120   # six vehicles, each a whole nightly run
     steps:
       - uses: actions/checkout@v4
       - uses: actions/setup-python@v5
@@ -16,16 +17,16 @@ jobs:
       - name: Restore the history of earlier runs
         uses: actions/cache/restore@v4
         with:
-          path: reports/history.jsonl
+          path: reports/history*.jsonl
           key: crosscheck-history-${{ github.run_id }}
           restore-keys: crosscheck-history-
-      - name: Nightly cross-check (the README's first command)
-        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run --history reports/history.jsonl
+      - name: Nightly cross-check of the zoo (every shipped vehicle in every engine)
+        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run --vehicle all --history reports/history.jsonl
       - name: Save the history
         if: always()
         uses: actions/cache/save@v4
         with:
-          path: reports/history.jsonl
+          path: reports/history*.jsonl
           key: crosscheck-history-${{ github.run_id }}
       - name: Keep the reports
         if: always()

@@ -13,11 +13,12 @@ FILE`` names the stem: vehicle ``v`` reads and appends ``FILE`` with ``.v`` befo
 ``history.<v>.jsonl`` beside the zoo's folder, as a single run keeps ``history.jsonl`` beside its
 own. The history format and drift check (``harness.nightly.history``) are unchanged.
 
-Exit status: the worst over the vehicles. 2 for bad input (an unknown name, or an option no
-vehicle can take): every vehicle is loaded first, so nothing is created before the refusal;
-1 when any vehicle failed or drifted (the other vehicles still run and keep their reports);
-0 when all pass; 130 on SIGINT and 143 on SIGTERM, which stop the zoo (the vehicle under way is
-marked interrupted by its own run, vehicles not begun are listed as not run).
+Exit status: the worst over the vehicles. 2 for bad input (an unknown name, or an option one
+of the vehicles cannot take, such as ``--set`` of a parameter it lacks): every vehicle is loaded
+first, so nothing is created before the refusal; 1 when any vehicle failed or drifted (the
+other vehicles still run and keep their reports); 0 when all pass; 130 on SIGINT and 143 on
+SIGTERM, which stop the zoo (the vehicle under way is marked interrupted by its own run, the
+zoo's summary.json is marked interrupted and lists the vehicles not begun as ``not_run``).
 """
 
 from __future__ import annotations
