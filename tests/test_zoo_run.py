@@ -131,3 +131,27 @@ def test_zoo_end_to_end_two_vehicles(tmp_path, capsys):
         assert (out / v["vehicle"] / "summary.md").exists()
         assert (out / v["vehicle"] / "smooth-bump-10.rrd").exists()
         assert len((tmp_path / f"history.{v['vehicle']}.jsonl").read_text().splitlines()) == 1
+
+
+@pytest.mark.slow  # two whole (short) nightly runs in one engine
+def test_a_really_failing_vehicle_fails_the_zoo_and_keeps_the_other(tmp_path, monkeypatch):
+    """Negative control on real runs: MuJoCo's response breaks for the quarter car only."""
+    import harness.engines.mujoco as mj
+
+    working = mj.simulate
+
+    def broken_for_quarter_car(model, *args, **kwargs):
+        if model.name == "quarter_car":
+            raise RuntimeError("solver exploded")
+        return working(model, *args, **kwargs)
+
+    monkeypatch.setattr(mj, "simulate", broken_for_quarter_car)
+    out = tmp_path / "zoo"
+    argv = ["run", "--vehicle", "quarter_car", "half_car", "--engines", "mujoco", "--out",
+            str(out), *FAST]
+    assert main(argv) == 1
+    summary = _summary(out)
+    assert [v["exit_status"] for v in summary["vehicles"]] == [1, 0]
+    assert summary["verdict"] == "FAILED: 1 of 2 vehicle(s) (quarter_car)"
+    assert _summary(out / "quarter_car")["verdict_counts"]["error"] == 1
+    assert _summary(out / "half_car")["verdict"] == "PASSED"
