@@ -285,6 +285,12 @@ def engine_build_benchmark(engine_name: str, *, vehicle: str = "tractor_semitrai
                            f"{repeats}; baseline = the {ENGINE_BUILD_BUDGET:g} s budget"))
 
 
+def _drake_step() -> Benchmark:
+    from harness.engines.drake.bench import drake_step
+
+    return drake_step()
+
+
 def _sweep() -> Benchmark:
     from harness.sweep.benchmark import sweep_benchmark
 
@@ -296,8 +302,10 @@ BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "mujoco-step-euler": lambda: mujoco_step_benchmark(integrator="euler"),
     "mujoco-step-implicitfast": lambda: mujoco_step_benchmark(integrator="implicitfast"),
     "exudyn-step": exudyn_step_benchmark,
+    "drake-step": _drake_step,
     "engine-build-mujoco": lambda: engine_build_benchmark("mujoco"),
     "engine-build-exudyn": lambda: engine_build_benchmark("exudyn"),
+    "engine-build-drake": lambda: engine_build_benchmark("drake"),
     "linear-response": linear_response_benchmark,
     "sweep": _sweep,
 }

@@ -264,17 +264,18 @@ def _cmd_tolerances(args: argparse.Namespace) -> int:
     model = model_from_args(args)
     names = args.scenarios or None
     as_json = Format(args.format) is Format.JSON
+    sources = args.engines or None
     if args.fit:
-        orders = calibration.measure_orders(model, _progress)
-        coefficients, geometric = calibration.fit(calibration.observe(model, _progress, names),
-                                                  orders)
+        orders = calibration.measure_orders(model, _progress, sources)
+        coefficients, geometric = calibration.fit(
+            calibration.observe(model, _progress, names, sources), orders)
         print(json.dumps({"orders": {f"{s} {i}": {c.name: dataclasses.asdict(v)
                                                   for c, v in by.items()}
                                      for (s, i), by in coefficients.items()},
                           "geometric_coefficient": geometric}, indent=1) if as_json
               else calibration.fit_text(coefficients, geometric))
         return 0
-    rows = calibration.ratio_table(model, _progress, names)
+    rows = calibration.ratio_table(model, _progress, names, sources)
     print(json.dumps([r.to_json() for r in rows], indent=1) if as_json
           else calibration.ratio_text(rows))
     return 0
@@ -306,7 +307,8 @@ def _config(args: argparse.Namespace, **extra):
     engines = ENGINES if args.engines is None else tuple(Source.parse(e) for e in args.engines)
     for e in engines:
         if e not in ENGINES:
-            raise BadInput(f"--engines {e.value}: not an engine (engines: mujoco exudyn)")
+            raise BadInput(f"--engines {e.value}: not an engine "
+                           f"(engines: {' '.join(x.value for x in ENGINES)})")
     if getattr(args, "jobs", 1) < 1:
         raise BadInput(f"--jobs {args.jobs}: must be at least 1")
     return RunConfig(engines=engines, vehicle=args.vehicle or DEFAULT_VEHICLE,
@@ -399,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("matrices", help="print M, K, S, G, H of one source")
     p.add_argument("--source", default="deformation",
-                   help="deformation, newton, lagrange, mujoco or exudyn")
+                   help="deformation, newton, lagrange, mujoco, exudyn or drake")
     p.add_argument("--symbolic", action="store_true", help="closed form (sympy)")
     _model_options(p)
     _format_option(p, (Format.TEXT, Format.JSON, Format.LATEX))
@@ -446,6 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fit", action="store_true",
                    help="measure orders and errors and print the fitted constants")
     p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
+    p.add_argument("--engines", nargs="+", default=None, help="default: every engine")
     _model_options(p)
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=_cmd_tolerances)
@@ -461,7 +464,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--history", default=None, metavar="FILE",
                    help="the history of runs drift is checked against and appended to "
                         "(default: history.jsonl beside the report folder)")
-    p.add_argument("--engines", nargs="+", default=None, help="mujoco exudyn (default: both)")
+    p.add_argument("--engines", nargs="+", default=None,
+                   help="mujoco exudyn drake (default: all)")
     p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
     p.add_argument("--seed", type=int, default=None, help="seed of the random roads")
     p.add_argument("--jobs", type=int, default=1, help="processes for the scenarios")

@@ -34,6 +34,7 @@ class Source(enum.Enum):
     LINEAR = "linear"
     MUJOCO = "mujoco"
     EXUDYN = "exudyn"
+    DRAKE = "drake"
 
     @classmethod
     def parse(cls, text: str) -> Source:
@@ -45,7 +46,7 @@ class Source(enum.Enum):
 
 
 #: The simulation engines, in the order reports list them.
-ENGINES = (Source.MUJOCO, Source.EXUDYN)
+ENGINES = (Source.MUJOCO, Source.EXUDYN, Source.DRAKE)
 
 
 def engine_of(source: Source) -> Engine:

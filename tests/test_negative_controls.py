@@ -29,8 +29,8 @@ STIFFNESS_FAULT = 1e-3
 #: 5e-4 (peak-normalised). MuJoCo's RK4 at the scenarios' 1e-3 s errs by 3e-7 on
 #: convergence-10 and sees it; Exudyn's second-order generalized-alpha errs by 3.6e-4 there
 #: (bound 1.1e-3), which hides it, so Exudyn is judged at a quarter of the step (error 2.2e-5,
-#: bound 6.6e-5).
-FAULT_STEP = {Source.MUJOCO: 1e-3, Source.EXUDYN: 2.5e-4}
+#: bound 6.6e-5). Drake's third-order RK3 errs by 1.5e-5 at 1e-3 s and sees it there.
+FAULT_STEP = {Source.MUJOCO: 1e-3, Source.EXUDYN: 2.5e-4, Source.DRAKE: 1e-3}
 
 
 @pytest.fixture(scope="module")

@@ -31,7 +31,7 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     summary = _summary(out)
     assert summary["passed"] is True
     assert {m["source"] for m in summary["matrices"]} == {"newton", "lagrange", "mujoco",
-                                                          "exudyn"}
+                                                          "exudyn", "drake"}
     assert summary["convergence"]["studies"] and summary["audit"]
     assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings"}
     assert (out / "summary.md").read_text().startswith("# crosscheck run")
@@ -58,7 +58,8 @@ def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
                for f in summary["failures"])
     # the other engine's result is still there
     comps = summary["scenarios"][0]["comparisons"]
-    assert [c["source"] for c in comps] == ["exudyn"] and comps[0]["verdict"] == "pass"
+    assert [c["source"] for c in comps] == ["exudyn", "drake"]
+    assert all(c["verdict"] == "pass" for c in comps)
     assert "FAILED: 1 failure (response smooth-bump-10 mujoco (error))" in capsys.readouterr().out
 
 

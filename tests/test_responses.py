@@ -8,8 +8,9 @@ import pytest
 
 from harness.analysis.linear import modes
 from harness.check.compare import EXPECTED_ORDERS, Verdict
-from harness.check.convergence import study
+from harness.check.convergence import DEFAULT_LADDER, study
 from harness.check.judgement import judge_responses
+from harness.check.tolerances import CONVERGENCE_LADDERS
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
@@ -82,7 +83,8 @@ def test_crosscheck_convergence_order(source, integrator):
     model = load_vehicle()
     scenario = get_scenario(CONVERGENCE_SCENARIO)
     result = study(model, scenario.excitation(model), scenario=scenario.name,
-                   source=Source(source), integrator=integrator, t_end=scenario.duration)
+                   source=Source(source), integrator=integrator, t_end=scenario.duration,
+                   ladder=CONVERGENCE_LADDERS.get(source, DEFAULT_LADDER))
     expected = EXPECTED_ORDERS[(source, integrator)]
     assert expected.low <= result.order <= expected.high, (result.order, result.errors)
 

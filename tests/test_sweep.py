@@ -94,7 +94,7 @@ def test_plan_is_deterministic(half_car):
     first, again = plan(_spec(), half_car), plan(_spec(), half_car)
     assert first == again
     ids = [t.task_id for c in first for t in c.tasks]
-    assert len(ids) == len(set(ids)) == 4 * 2  # vehicles x engines
+    assert len(ids) == len(set(ids)) == 4 * 3  # vehicles x engines
     other = plan(_spec(seed=8), half_car)  # negative control: another seed, other tasks
     assert not set(ids) & {t.task_id for c in other for t in c.tasks}
 

@@ -50,6 +50,10 @@ CLASS_SCENARIOS = {Smoothness.C0: "bump-10", Smoothness.C1: "smooth-bump-10",
 #: The ladder of the order measurement [s]: 4e-3 .. 5e-4 (the finest rung of the convergence
 #: study, 2.5e-4, reaches the reference's own error for RK4 on C2).
 ORDER_LADDER = (4e-3, 2e-3, 1e-3, 5e-4)
+#: Per source, a ladder other than ``ORDER_LADDER``: Drake's explicit Euler is pre-asymptotic
+#: at 4e-3 s (see ``harness.check.tolerances.CONVERGENCE_LADDERS``), so its orders are read
+#: from 2e-3 s on.
+ORDER_LADDERS = {"drake": (2e-3, 1e-3, 5e-4)}
 #: The calibration's references must be far better than any engine error they measure (the
 #: smallest, RK4 on the 10 um C2 bump at 1e-3 s, is 2.9e-7).
 CALIBRATION_REFERENCE_TARGET = 2e-8
@@ -94,22 +98,30 @@ def _omega_max(model: Model) -> dict[str, float]:
             for s in {s for s, _ in ORDERS}}
 
 
-def measure_orders(model: Model, progress: Progress) -> dict:
+def _keys(sources: Iterable[str] | None) -> list[tuple[str, str]]:
+    """The (source, integrator) pairs of ``ORDERS``, of the given sources only (None: all)."""
+    wanted = None if sources is None else set(sources)
+    return [k for k in ORDERS if wanted is None or k[0] in wanted]
+
+
+def measure_orders(model: Model, progress: Progress, sources: Iterable[str] | None = None
+                   ) -> dict:
     """``{(source, integrator): {Smoothness: observed order}}`` on the scaled class scenarios."""
     out: dict = {}
-    for (source, integrator) in ORDERS:
+    for (source, integrator) in _keys(sources):
         for smoothness, name in CLASS_SCENARIOS.items():
             progress(f"order {source} {integrator} {smoothness.name}")
             scenario = get_scenario(name)
             exc = scaled_excitation(scenario.excitation(model), LINEAR_SCALE)
             result = study(model, exc, scenario=name, source=Source(source),
-                           integrator=integrator, t_end=scenario.duration, ladder=ORDER_LADDER)
+                           integrator=integrator, t_end=scenario.duration,
+                           ladder=ORDER_LADDERS.get(source, ORDER_LADDER))
             out.setdefault((source, integrator), {})[smoothness] = result.order
     return out
 
 
-def observe(model: Model, progress: Progress, names: Iterable[str] | None = None
-            ) -> list[Observation]:
+def observe(model: Model, progress: Progress, names: Iterable[str] | None = None,
+            sources: Iterable[str] | None = None) -> list[Observation]:
     """Every scenario x engine x integrator of ``ORDERS`` at the scenario's step."""
     matrices, omegas, out = assemble(model), _omega_max(model), []
     for name in names or scenario_names():
@@ -122,7 +134,7 @@ def observe(model: Model, progress: Progress, names: Iterable[str] | None = None
         ref = reference(matrices, exc, **kw)
         ref_small = _scaled_response(ref.response, LINEAR_SCALE)  # the reference is linear
         scale = input_scale(model, exc, ref.response, scenario.smoothness)
-        for source, integrator in ORDERS:
+        for source, integrator in _keys(sources):
             progress(f"{name} {source} {integrator}")
             errors = [compare_responses(name, respond(
                 Source(source), model, e, t_end=scenario.duration, dt=scenario.dt,
@@ -188,8 +200,8 @@ class Ratio:
         return {**dataclasses.asdict(self), "ratio": self.ratio}
 
 
-def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = None
-                ) -> list[Ratio]:
+def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = None,
+                sources: Iterable[str] | None = None) -> list[Ratio]:
     """Every scenario x engine x integrator judged as the nightly job judges it, with the
     constants as written down in ``harness.check.error_model``."""
     matrices, omegas, out = assemble(model), _omega_max(model), []
@@ -197,7 +209,7 @@ def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = 
         scenario = get_scenario(name)
         exc = scenario.excitation(model)
         responses = {}
-        for source, integrator in ORDERS:
+        for source, integrator in _keys(sources):
             progress(f"{name} {source} {integrator}")
             responses[f"{source}/{integrator}"] = respond(
                 Source(source), model, exc, t_end=scenario.duration, dt=scenario.dt,

@@ -66,7 +66,11 @@ _S = StepCoefficients
 #: 4.0.1, Exudyn 1.13.6. The orders say what theory says: Euler and implicit(fast) 1,
 #: generalized-alpha and trapezoidal 2 on every input; RK4 with the road prescribed inside its
 #: stages 4 on C2, but 2.5 when u'' jumps (C1) and 1.5 when u' jumps (C0). The model over the
-#: fitted errors: 1.0 .. 2.7.
+#: fitted errors: 1.0 .. 2.7. Drake (1.51.1, road joints reset onto the road after every step)
+#: by ``crosscheck tolerances --fit --engines drake``, its orders on the ladder 2e-3 .. 5e-4 s
+#: (``calibration.ORDER_LADDERS``): RK3 3 on C2, 2.6 on C1 and 1.4 on C0 (the reset costs
+#: one step's error at a kink, as RK4's road in MuJoCo), RK2 2 on C1 and C2, 1.4 on C0,
+#: explicit Euler 1.1.
 ORDERS: dict[tuple[str, str], dict[Smoothness, StepCoefficients]] = {
     ("mujoco", "euler"): {_C0: _S(1.00, 0.144, 0), _C1: _S(1.02, 0.185, 0),
                           _C2: _S(1.01, 0.16, 0.0203)},
@@ -80,12 +84,18 @@ ORDERS: dict[tuple[str, str], dict[Smoothness, StepCoefficients]] = {
                                       _C2: _S(2.00, 0.0621, 0.00626)},
     ("exudyn", "trapezoidal"): {_C0: _S(1.99, 0.0512, 0), _C1: _S(2.00, 0.0765, 0),
                                 _C2: _S(2.00, 0.0613, 0.00618)},
+    ("drake", "rk3-fixed"): {_C0: _S(1.40, 0.0587, 0), _C1: _S(2.56, 0.0176, 0),
+                             _C2: _S(3.00, 0.0395, 0.00409)},
+    ("drake", "rk2"): {_C0: _S(1.41, 0.0598, 0), _C1: _S(2.01, 0.164, 0),
+                       _C2: _S(2.01, 0.133, 0.0126)},
+    ("drake", "explicit-euler"): {_C0: _S(1.07, 0.431, 0), _C1: _S(1.09, 0.695, 0),
+                                  _C2: _S(1.08, 0.529, 0.103)},
 }
 #: G of the geometric floor ``G theta^2`` [1/rad^2]: the largest (full-road error - linear
 #: error) / theta^2 over the scenarios where the geometry shows (full > 1.5 linear: RK4 on
 #: smooth-bump-10, pothole-15, iso-b-20, iso-d-10 and both Exudyn integrators on iso-d-10);
 #: they lie within 0.67 .. 0.92, so theta^2 (the amplitude squared) is the right law. Fitted by
-#: ``crosscheck tolerances --fit``.
+#: ``crosscheck tolerances --fit``. Drake's own fit gives 0.71, below it: the largest is kept.
 GEOMETRIC_COEFFICIENT = 0.918
 #: The bound is this factor above the model, which is itself at or above every error measured
 #: (a tight envelope): the factor covers other seeds of the random roads and other library

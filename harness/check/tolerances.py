@@ -12,11 +12,13 @@ from __future__ import annotations
 import dataclasses
 
 __all__ = [
+    "CONVERGENCE_LADDERS",
     "CONVERGENCE_REFERENCE_SUBSTEPS",
     "EXACT_TOLERANCE",
     "EXPECTED_ORDERS",
     "MATRIX_TOLERANCE",
     "MODAL_TOLERANCES",
+    "PAIR_MATRIX_TOLERANCE",
     "OrderRange",
     "Tolerance",
 ]
@@ -55,6 +57,11 @@ MATRIX_TOLERANCE = Tolerance(
     "MATRIX_FD_RTOL", 1e-8,
     "central differences at a step of ~1e-6: truncation O(h^2) ~1e-12, round-off "
     "eps/h ~1e-10 of the largest entry; 1e-8 leaves two decades of margin")
+#: Two engines' matrices against each other, for the three-way vote (``harness.check.vote``).
+PAIR_MATRIX_TOLERANCE = Tolerance(
+    "MATRIX_PAIR_RTOL", 2 * MATRIX_TOLERANCE.value,
+    "each engine within MATRIX_FD_RTOL of the truth: two differ by at most twice it "
+    "(triangle inequality)")
 #: Method A and B against C: exact rational arithmetic, then one float evaluation.
 EXACT_TOLERANCE = Tolerance(
     "EXACT_RTOL", 1e-12, "the derivations are symbolic and exact; only float64 evaluation "
@@ -110,4 +117,17 @@ EXPECTED_ORDERS = {
                                   "prescribed inside RK4's sub-stages by the road actuators"),
     ("exudyn", "generalized-alpha"): OrderRange(1.9, 2.1, "generalized-alpha is second order"),
     ("exudyn", "trapezoidal"): OrderRange(1.9, 2.1, "the trapezoidal rule is second order"),
+    ("drake", "rk3-fixed"): OrderRange(2.9, 3.1, "Drake's RK3 at a fixed step is third order "
+                                       "(the road exact at its stage times)"),
+    ("drake", "rk2"): OrderRange(1.9, 2.1, "Drake's RK2 (Heun) is second order"),
+    ("drake", "explicit-euler"): OrderRange(0.9, 1.1, "explicit Euler is first order"),
 }
+#: The ladder of an engine's convergence study where it is not the default (4e-3 .. 2.5e-4 s).
+#: Drake: 2e-3 .. 2.5e-4 s, where all three of its integrators the nightly runs are
+#: asymptotic. Measured on convergence-10 from 4e-3 to 2.5e-4 s, local orders: RK3 2.96, 3.00,
+#: 3.00, 3.00; RK2 2.02, 2.01, 2.01, 2.00; explicit Euler 1.25, 1.10, 1.05, 1.03. At 4e-3 s
+#: (omega_max dt = 0.29) explicit Euler's second-order term is still a fifth of its error,
+#: so the default ladder reads 1.10 for a first-order scheme; from 2e-3 s on it reads 1.06.
+#: (Before the road joints were reset after every step, RK3 too looked pre-asymptotic at
+#: 4e-3 s, local order 7.7: that was the road bodies drifting off the road, not RK3.)
+CONVERGENCE_LADDERS = {"drake": (2e-3, 1e-3, 5e-4, 2.5e-4)}

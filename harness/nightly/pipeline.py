@@ -27,9 +27,16 @@ from harness.check.compare import (
     compare_matrices,
     compare_modes,
 )
-from harness.check.convergence import ConvergenceCheck, ConvergenceStudy, check_order, study
+from harness.check.convergence import (
+    DEFAULT_LADDER,
+    ConvergenceCheck,
+    ConvergenceStudy,
+    check_order,
+    study,
+)
 from harness.check.judgement import judge_responses
-from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
+from harness.check.tolerances import CONVERGENCE_LADDERS, EXACT_TOLERANCE, EXPECTED_ORDERS
+from harness.check.vote import Vote, matrix_vote, response_vote
 from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
@@ -110,6 +117,7 @@ class ScenarioResult:
     cross: tuple[ResponseComparison, ...]
     failures: tuple[Failure, ...]
     seconds: float
+    vote: Vote | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,6 +139,7 @@ class RunResult:
     convergence_checks: tuple[ConvergenceCheck, ...]
     failures: tuple[Failure, ...]
     timings: Mapping[str, float]
+    votes: tuple[Vote, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -180,7 +189,8 @@ def _scenario_task(config: RunConfig, name: str, omega_max: Mapping[str, float]
                   "input_scale": judged.scale.to_json()}
     return ScenarioResult(name, definition, {"linear": judged.reference.response, **engines},
                           judged.comparisons, judged.cross, tuple(failures),
-                          time.perf_counter() - start)
+                          time.perf_counter() - start,
+                          response_vote(name, judged.comparisons, judged.cross))
 
 
 def _omega_max(modal: Mapping[str, ModalTable]) -> dict[str, float]:
@@ -229,7 +239,8 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, progress
             result = _guard(engine.value, f"convergence {name}", failures,
                             lambda e=engine, n=name: study(
                                 model, excitation, scenario=scenario.name, source=e,
-                                integrator=n, t_end=scenario.duration))
+                                integrator=n, t_end=scenario.duration,
+                                ladder=CONVERGENCE_LADDERS.get(e.value, DEFAULT_LADDER)))
             if result is None:
                 continue
             studies.append(result)
@@ -270,9 +281,12 @@ def run(config: RunConfig, *, run_id: str | None = None,
     if config.convergence:
         studies, conv_checks = stage("convergence", lambda: _convergence_stage(
             model, config, failures, progress))
+    engines = [e.value for e in config.engines if e.value in mats]
+    votes = (matrix_vote(reference, mats, checks, engines),
+             *(r.vote for r in results if r.vote is not None))
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
-                     tuple(studies), tuple(conv_checks), tuple(failures), timings)
+                     tuple(studies), tuple(conv_checks), tuple(failures), timings, votes)
 
 
 def _ignore_interrupts() -> None:

@@ -128,7 +128,7 @@ def _convergence(result: RunResult, out: Path) -> str:
         ratio = dts / dts[-1]
         ax.fill_between(dts, errors[-1] * ratio ** low, errors[-1] * ratio ** high,
                         color=colour, alpha=0.12, lw=0)
-    ax.set_xticks(np.array(result.convergence[0].dts) * 1e3 if result.convergence else [])
+    ax.set_xticks(np.array(sorted({dt for c in result.convergence for dt in c.dts})) * 1e3)
     ax.xaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("step dt [ms]")

@@ -14,7 +14,7 @@ __all__ = ["PROVENANCE_PACKAGES", "new_run_id", "provenance"]
 
 #: The packages whose versions a run records.
 PROVENANCE_PACKAGES = ("crosscheck", "numpy", "scipy", "sympy", "mujoco", "exudyn",
-                       "rerun-sdk", "matplotlib")
+                       "drake", "rerun-sdk", "matplotlib")
 #: How long ``git rev-parse`` may take before the commit is recorded as unknown [s].
 GIT_TIMEOUT = 10
 

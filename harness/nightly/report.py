@@ -28,6 +28,7 @@ from harness.nightly.verdicts import (
     headline,
     markdown,
     number_text,
+    outliers,
     verdict_rows,
 )
 
@@ -50,6 +51,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "passed": not any(r.failed for r in rows),
         "verdict": headline(rows),
         "failure_count": failure_count(rows),
+        "outliers": outliers(rows),
         "provenance": result.provenance,
         "timings_s": dict(result.timings),
         "failures": [f.to_json() for f in result.failures],
@@ -57,6 +59,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "modes": {"tables": {k: t.to_json() for k, t in result.modal.items()},
                   "checks": [c.to_json() for c in result.modal_checks]},
         "audit": [f.to_json() for f in result.audit],
+        "votes": [v.to_json() for v in result.votes],
         "scenarios": [{"name": s.name, "definition": s.definition, "seconds": s.seconds,
                        "comparisons": [c.to_json() for c in s.comparisons],
                        "engine_vs_engine": [c.to_json() for c in s.cross]}
@@ -79,6 +82,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
     lines = [f"# crosscheck run {result.run_id}: {headline(rows)}", "",
              f"Vehicle `{result.model.name}`, commit `{p['git_commit'][:12]}`, "
              f"mujoco {p['versions']['mujoco']}, exudyn {p['versions']['exudyn']}, "
+             f"drake {p['versions'].get('drake')}, "
              f"total {sum(result.timings.values()):.1f} s.", ""]
     if result.failures:
         lines += ["## Failures", ""] + [f"- **{f.source}** ({f.stage}): {f.message}"
@@ -88,6 +92,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
               "Every check: matrices and modes against the deformation method, time responses "
               "(worst peak-normalised coordinate error) against the exact linear response, "
               "observed orders of the convergence study.", "", *markdown(rows), ""]
+    lines += _vote_lines(result)
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
@@ -117,6 +122,18 @@ def _drift_lines(drift: DriftCheck, history: Path) -> list[str]:
     return [*lines, ""]
 
 
+def _vote_lines(result: RunResult) -> list[str]:
+    if not result.votes:
+        return []
+    lines = ["## Three-way verdicts", "",
+             "Who disagrees with whom: an engine against the reference by its check, two "
+             "engines by the sum of their bounds; the outlier disagrees with all the others, "
+             "which agree.", ""]
+    lines += [f"- {v.check}: " + (f"**outlier {v.outlier}**: " if v.outlier else "")
+              + v.message for v in result.votes]
+    return [*lines, ""]
+
+
 def _matrix_details(result: RunResult) -> list[str]:
     lines = ["## Matrices: max|A - A_ref| / max|A_ref|", "", "| source | M | K | S | G | H |",
              "|---" * 6 + "|"]
@@ -143,13 +160,15 @@ def _modal_details(result: RunResult) -> list[str]:
 def _convergence_details(result: RunResult) -> list[str]:
     if not result.convergence:
         return []
-    steps = result.convergence[0].dts
+    steps = sorted({dt for c in result.convergence for dt in c.dts}, reverse=True)
     lines = ["## Convergence (smooth scenario): worst error per step", "",
              "| source | integrator | " + " | ".join(f"dt {dt:g}" for dt in steps)
              + " | order |", "|---" * (3 + len(steps)) + "|"]
     for c in result.convergence:
+        error = dict(zip(c.dts, c.errors, strict=True))
         lines.append(f"| {c.source} | {c.integrator} | "
-                     + " | ".join(number_text(e) for e in c.errors) + f" | {c.order:.2f} |")
+                     + " | ".join(number_text(error[dt]) if dt in error else "" for dt in steps)
+                     + f" | {c.order:.2f} |")
     return [*lines, ""]
 
 

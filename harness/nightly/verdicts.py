@@ -20,11 +20,12 @@ from harness.check.compare import (
 )
 from harness.check.convergence import ConvergenceCheck
 from harness.check.tolerances import MODAL_TOLERANCES
+from harness.check.vote import Vote
 from harness.nightly.history import DRIFT_FACTOR, Drift
 from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
 
 __all__ = ["Check", "VerdictRow", "failure_count", "headline", "markdown", "number_text",
-           "scenario_report", "scenario_rows", "verdict_rows"]
+           "outliers", "scenario_report", "scenario_rows", "verdict_rows", "vote_row"]
 
 
 class Check(enum.Enum):
@@ -37,6 +38,7 @@ class Check(enum.Enum):
     CONVERGENCE = "convergence"
     DRIFT = "drift"  # a key error that grew since the previous run
     STAGE = "stage"  # a source or stage that raised: no check could be made
+    THREE_WAY = "three-way"  # the sources disagree: which one is the outlier (informative)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,7 +49,8 @@ class VerdictRow:
     ----------
     check : Check
     source : str
-        ``"mujoco"``, or ``"exudyn vs mujoco"`` for an engine pair.
+        ``"mujoco"``, or ``"exudyn vs mujoco"`` for an engine pair; for a ``THREE_WAY`` row the
+        outlier (``""`` if none can be named).
     scenario : str
         The scenario (``""`` where none applies).
     integrator : str
@@ -98,6 +101,8 @@ class VerdictRow:
             return f"{self.stage} {self.source} (error)"
         if self.check is Check.DRIFT:
             return f"drift {self.source} x{self.measured:.1f}"
+        if self.check is Check.THREE_WAY:
+            return f"outlier {self.source or '(none)'} ({self.scenario or 'matrices'})"
         parts = [self.check.value, self.scenario, self.source, self.integrator
                  if self.check is Check.CONVERGENCE else ""]
         text = " ".join(p for p in parts if p)
@@ -149,15 +154,29 @@ def failure_row(f: Failure) -> VerdictRow:
                       stage=f.stage)
 
 
+def vote_row(v: Vote) -> VerdictRow:
+    """The three-way verdict of one vote: the outlier, or that none can be named."""
+    return VerdictRow(Check.THREE_WAY, v.outlier or "",
+                      "" if v.check == "matrices" else v.check, message=v.message,
+                      bound="informative")
+
+
+def _vote_rows(votes: Iterable[Vote | None]) -> list[VerdictRow]:
+    """A row for every vote where the sources disagree."""
+    return [vote_row(v) for v in votes if v is not None and not v.agreed]
+
+
 def scenario_rows(scenario: ScenarioResult) -> tuple[VerdictRow, ...]:
-    """The rows of one scenario: its responses, engine pairs and failures."""
+    """The rows of one scenario: its responses, engine pairs, three-way verdict and failures."""
     return (*(response_row(c) for c in scenario.comparisons + scenario.cross),
-            *(failure_row(f) for f in scenario.failures))
+            *_vote_rows([scenario.vote]), *(failure_row(f) for f in scenario.failures))
 
 
-def scenario_report(run_id: str, scenario: ScenarioResult) -> str:
-    """The markdown a scenario's recording opens with: its verdict table."""
-    lines = [f"# {scenario.name} (run {run_id})", "", *markdown(scenario_rows(scenario))]
+def scenario_report(run_id: str, scenario: ScenarioResult, votes: Iterable[Vote] = ()) -> str:
+    """The markdown a scenario's recording opens with: its verdict table, with the rows of
+    the run's ``votes`` (the matrices') first."""
+    lines = [f"# {scenario.name} (run {run_id})", "",
+             *markdown([*_vote_rows(votes), *scenario_rows(scenario)])]
     return "\n".join(lines)
 
 
@@ -168,6 +187,7 @@ def verdict_rows(result: RunResult, drifted: Iterable[Drift] = ()) -> tuple[Verd
     for s in result.scenarios:
         rows += [response_row(c) for c in s.comparisons + s.cross]
     rows += [convergence_row(c) for c in result.convergence_checks]
+    rows += _vote_rows(result.votes)
     rows += [failure_row(f) for f in result.failures]
     rows += [drift_row(d) for d in drifted]
     return tuple(rows)
@@ -178,14 +198,26 @@ def failure_count(rows: Sequence[VerdictRow]) -> int:
     return sum(r.failures for r in rows)
 
 
+def outliers(rows: Sequence[VerdictRow]) -> dict[str, list[str]]:
+    """``{outlier: [the checks it is the outlier of]}`` (``""``: disagreement without one)."""
+    out: dict[str, list[str]] = {}
+    for r in rows:
+        if r.check is Check.THREE_WAY:
+            out.setdefault(r.source, []).append(r.scenario or "matrices")
+    return out
+
+
 def headline(rows: Sequence[VerdictRow]) -> str:
-    """``"PASSED"`` or ``"FAILED: 3 failures (matrices mujoco K, S; response bump-10 exudyn)"``."""
+    """``"PASSED"`` or ``"FAILED: 3 failures (matrices mujoco K, S; response bump-10 mujoco);
+    outlier mujoco (matrices, bump-10)"``: the failures, then who the three-way verdicts name."""
     failed = [r for r in rows if r.failed]
     if not failed:
         return "PASSED"
     count = failure_count(failed)
+    named = "".join(f"; {'outlier ' + who if who else 'no single outlier'} "
+                    f"({', '.join(checks)})" for who, checks in outliers(rows).items())
     return (f"FAILED: {count} failure{'s' if count != 1 else ''} "
-            f"({'; '.join(r.label for r in failed)})")
+            f"({'; '.join(r.label for r in failed)}){named}")
 
 
 _HEAD = ("| check | scenario | source | integrator | dt [s] | measured | tolerance | verdict |",
@@ -200,6 +232,8 @@ def _measured(row: VerdictRow) -> str:
         return f"order {row.measured:.2f}"
     if row.check is Check.DRIFT:
         return f"x{row.measured:.2f} ({row.message})"
+    if row.check is Check.THREE_WAY:
+        return row.message
     return number_text(row.measured)
 
 

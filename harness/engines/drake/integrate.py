@@ -7,7 +7,9 @@ The road bodies are ``ROAD_MASS`` heavy with gravity off, so each road joint's a
 derivatives. The road joints start at ``u(0)``, ``u'(0)`` and are integrated by the same
 integrator as the vehicle: vehicle and road form one non-autonomous ODE that the integrator
 solves to its own order, and the response records the road as the plant applied it (its joint
-positions and rates). Two drives (``RoadPrescription``), both exact where Drake looks:
+positions and rates). After every step the road joints are set back onto the road (``advance``),
+so that a kink or a jump of u'' costs one step's error, not a drift. Two drives
+(``RoadPrescription``), both exact where Drake looks:
 
 ``function``
     ``RoadDrive``, a leaf system that evaluates the excitation at the context's own time: any
@@ -43,8 +45,8 @@ from harness.model.description import Model
 
 from .build import DrakeVehicle, build
 
-__all__ = ["ACCURACY", "Integrator", "RoadDrive", "RoadPrescription", "Scheme", "road_table",
-           "simulate"]
+__all__ = ["ACCURACY", "Integrator", "RoadDrive", "RoadPrescription", "Scheme", "advance",
+           "road_table", "simulate"]
 
 SOURCE = "drake"
 #: Target accuracy of the error-controlled integrators, relative to the road's largest
@@ -221,6 +223,28 @@ def start(run: Run, u0: np.ndarray, ud0: np.ndarray) -> None:
     run.simulator.Initialize()
 
 
+def advance(run: Run, grid: InputSample, steps: int, dt: float) -> None:
+    """Integrate step by step, the road joints put back on the road after every step.
+
+    Within a step the road bodies follow ``u''`` at the integrator's own stage times; at
+    ``k dt`` their positions and rates are set to ``u(k dt)``, ``u'(k dt)`` [m, m/s] (after
+    the grid's values are published), as MuJoCo's adapter writes its road joints. Without
+    it, a road whose rate jumps (C0: a jump of u' is an impulse u'' cannot carry) or whose
+    u'' jumps inside a step (C1: the table's hold smears it) leaves the road bodies off the
+    road for the rest of the run (measured on bump-10: 9 m after 3 s).
+    """
+    plant, cmap = run.vehicle.plant, run.vehicle.cmap
+    context = plant.GetMyMutableContextFromRoot(run.simulator.get_mutable_context())
+    road_q, road_v = cmap.road_q, cmap.nq + cmap.road_v
+    for k in range(1, steps + 1):
+        run.simulator.AdvanceTo(k * dt)
+        x = context.get_mutable_continuous_state_vector()
+        state = x.CopyToVector()
+        state[road_q] = cmap.road_sign * grid.u[k]
+        state[road_v] = cmap.road_sign * grid.ud[k]
+        x.SetFromVector(state)
+
+
 def samples(logger, run: Run, steps: int, dt: float) -> np.ndarray:
     """The published values on the grid ``k dt``, shape (steps + 1, size)."""
     log = logger.FindLog(run.simulator.get_context())
@@ -303,7 +327,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     peak = float(np.max(np.abs(grid.u))) or 1.0
     configure(run, integrator, dt, accuracy * peak)
     start(run, grid.u[0], grid.ud[0])
-    run.simulator.AdvanceTo(steps * dt)
+    advance(run, grid, steps, dt)
     state = samples(run.state, run, steps, dt)
     acc = samples(run.acceleration, run, steps, dt)
     cmap, nq = vehicle.cmap, vehicle.cmap.nq
