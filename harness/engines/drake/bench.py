@@ -4,8 +4,8 @@ Both run the same plant (``build`` of the default vehicle) with the same integra
 over the same road for ``round(t_end / dt)`` steps:
 
 * ours: ``simulate`` as the harness calls it, from the model description to the ``Response``
-  (building the plant and the diagram, evaluating the road, publishing state and
-  accelerations every step, mapping to paper coordinates);
+  (building the plant and the diagram, evaluating the road, resetting the road joints onto
+  the road and publishing state and accelerations every step, mapping to paper coordinates);
 * the baseline: the cheapest way Drake's own API simulates that plant, timed over
   ``AdvanceTo`` only: the diagram is built beforehand, the road actuation is the same C++
   ``TrajectorySource`` (``road_table``: a first-order hold of ``m_road u''`` on the half-step
@@ -111,5 +111,6 @@ def drake_step(model: Model | None = None, *, t_end: float = 10.0, dt: float = 1
         name="drake-step", seconds=seconds, baseline_seconds=baseline,
         target_ratio=TARGET_RATIO,
         note=(f"{model.name}, {steps} steps of {dt:g} s, {integrator.value}, best of {repeats}: "
-              "simulate (build, road table, q and q'' published, mapped to the paper) vs "
+              "simulate (build, road table, road joints reset each step, q and q'' "
+              "published, mapped to the paper) vs "
               "Simulator.AdvanceTo on a built diagram with the same road, state logged"))
