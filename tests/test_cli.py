@@ -4,6 +4,7 @@ import json
 
 import pytest
 
+from harness.check.error_model import ORDERS
 from harness.cli import main
 
 
@@ -46,7 +47,7 @@ def test_audit_json(capsys):
     ["matrices", "--set", "q=1"],
     ["matrices", "--vehicle", "bicycle"],
     ["matrices", "--model", "/nonexistent.toml"],
-    ["matrices", "--source", "drake"],
+    ["matrices", "--source", "bullet"],
     ["matrices", "--format", "yaml"],
     ["frobnicate"],
 ])
@@ -65,7 +66,7 @@ RATIO_RANGE = (1.0, 10.0)
 def test_tolerances_are_within_ten_of_the_observed_errors(capsys):
     assert main(["tolerances", "--scenarios", "bump-10", "cleat-10", "--format", "json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert len(rows) == 2 * 6 and all(r["verdict"] == "pass" for r in rows)
+    assert len(rows) == 2 * len(ORDERS) and all(r["verdict"] == "pass" for r in rows)
     low, high = RATIO_RANGE
     assert all(low <= r["ratio"] <= high for r in rows), [(r["scenario"], r["integrator"],
                                                            r["ratio"]) for r in rows]

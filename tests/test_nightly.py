@@ -139,7 +139,7 @@ def test_runs_never_overwrite(tmp_path, capsys):
     assert "runs never overwrite" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("argv", [["run", "--set", "m3=-1"], ["run", "--engines", "drake"],
+@pytest.mark.parametrize("argv", [["run", "--set", "m3=-1"], ["run", "--engines", "bullet"],
                                   ["run", "--scenarios", "moon"], ["run", "--jobs", "0"]])
 def test_bad_input_exits_2(tmp_path, capsys, argv):
     assert main([*argv, "--out", str(tmp_path / "x")]) == 2

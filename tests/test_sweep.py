@@ -100,10 +100,10 @@ def test_plan_is_deterministic(half_car):
 
 
 def test_integrators_per_engine():
-    spec = _spec(integrators=("euler", "exudyn:trapezoidal"))
-    assert spec.pairs() == (("mujoco", "euler"), ("exudyn", "trapezoidal"))
+    spec = _spec(integrators=("euler", "exudyn:trapezoidal", "drake:rk2"))
+    assert spec.pairs() == (("mujoco", "euler"), ("exudyn", "trapezoidal"), ("drake", "rk2"))
     with pytest.raises(BadInput, match="none is an integrator of exudyn"):
-        _spec(integrators=("euler",)).pairs()
+        _spec(integrators=("euler",), engines=("mujoco", "exudyn")).pairs()
     with pytest.raises(BadInput, match="no chosen engine offers it"):
         _spec(integrators=("leapfrog",)).pairs()
 
@@ -140,11 +140,11 @@ def test_store_refuses_to_mix_sweeps(tmp_path):
     with pytest.raises(BadInput, match="another sweep"):
         store.start(_spec(seed=8), resume=True)
     store.start(_spec(), resume=True)
-    assert len(store.done_ids()) == 2
+    assert len(store.done_ids()) == 3
 
 
 def run_case_stub(spec):
-    """Two failed rows of the first case, without computing anything."""
+    """Three failed rows (one per engine) of the first case, without computing anything."""
     from harness.model.description import load_vehicle
     from harness.sweep.compute import failed_rows
 
@@ -191,7 +191,7 @@ def test_workers_are_single_threaded(client):
 def test_complete_stop_resume_same_rows(client, tmp_path, half_car):
     spec = _spec()
     full = run_sweep(spec, out=tmp_path / "full", client=client, progress=False)
-    assert (full.written, full.failed, full.interrupted) == (8, 0, False)
+    assert (full.written, full.failed, full.interrupted) == (12, 0, False)
     rows = _rows(tmp_path / "full")
     assert set(rows) == _planned(spec, half_car)
     assert all(r["outcome"] == "computed" and r["verdict"] == "pass" for r in rows.values())
@@ -201,11 +201,11 @@ def test_complete_stop_resume_same_rows(client, tmp_path, half_car):
 
     part = run_sweep(spec, out=tmp_path / "part", client=client, progress=False,
                      on_progress=stop, chunk_rows=1)
-    assert part.interrupted and 0 < part.written < 8
+    assert part.interrupted and 0 < part.written < 12
     kept = _rows(tmp_path / "part")
     assert len(kept) == part.written
     rest = run_sweep(spec, out=tmp_path / "part", resume=True, client=client, progress=False)
-    assert (rest.done_before, rest.written) == (part.written, 8 - part.written)
+    assert (rest.done_before, rest.written) == (part.written, 12 - part.written)
     resumed = _rows(tmp_path / "part")
     assert set(resumed) == set(rows)
     for task_id, row in rows.items():

@@ -18,7 +18,8 @@ from harness.nightly.verdicts import Check, headline, scenario_report, verdict_r
 SOURCES = ("deformation", "mujoco", "exudyn", "drake")
 #: The fault of the three-way test: the front suspension stiffness x (1 + 1e-3) in one engine.
 #: The matrix check sees 1e-3 against its 1e-8; on smooth-bump-10 MuJoCo's RK4 response errs by
-#: 5.5e-4 against a bound of 2.3e-4 (measured), so the response vote names it too.
+#: 5.5e-4 against a bound of 2.3e-4 (measured), and differs from Drake's (bound 2.4e-4) by more
+#: than the two bounds, so the response vote names it too (Exudyn's bound, 1.4e-3, cannot tell).
 FAULT, SIZE, SCENARIO = "c3", 1e-3, "smooth-bump-10"
 
 
@@ -32,6 +33,8 @@ FAULT, SIZE, SCENARIO = "c3", 1e-3, "smooth-bump-10"
       ("drake", "exudyn")), None),
     # disagreeing with only one other source is not being the outlier
     ((("mujoco", "deformation"),), None),
+    # two outvote it, a third with a wide bound cannot tell
+    ((("mujoco", "deformation"), ("mujoco", "drake")), "mujoco"),
 ])
 def test_the_outlier_disagrees_with_all_others_which_agree(pairs, outlier):
     result = vote("bump-10", SOURCES, pairs)
@@ -85,7 +88,7 @@ def test_the_outlier_is_in_the_recordings_report_and_none_without_a_fault(tmp_pa
     report = scenario_report(faulty.run_id, faulty.scenarios[0], faulty.votes[:1])
     assert report.count("| three-way |") == 2
     assert "mujoco disagrees with deformation, exudyn, drake, which agree" in report
-    assert "mujoco disagrees with linear, exudyn, drake, which agree" in report
+    assert "mujoco disagrees with linear, " in report  # exudyn's bound may be too wide
     infos, failures = write_recordings(faulty, tmp_path)
     assert infos and not failures, failures
     contents = read_back(tmp_path / f"{SCENARIO}.rrd")

@@ -3,10 +3,11 @@
 Two sources *agree* when their difference lies within what both being right allows: an engine
 and the reference when the engine's check passes; two engines when their difference is at most
 the sum of their own bounds against the reference (each within its bound of the truth, by the
-triangle inequality). The *outlier* is the one source that disagrees with every other while
-all the others agree with each other: an engine, or the reference itself (every engine
-disagreeing with the assembler and agreeing with each other). Any other pattern of
-disagreement names none, and says so.
+triangle inequality). The *outlier* is the one source that every disagreement involves, and
+that disagrees with at least two others: the others agree with each other and two of them
+outvote it. It may be an engine, or the reference itself (the engines disagreeing with the
+assembler and agreeing with each other). A source whose bound is too wide to tell may agree
+with the outlier too. Any other pattern of disagreement names none, and says so.
 """
 
 from __future__ import annotations
@@ -59,8 +60,11 @@ class Vote:
         if self.agreed:
             return f"all of {', '.join(self.sources)} agree"
         if self.outlier is not None:
-            others = [s for s in self.sources if s != self.outlier]
-            return f"{self.outlier} disagrees with {', '.join(others)}, which agree"
+            against = [s for s in self.sources if (self.outlier, s) in self.disagreeing
+                       or (s, self.outlier) in self.disagreeing]
+            others = [s for s in self.sources if s != self.outlier and s not in against]
+            return (f"{self.outlier} disagrees with {', '.join(against)}, which agree"
+                    + (f" ({', '.join(others)} cannot tell)" if others else ""))
         pairs = "; ".join(f"{a} vs {b}" for a, b in self.disagreeing)
         return f"no single outlier: {pairs} disagree"
 
@@ -74,14 +78,12 @@ def vote(check: str, sources: Sequence[str], disagreeing: Iterable[tuple[str, st
     """The outlier among ``sources`` given the pairs that disagree.
 
     With fewer than three sources no outlier can be named (two that disagree are one against
-    one).
+    one); nor when one pair alone disagrees (either may be wrong).
     """
     pairs = tuple((a, b) for a, b in itertools.combinations(sources, 2)
                   if (a, b) in set(disagreeing) or (b, a) in set(disagreeing))
     against = {s: {b if a == s else a for a, b in pairs if s in (a, b)} for s in sources}
-    outliers = [s for s in sources if len(sources) >= 3
-                and against[s] == set(sources) - {s}
-                and all(s in p for p in pairs)]
+    outliers = [s for s in sources if len(against[s]) >= 2 and all(s in p for p in pairs)]
     return Vote(check, tuple(sources), pairs, outliers[0] if len(outliers) == 1 else None)
 
 
