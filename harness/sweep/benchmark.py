@@ -13,7 +13,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from harness.bench import Benchmark
+from harness.benchmarks import Benchmark
 from harness.sweep.plan import SweepSpec, plan
 from harness.sweep.population import Population, Range, Scale
 from harness.sweep.runner import connect, run_sweep
