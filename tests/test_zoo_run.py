@@ -104,10 +104,14 @@ def test_bad_input_is_exit_2_in_one_line_before_any_folder(tmp_path, fake, capsy
     assert not out.exists() and not job.calls
 
 
-def test_one_name_keeps_the_single_run(tmp_path, fake):
-    job = fake()
+def test_only_all_or_several_names_make_a_zoo():
     assert not zoo.is_zoo(None) and not zoo.is_zoo(["half_car"])
     assert zoo.is_zoo(["all"]) and zoo.is_zoo(["half_car", "quarter_car"])
+
+
+@pytest.mark.slow  # a whole (short) nightly run
+def test_one_name_keeps_the_single_run(tmp_path, fake):
+    job = fake()
     assert main(["run", "--vehicle", "quarter_car", "--out", str(tmp_path / "one"),
                  "--engines", "mujoco", *FAST]) == 0
     assert not job.calls and _summary(tmp_path / "one")["verdict"] == "PASSED"
