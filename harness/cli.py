@@ -504,10 +504,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Integer options and their sensible ranges, checked before any work: option -> (low, high).
+INTEGER_RANGES = {
+    "repeat": (1, 100),        # timing repetitions of derive --compare-methods
+    "max_dof": (1, 64),        # the largest chain of --compare-methods (B takes 18 s at 64)
+    "seed": (0, 2**32 - 1),    # numpy's seed range for the random roads and hypercubes
+    "jobs": (1, 64),           # worker processes
+    "seeds": (0, 1000),        # false-alarm roads of the sensitivity study
+}
+
+
+def check_ranges(args: argparse.Namespace) -> None:
+    """BadInput naming the first integer option outside ``INTEGER_RANGES``."""
+    for name, (low, high) in INTEGER_RANGES.items():
+        value = getattr(args, name, None)
+        if value is not None and not low <= value <= high:
+            option = "--" + name.replace("_", "-")
+            raise BadInput(f"{option} {value}: must be from {low} to {high}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command; return its exit status."""
     try:
         args = build_parser().parse_args(argv)
+        check_ranges(args)
         return args.func(args)
     except BadInput as exc:
         print(f"crosscheck: error: {exc}", file=sys.stderr)

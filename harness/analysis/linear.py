@@ -13,7 +13,7 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from harness.analysis.response import Response
+from harness.analysis.response import Response, step_count
 from harness.equations.matrices import Matrices, singular_inertia
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
@@ -284,7 +284,7 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
         Source ``"linear"``, on the grid ``t = k dt``.
     """
     n = len(matrices.coordinates)
-    steps = int(round(t_end / dt))
+    steps = step_count("linear", t_end, dt)
     h = dt / substeps
     t_fine = np.arange(steps * substeps + 1) * h
     sample = excitation(t_fine)

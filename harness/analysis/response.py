@@ -7,8 +7,35 @@ import dataclasses
 import numpy as np
 
 from harness.arrays import frozen
+from harness.errors import BadInput, positive_number
 
-__all__ = ["Response"]
+__all__ = ["MAX_STEPS", "Response", "step_count"]
+
+#: The most steps one response may have: a response holds about 2 (n + m) floats per step
+#: (states, inputs, accelerations), so 2e6 steps of a 9-DOF vehicle are about 0.5 GB; a
+#: request for more (``--dt 1e-12`` asked for 3e12 steps, 21.8 TiB) is bad input, said before
+#: any memory is taken.
+MAX_STEPS = 2_000_000
+
+
+def step_count(where: str, t_end: float, dt: float) -> int:
+    """The number of steps of ``dt`` [s] up to ``t_end`` [s], ``round(t_end / dt)``.
+
+    Raises
+    ------
+    BadInput
+        Naming ``where``, unless both are finite and > 0, ``dt <= t_end`` and the count is at
+        most ``MAX_STEPS``.
+    """
+    t_end = positive_number(f"{where}: t_end", t_end, "s")
+    dt = positive_number(f"{where}: dt", dt, "s")
+    if dt > t_end:
+        raise BadInput(f"{where}: dt = {dt:g} s is longer than the duration t_end = {t_end:g} s")
+    steps = round(t_end / dt)
+    if steps > MAX_STEPS:
+        raise BadInput(f"{where}: t_end / dt = {t_end:g} s / {dt:g} s is {steps:.3g} steps, "
+                       f"more than MAX_STEPS = {MAX_STEPS:,}")
+    return steps
 
 
 @dataclasses.dataclass(frozen=True)

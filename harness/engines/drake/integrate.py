@@ -38,7 +38,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from harness.analysis.response import Response
+from harness.analysis.response import Response, step_count
 from harness.errors import BadInput, parse_enum, positive_number
 from harness.inputs.excitation import Excitation, InputSample
 from harness.model.description import Model
@@ -176,15 +176,6 @@ class Run:
     vehicle: DrakeVehicle
 
 
-def _grid(t_end: float, dt: float) -> int:
-    t_end = positive_number("drake: t_end", t_end, "s")
-    dt = positive_number("drake: dt", dt, "s")
-    steps = round(t_end / dt)
-    if steps < 1:
-        raise BadInput(f"drake: t_end {t_end} s is shorter than one step dt {dt} s")
-    return steps
-
-
 def diagram(vehicle: DrakeVehicle, drive: LeafSystem, dt: float, *, accelerations: bool) -> Run:
     """The plant driven by ``drive``, its state (and accelerations) published every ``dt``."""
     builder = DiagramBuilder()
@@ -307,7 +298,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
         a time history.
     """
     integrator = Integrator.parse(Integrator.RK3_FIXED if integrator is None else integrator)
-    steps, dt = _grid(t_end, dt), float(dt)
+    steps, dt = step_count("drake", t_end, dt), float(dt)
     accuracy = positive_number("drake: accuracy", accuracy, "1")
     road = _prescription(integrator, road)
     if tuple(excitation.inputs) != model.input_names:

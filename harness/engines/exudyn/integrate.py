@@ -14,7 +14,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from exudyn_models.roads import RoadTable
-from harness.analysis.response import Response
+from harness.analysis.response import Response, step_count
 from harness.engines import refuse_load_histories
 from harness.engines.exudyn.system import (
     STANDARD_GRAVITY,
@@ -23,7 +23,7 @@ from harness.engines.exudyn.system import (
     quiet,
     silent_settings,
 )
-from harness.errors import BadInput, parse_enum, positive_number
+from harness.errors import BadInput, parse_enum
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
@@ -85,11 +85,7 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     check_model(model)
     inputs = model.input_names
     integrator = parse_enum(Integrator, integrator, "exudyn: integrator")
-    t_end = positive_number("exudyn: t_end", t_end, "s")
-    dt = positive_number("exudyn: dt", dt, "s")
-    steps = round(t_end / dt)
-    if steps < 1:
-        raise BadInput(f"exudyn: dt = {dt} s is longer than t_end = {t_end} s")
+    steps, t_end, dt = step_count("exudyn", t_end, dt), float(t_end), float(dt)
     if not isinstance(excitation, Excitation) or tuple(excitation.inputs) != inputs:
         got = getattr(excitation, "inputs", type(excitation).__name__)
         raise BadInput(f"exudyn: the excitation must drive inputs {inputs}, got {got}")

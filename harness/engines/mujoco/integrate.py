@@ -44,10 +44,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from harness.analysis.response import Response
+from harness.analysis.response import Response, step_count
 from harness.engines import refuse_load_histories
 from harness.engines.mujoco.compiler import Compiled, compiled
-from harness.errors import BadInput, parse_enum, positive_number
+from harness.errors import BadInput, parse_enum
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
@@ -123,12 +123,7 @@ class RoadPlan:
 
 def grid(t_end: float, dt: float) -> int:
     """The number of steps of ``dt`` [s] to ``t_end`` [s]; BadInput unless both are > 0."""
-    t_end = positive_number("mujoco: t_end", t_end, "s")
-    dt = positive_number("mujoco: dt", dt, "s")
-    steps = round(t_end / dt)
-    if steps < 1:
-        raise BadInput(f"mujoco: t_end {t_end} s is shorter than one step dt {dt} s")
-    return steps
+    return step_count("mujoco", t_end, dt)
 
 
 def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -> RoadPlan:
