@@ -109,3 +109,17 @@ def test_modal_recursion_equals_the_state_loop(any_model):
     modal = transition.run(x0, w)
     loop = transition._run_loop(x0, w[:-1] @ transition.Gamma0.T + w[1:] @ transition.Gamma1.T)
     assert_close(f"states of {any_model.name}", modal, loop, MODAL_VS_LOOP)
+
+
+def test_modal_table_reports_damped_and_undamped_frequencies_apart():
+    """|lambda|/2pi of the damped modes is not the undamped S v = w^2 M v frequency (2 % here)."""
+    from harness.analysis.linear import modes
+    from harness.equations.deformation import assemble
+    from harness.model.zoo import load_vehicle
+
+    table = modes(assemble(load_vehicle("half_car")))
+    damped = np.array([m.frequency_hz for m in table.modes])
+    undamped = np.array(table.undamped_frequencies_hz)
+    assert len(undamped) == len(damped)
+    assert np.all(np.abs(damped / undamped - 1) > 0.01)  # the control: they are not one number
+    assert np.all(np.abs(damped / undamped - 1) < 0.05)

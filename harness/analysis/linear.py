@@ -71,7 +71,10 @@ class Mode:
     Parameters
     ----------
     frequency_hz : float
-        Undamped natural frequency ``|lambda| / 2 pi`` [Hz].
+        ``|lambda| / 2 pi`` of the damped mode [Hz]: its natural frequency in the one-DOF sense
+        (``omega_n`` with ``lambda = -zeta omega_n +- i omega_n sqrt(1 - zeta^2)``). With
+        non-proportional damping it is not the undamped frequency of ``S v = omega^2 M v``
+        (``ModalTable.undamped_frequencies_hz``); on the half car they differ by about 2 %.
     damped_frequency_hz : float
         ``Im(lambda) / 2 pi`` [Hz]; 0 for an overdamped mode.
     damping_ratio : float
@@ -97,15 +100,27 @@ class Mode:
 
 @dataclasses.dataclass(frozen=True)
 class ModalTable:
-    """The modes of one source, sorted by undamped frequency."""
+    """The modes of one source, sorted by ``|lambda| / 2 pi``.
+
+    Parameters
+    ----------
+    source : str
+    coordinates : tuple of str
+    modes : tuple of Mode
+        The damped modes.
+    undamped_frequencies_hz : tuple of float
+        ``sqrt(eig(S, M)) / 2 pi`` of the undamped system, ascending [Hz].
+    """
 
     source: str
     coordinates: tuple[str, ...]
     modes: tuple[Mode, ...]
+    undamped_frequencies_hz: tuple[float, ...] = ()
 
     def to_json(self) -> dict:
         return {"source": self.source, "coordinates": list(self.coordinates),
-                "modes": [m.to_json() for m in self.modes]}
+                "modes": [m.to_json() for m in self.modes],
+                "undamped_frequencies_hz": list(self.undamped_frequencies_hz)}
 
 
 def modes(matrices: Matrices) -> ModalTable:
@@ -127,7 +142,17 @@ def modes(matrices: Matrices) -> ModalTable:
         found.append(Mode(omega / (2 * np.pi), 0.0, -(lam1 + lam2) / (2 * omega),
                           _normalise(vectors[:n, k2]), complex(lam2)))
     found.sort(key=lambda mode: mode.frequency_hz)
-    return ModalTable(matrices.source, matrices.coordinates, tuple(found))
+    return ModalTable(matrices.source, matrices.coordinates, tuple(found),
+                      undamped_frequencies_hz(matrices))
+
+
+def undamped_frequencies_hz(matrices: Matrices) -> tuple[float, ...]:
+    """``sqrt(eig(S, M)) / 2 pi`` [Hz], ascending: the frequencies with the damping K removed.
+
+    A rigid-body mode (an eigenvalue of S at or below round-off) has frequency 0.
+    """
+    omega_squared = scipy.linalg.eigh(matrices.S, matrices.M, eigvals_only=True)
+    return tuple(float(np.sqrt(max(w, 0.0)) / (2 * np.pi)) for w in omega_squared)
 
 
 def _mode(eigenvalue: complex, vector: np.ndarray) -> Mode:
@@ -139,12 +164,6 @@ def _mode(eigenvalue: complex, vector: np.ndarray) -> Mode:
 def _normalise(vector: np.ndarray) -> np.ndarray:
     k = int(np.argmax(np.abs(vector)))
     return np.real(vector / vector[k])
-
-
-def undamped_frequencies_hz(matrices: Matrices) -> np.ndarray:
-    """Natural frequencies of the undamped system, from ``S v = omega^2 M v`` [Hz]."""
-    omega2 = scipy.linalg.eigh(matrices.S, matrices.M, eigvals_only=True)
-    return np.sqrt(omega2) / (2 * np.pi)
 
 
 @dataclasses.dataclass(frozen=True)

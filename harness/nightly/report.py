@@ -146,14 +146,23 @@ def _matrix_details(result: RunResult) -> list[str]:
 def _modal_details(result: RunResult) -> list[str]:
     if "deformation" not in result.modal:
         return []
-    lines = ["## Modes", "", "| mode | f_n [Hz] | zeta | " + " | ".join(
-        f"{c.source} df/f | {c.source} MAC" for c in result.modal_checks) + " |",
-             "|---" * (3 + 2 * len(result.modal_checks)) + "|"]
-    for k, mode in enumerate(result.modal["deformation"].modes):
+    table = result.modal["deformation"]
+    lines = ["## Modes", "",
+             "`|lambda|/2pi` is the damped mode's natural frequency, `undamped` the frequency of "
+             "S v = w^2 M v; each engine's relative frequency error and MAC against the "
+             "assembler, and its verdict (tolerances in summary.json).", "",
+             "| mode | abs(lambda)/2pi [Hz] | undamped [Hz] | zeta | " + " | ".join(
+                 f"{c.source} df/f | {c.source} MAC" for c in result.modal_checks) + " |",
+             "|---" * (4 + 2 * len(result.modal_checks)) + "|"]
+    undamped = table.undamped_frequencies_hz
+    for k, mode in enumerate(table.modes):
         cells = " | ".join(f"{number_text(c.frequency_errors[k])} | {c.mac[k]:.9f}"
                            for c in result.modal_checks)
-        lines.append(f"| {k + 1} | {mode.frequency_hz:.4f} | {mode.damping_ratio:.4f} | "
+        f0 = f"{undamped[k]:.4f}" if k < len(undamped) else ""
+        lines.append(f"| {k + 1} | {mode.frequency_hz:.4f} | {f0} | {mode.damping_ratio:.4f} | "
                      f"{cells} |")
+    verdicts = " | ".join(f"{c.verdict.value.upper()} | " for c in result.modal_checks)
+    lines.append(f"| verdict | | | | {verdicts} |")
     return [*lines, ""]
 
 
