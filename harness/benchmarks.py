@@ -25,7 +25,8 @@ from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.inputs.profiles import OneMinusCosine
 from harness.inputs.road import excitation
-from harness.model.description import Model, load_vehicle
+from harness.model.description import Model
+from harness.model.zoo import load_vehicle
 
 __all__ = ["BENCHMARKS", "Benchmark", "engine_build_benchmark", "exudyn_step_benchmark",
            "linear_response_benchmark", "mujoco_step_benchmark", "run_benchmarks"]

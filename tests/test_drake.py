@@ -25,8 +25,9 @@ from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
-from harness.model.description import load_model, load_vehicle, vehicle_names
 from harness.model.kinematics import point_motion
+from harness.model.toml import load_model
+from harness.model.zoo import load_vehicle, vehicle_names
 from harness.testing import assert_close, relative_error
 
 MASS = Tolerance("DRAKE_MASS_RTOL", 1e-14,

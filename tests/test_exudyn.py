@@ -32,8 +32,9 @@ from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import OneMinusCosine
 from harness.inputs.road import excitation
-from harness.model.description import BodyKind, Motion, load_vehicle, vehicle_names
+from harness.model.description import BodyKind, Motion
 from harness.model.kinematics import point_motion
+from harness.model.zoo import load_vehicle, vehicle_names
 from harness.testing import assert_close
 
 EXUDYN_ROUTE = Tolerance("EXUDYN_ROUTE_RTOL", 1e-12, "ComputeLinearizedSystem uses analytic "

@@ -24,8 +24,9 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
-from harness.model.description import Motion, Parameter, load_vehicle, vehicle_names
+from harness.model.description import Motion, Parameter
 from harness.model.kinematics import point_motion
+from harness.model.zoo import load_vehicle, vehicle_names
 from harness.testing import assert_close
 
 MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "

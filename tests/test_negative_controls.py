@@ -16,7 +16,7 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import get_scenario
-from harness.model.description import load_vehicle
+from harness.model.zoo import load_vehicle
 from harness.sources import ENGINES, Source, matrices_of, respond
 
 pytestmark = pytest.mark.crosscheck

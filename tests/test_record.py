@@ -25,7 +25,7 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
-from harness.model.description import load_vehicle
+from harness.model.zoo import load_vehicle
 from harness.nightly import record, verdicts
 from harness.nightly.record import vehicle
 from harness.nightly.record.writer import ERROR_LOG_FLOOR

@@ -62,7 +62,7 @@ def record_case_with_properties(path, properties):
     from harness.analysis.linear import exact_response
     from harness.equations.deformation import assemble
     from harness.inputs.excitation import Excitation
-    from harness.model.description import load_vehicle
+    from harness.model.zoo import load_vehicle
 
     model = load_vehicle()
     response = exact_response(assemble(model), Excitation.zero(model.input_names),

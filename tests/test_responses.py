@@ -14,7 +14,7 @@ from harness.check.tolerances import CONVERGENCE_LADDERS
 from harness.cli import main
 from harness.equations.deformation import assemble
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import load_vehicle, vehicle_names
+from harness.model.zoo import load_vehicle, vehicle_names
 from harness.sources import ENGINES, Source, matrices_of, respond
 
 #: Engine against engine: each is within its own bound of the exact response, so their

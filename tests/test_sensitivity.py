@@ -21,7 +21,7 @@ from harness.cli import main
 from harness.engines import engine
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
-from harness.model.description import load_vehicle
+from harness.model.zoo import load_vehicle
 
 ENGINES = ("mujoco", "exudyn")
 #: Response checks of the engine tests: a bump with jumps in u' and a smooth short cleat.

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from harness.check.tolerances import Tolerance
-from harness.cli import build_parser, main, model_from_args
+from harness.cli import build_parser, main
+from harness.commands import model_from_args
 from harness.errors import BadInput
 from harness.sweep.compute import Outcome, run_case
 from harness.sweep.plan import SweepSpec, plan
@@ -145,7 +146,7 @@ def test_store_refuses_to_mix_sweeps(tmp_path):
 
 def run_case_stub(spec):
     """Three failed rows (one per engine) of the first case, without computing anything."""
-    from harness.model.description import load_vehicle
+    from harness.model.zoo import load_vehicle
     from harness.sweep.compute import failed_rows
 
     return failed_rows(plan(spec, load_vehicle())[0], "stub")

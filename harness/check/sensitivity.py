@@ -23,7 +23,7 @@ from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, ca
 from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
-from harness.model.description import DEFAULT_VEHICLE, load_vehicle
+from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 
 __all__ = ["BISECTION_SCENARIOS", "FaultOutcome", "SensitivityConfig", "SensitivityReport",
            "Targets", "run"]

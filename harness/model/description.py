@@ -20,7 +20,6 @@ above ``a``).
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from collections.abc import Mapping
 from functools import cached_property
 
@@ -346,21 +345,3 @@ class Model:
             for name in sorted(self.parsed(field.text, field.key).names):
                 roles.setdefault(name, field.role)
         return roles
-
-
-#: Names that moved out of this module when it was split (issue 10), importable here as before.
-_MOVED = {
-    "model_from_dict": "harness.model.toml",
-    "load_model": "harness.model.toml",
-    "parse_overrides": "harness.model.toml",
-    "DEFAULT_VEHICLE": "harness.model.zoo",
-    "chain_model": "harness.model.zoo",
-    "load_vehicle": "harness.model.zoo",
-    "vehicle_names": "harness.model.zoo",
-}
-
-
-def __getattr__(name: str):
-    if name in _MOVED:
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

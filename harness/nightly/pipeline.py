@@ -42,7 +42,9 @@ from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
 from harness.errors import BadInput
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
-from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
+from harness.model.description import Model
+from harness.model.toml import load_model
+from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 from harness.nightly.provenance import new_run_id, provenance
 from harness.sources import ENGINES, Source, engine_of, matrices_of, respond
 

@@ -44,7 +44,7 @@ def _timed(workers: int, vehicles: int, folder: Path) -> tuple[float, int]:
 
 
 def _warm_case(case):
-    from harness.model.description import load_vehicle
+    from harness.model.zoo import load_vehicle
     from harness.sweep.compute import run_case
 
     return len(run_case(case, load_vehicle()))

@@ -16,7 +16,9 @@ import json
 from collections.abc import Mapping
 
 from harness.errors import BadInput, positive_number
-from harness.model.description import DEFAULT_VEHICLE, Model, load_model, load_vehicle
+from harness.model.description import Model
+from harness.model.toml import load_model
+from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 from harness.sources import ENGINES, Source, engine_of
 from harness.sweep.population import Population
 

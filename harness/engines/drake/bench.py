@@ -26,7 +26,8 @@ import numpy as np
 from harness.benchmarks import Benchmark
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
-from harness.model.description import Model, load_vehicle
+from harness.model.description import Model
+from harness.model.zoo import load_vehicle
 
 from .build import DrakeVehicle, build
 from .integrate import (
