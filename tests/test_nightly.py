@@ -285,3 +285,37 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     assert summary["status"] == "interrupted" and summary["passed"] is False
     assert summary["interrupted"]["signal"] == signal.Signals(signum).name
     assert "Traceback" not in proc.stderr.read()
+
+
+def test_atomic_write_gives_the_ordinary_file_mode(tmp_path):
+    import os
+
+    from harness.nightly.files import write_atomic
+
+    ordinary = tmp_path / "plain.txt"
+    ordinary.write_text("x")
+    write_atomic(tmp_path / "summary.json", "{}")
+    assert os.stat(tmp_path / "summary.json").st_mode & 0o777 == ordinary.stat().st_mode & 0o777
+
+
+def test_a_recorder_that_breaks_on_import_is_a_failure_not_a_lost_report(tmp_path, monkeypatch):
+    import builtins
+
+    from harness.nightly import job as job_module
+
+    real_import = builtins.__import__
+
+    def broken(name, globals=None, locals=None, fromlist=(), level=0):
+        if name == "harness.nightly" and "record" in (fromlist or ()):
+            raise RuntimeError("rerun's native library failed to load")
+        return real_import(name, globals, locals, fromlist, level)
+
+    monkeypatch.setattr(builtins, "__import__", broken)
+    infos, failures = job_module.write_recordings(_no_scenarios(), tmp_path)
+    assert infos == [] and len(failures) == 1 and "RuntimeError" in failures[0].message
+
+
+def _no_scenarios():
+    import types
+
+    return types.SimpleNamespace(scenarios=())

@@ -148,8 +148,9 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     error becomes a failure, not a lost report."""
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
         from harness.nightly import record
-    except ImportError as exc:
-        return [], [Failure("rerun", "recording", f"ImportError: {exc}")]
+    except Exception as exc:  # noqa: BLE001 - a broken rerun install raises more than ImportError
+        return [], [Failure("rerun", "recording",
+                            f"{type(exc).__name__}: {exc}".splitlines()[0])]
     infos, failures = [], []
     for s in result.scenarios:
         path = (paths or {}).get(s.name, out / f"{s.name}.rrd")
