@@ -136,8 +136,10 @@ def test_response_check_fails_on_fault(study, name, size, scenario):
 @pytest.mark.crosscheck
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="c3 x 1.001 moves the response by ~5e-3 and the RK4 and "
-                   "generalized-alpha tolerances on main are 5.6e-3 (issue 11 item 2)")
+                   reason="on bump-10 and cleat-10, the roads of this fixture, the error-model "
+                   "bounds exceed c3 x 1.001's effect in both engines; crosscheck sensitivity "
+                   "shows MuJoCo catching it on smooth-bump-10, convergence-10, pothole-15 and "
+                   "iso-b-20 (test_negative_controls), Exudyn at dt 1e-3 on none (issue 11)")
 def test_response_check_fails_on_tenth_of_percent(study):
     verdicts = [_verdict(study, "c3", f"response {s}", 1e-3) for s in SCENARIOS]
     assert Verdict.FAIL in verdicts
