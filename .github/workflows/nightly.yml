@@ -22,6 +22,9 @@ jobs:
           restore-keys: crosscheck-history-
       - name: Nightly cross-check of the zoo (every shipped vehicle in every engine)
         run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run --vehicle all --history reports/history.jsonl
+      - name: Detection power (fault catalogue; exits 1 while a detection target is missed)
+        if: always()
+        run: .venv/bin/crosscheck sensitivity --no-bisection --format text > reports/sensitivity.md
       - name: Save the history
         if: always()
         uses: actions/cache/save@v4
