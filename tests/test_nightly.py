@@ -34,7 +34,13 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
                                                           "exudyn", "drake"}
     assert summary["convergence"]["studies"] and summary["audit"]
     assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings"}
-    assert (out / "summary.md").read_text().startswith("# crosscheck run")
+    markdown = (out / "summary.md").read_text()
+    assert markdown.startswith("# crosscheck run")
+    audit = markdown.split("## Paper audit")[1].split("## ")[0]
+    items = [line for line in audit.splitlines() if line.startswith("- ")]
+    assert len(items) == len(summary["audit"])
+    assert all("printed `" in line and "derived `" in line for line in items)
+    assert "| undamped [Hz] |" in markdown and "| verdict |" in markdown
     assert (out / "bump-10.rrd").exists() and (out / "convergence.png").exists()
     lines = (tmp_path / "history.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["passed"] is True

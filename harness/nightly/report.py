@@ -107,8 +107,9 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
               + f": printed `{f.printed}`, derived `{f.derived}`" for f in result.audit
               if f.matrix]
-    lines += [f"- {f.where}" + (" (ambiguous OCR)" if f.note else "") for f in result.audit
-              if not f.matrix]
+    lines += [f"- {f.where}" + (" (ambiguous OCR)" if f.note else "")
+              + f": printed `{f.printed}`, derived `{f.derived}`"
+              + (f"; {f.note}" if f.note else "") for f in result.audit if not f.matrix]
     lines += ["", "## Timings [s]", "", "| stage | seconds |", "|---|---|"]
     lines += [f"| {k} | {v:.2f} |" for k, v in result.timings.items()]
     if recordings:
