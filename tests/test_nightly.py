@@ -325,3 +325,23 @@ def _no_scenarios():
     import types
 
     return types.SimpleNamespace(scenarios=())
+
+
+@pytest.mark.slow  # a short whole run
+def test_a_full_disk_while_plotting_loses_no_result(tmp_path, monkeypatch, capsys):
+    """The PNG writer failing with ENOSPC is a failure of the plots stage, not a lost report."""
+    import errno
+
+    from harness.nightly import plots
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(plots, "write_plots", full)
+    out = tmp_path / "run"
+    status = main(["run", "--out", str(out), "--scenarios", "bump-10", "--engines", "mujoco",
+                   "--no-convergence", "--no-record"])
+    summary = _summary(out)
+    assert status == 1 and summary["passed"] is False
+    assert any("No space left" in f["message"] for f in summary["failures"])
+    assert summary["matrices"] and (out / "summary.md").exists()
