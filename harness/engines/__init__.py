@@ -13,7 +13,6 @@ The registry maps a name to a factory; an engine whose library cannot be importe
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import importlib
 from collections.abc import Callable
@@ -79,46 +78,6 @@ def refuse_load_histories(engine_name: str, excitation: Excitation, w) -> None:
         raise BadInput(f"--source {engine_name}: the excitation drives the loads "
                        f"{', '.join(excitation.loads)}; this engine applies road inputs only "
                        "(loads act in the linear source)")
-
-
-@dataclasses.dataclass(frozen=True)
-class PackageEngine:
-    """An ``Engine`` made of one engine package's functions (what each adapter exposes).
-
-    Parameters
-    ----------
-    name : str
-        The engine's name in reports and on the command line.
-    Integrator : type[enum.Enum]
-        The package's integrators.
-    default_integrator : enum.Enum
-        Used when ``simulate`` is given none.
-    build_model, linear_matrices, response : callable
-        The package's ``build(model)``, ``matrices(model)`` and
-        ``simulate(model, excitation, *, t_end, dt, integrator)``.
-    """
-
-    name: str
-    Integrator: type[enum.Enum]
-    default_integrator: enum.Enum
-    build_model: Callable
-    linear_matrices: Callable[[Model], Matrices]
-    response: Callable[..., Response]
-
-    def build(self, model: Model):
-        """The engine's own model of the vehicle, from its geometry."""
-        return self.build_model(model)
-
-    def matrices(self, model: Model) -> Matrices:
-        """M, K, S, G, H in the paper's coordinates, from the engine's own linearisation."""
-        return self.linear_matrices(model)
-
-    def simulate(self, model: Model, excitation: Excitation, *, t_end: float, dt: float,
-                 integrator: enum.Enum | str | None = None) -> Response:
-        """The response on the grid ``t = k dt`` [s] up to ``t_end`` [s]."""
-        return self.response(model, excitation, t_end=t_end, dt=dt,
-                             integrator=self.default_integrator if integrator is None
-                             else integrator)
 
 
 #: name -> "module:attribute" of the engine object; imported on first use, since each engine
