@@ -21,14 +21,20 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
+from harness.analysis.linear import ModalTable
+from harness.check.compare import MatrixComparison
+from harness.equations.matrices import Matrices
 from harness.errors import BadInput
+from harness.model.description import Model
 from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
 from harness.nightly.report import write_report, write_summary
 from harness.nightly.verdicts import scenario_report
+from harness.nightly.workers import Lost, Workers
 
 __all__ = ["DEFAULT_REPORTS", "Interrupted", "job", "record_one"]
 
@@ -36,6 +42,8 @@ __all__ = ["DEFAULT_REPORTS", "Interrupted", "job", "record_one"]
 DEFAULT_REPORTS = Path("reports")
 #: The file whose exclusive creation claims a run's folder.
 SUMMARY = "summary.json"
+#: The suffix of a recording being written (``.<name>.rrd.partial``): never a finished file.
+PARTIAL = ".partial"
 
 
 class Interrupted(KeyboardInterrupt):
@@ -128,6 +136,9 @@ def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt
             summary = json.loads((folder / SUMMARY).read_text(encoding="utf-8"))
         except (OSError, ValueError):
             summary = {"run_id": run_id}
+        for partial in folder.glob(f".*{PARTIAL}"):  # a recording its killed worker left
+            with contextlib.suppress(OSError):
+                partial.unlink()
         summary.update(status="interrupted", passed=False, verdict=f"INTERRUPTED ({name})",
                        interrupted={"signal": name, "stage": stage})
         with contextlib.suppress(OSError):
@@ -142,31 +153,64 @@ def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
             "seed": scenario.definition.get("seed")}
 
 
-def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None = None
-                     ) -> tuple[list[dict], list[Failure]]:
-    """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it); a recorder
-    error becomes a failure, not a lost report."""
+@dataclasses.dataclass(frozen=True)
+class RecordingTask:
+    """One scenario's .rrd, written to a temporary name in its folder and renamed into place
+    (a unit of the job's workers: a killed writer leaves no file under the final name)."""
+
+    path: Path
+    scenario: ScenarioResult
+    model: Model
+    matrices: Mapping[str, Matrices]
+    matrix_checks: tuple[MatrixComparison, ...]
+    modal: Mapping[str, ModalTable]
+    report_text: str
+    properties: Mapping
+
+    @property
+    def label(self) -> str:
+        return f"recording {self.scenario.name}"
+
+    def run(self) -> dict | Failure:
+        s = self.scenario
+        partial = self.path.with_name(f".{self.path.name}{PARTIAL}")
+        try:  # lazily: rerun is the one optional sink; a broken install must not stop the job
+            from harness.nightly import record
+
+            info = record.record_scenario(
+                partial, scenario_name=s.name, scenario_info=s.definition, model=self.model,
+                responses=s.responses, comparisons=s.comparisons + s.cross,
+                matrices=self.matrices, matrix_checks=self.matrix_checks, modal=self.modal,
+                report_text=self.report_text, properties=self.properties)
+            os.replace(partial, self.path)
+        except Exception as exc:  # noqa: BLE001 - the report must still be written
+            with contextlib.suppress(OSError):
+                partial.unlink()
+            return Failure("rerun", f"recording {s.name}",
+                           f"{type(exc).__name__}: {exc}".splitlines()[0])
+        return {"file": self.path.name, "bytes": info.bytes, "seconds": info.seconds}
+
+
+def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None = None, *,
+                     workers: Workers | None = None) -> tuple[list[dict], list[Failure]]:
+    """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), each a unit
+    for ``workers`` (default: in this process); a recorder error becomes a failure, not a lost
+    report."""
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
-        from harness.nightly import record
+        from harness.nightly import record  # noqa: F401 - fail here once, not per scenario
     except Exception as exc:  # noqa: BLE001 - a broken rerun install raises more than ImportError
         return [], [Failure("rerun", "recording",
                             f"{type(exc).__name__}: {exc}".splitlines()[0])]
+    matrix_votes = [v for v in result.votes if v.check == "matrices"]
+    tasks = [RecordingTask((paths or {}).get(s.name, out / f"{s.name}.rrd"), s, result.model,
+                           result.matrices, result.matrix_checks, result.modal,
+                           scenario_report(result.run_id, s, matrix_votes),
+                           _properties(result, s)) for s in result.scenarios]
     infos, failures = [], []
-    for s in result.scenarios:
-        path = (paths or {}).get(s.name, out / f"{s.name}.rrd")
-        try:
-            info = record.record_scenario(
-                path, scenario_name=s.name, scenario_info=s.definition, model=result.model,
-                responses=s.responses, comparisons=s.comparisons + s.cross,
-                matrices=result.matrices, matrix_checks=result.matrix_checks,
-                modal=result.modal,
-                report_text=scenario_report(result.run_id, s, [v for v in result.votes
-                                                               if v.check == "matrices"]),
-                properties=_properties(result, s))
-            infos.append({"file": path.name, "bytes": info.bytes, "seconds": info.seconds})
-        except Exception as exc:  # noqa: BLE001 - the report must still be written
-            failures.append(Failure("rerun", f"recording {s.name}",
-                                    f"{type(exc).__name__}: {exc}".splitlines()[0]))
+    for task, done in zip(tasks, (workers or Workers(1)).map(tasks), strict=True):
+        if isinstance(done, Lost):
+            done = Failure("rerun", task.label, done.message)
+        (failures if isinstance(done, Failure) else infos).append(done)
     return infos, failures
 
 
@@ -190,24 +234,24 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
     progress = _Progress()
     stage = "start"
     try:
-        with _signals():
+        with _signals(), Workers(config.jobs) as workers:
             write_atomic(folder / SUMMARY, json.dumps({"run_id": run_id, "status": "running",
                                                        "passed": False}, indent=1))
             stage = "computation"
-            result = run(config, run_id=run_id, progress=progress)
+            result = run(config, run_id=run_id, progress=progress, workers=workers)
             write_summary(result, folder, status="computed")
             recordings: list[dict] = []
             if record:
                 stage = "recordings"
                 progress(stage)
                 start = time.perf_counter()
-                recordings, failures = write_recordings(result, folder)
+                recordings, failures = write_recordings(result, folder, workers=workers)
                 timings = {**result.timings, "recordings": time.perf_counter() - start}
                 result = dataclasses.replace(result, failures=result.failures + tuple(failures),
                                              timings=timings)
             stage = "report"
             progress(stage)
-            report = write_report(result, folder, history_path, recordings)
+            report = write_report(result, folder, history_path, recordings, workers=workers)
     except KeyboardInterrupt as exc:
         progress.done()
         return _interrupted(folder, run_id, exc, stage)

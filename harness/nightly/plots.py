@@ -10,8 +10,10 @@ layout engine costs them more than their drawing).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -25,8 +27,9 @@ from matplotlib.ticker import MaxNLocator, NullFormatter  # noqa: E402
 from harness.nightly.metrics import key_metrics  # noqa: E402
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 from harness.nightly.units import display_unit  # noqa: E402
+from harness.nightly.workers import Lost, Workers  # noqa: E402
 
-__all__ = ["DPI", "write_plots"]
+__all__ = ["DPI", "Plot", "Plots", "write_plots"]
 
 #: Resolution of the PNGs [dots per inch]: 80 keeps 7-point labels legible at the sizes below.
 DPI = 80
@@ -227,10 +230,46 @@ def _value(y) -> float:
     return np.nan
 
 
+@dataclasses.dataclass(frozen=True)
+class Plot:
+    """A unit of the plots for the job's workers: ``draw(*arguments)`` writes PNGs into the
+    run's folder and returns their names."""
+
+    name: str
+    draw: Callable[..., list[str]]
+    arguments: tuple
+
+    @property
+    def label(self) -> str:
+        return f"plots {self.name}"
+
+    def run(self) -> list[str]:
+        return self.draw(*self.arguments)
+
+
+@dataclasses.dataclass(frozen=True)
+class Plots:
+    """The PNGs written, in a fixed order, and the units whose worker died (``Lost``)."""
+
+    files: tuple[str, ...]
+    lost: tuple[Lost, ...] = ()
+
+
+def _listed(draw: Callable[..., str]) -> Callable[..., list[str]]:
+    return functools.partial(_one, draw)
+
+
+def _one(draw: Callable[..., str], *arguments) -> list[str]:
+    return [draw(*arguments)]
+
+
 def write_plots(result: RunResult, out: Path, previous: list[dict], *,
                 metrics: Mapping[str, float] | None = None,
-                drifted: Sequence[Mapping] = ()) -> list[str]:
+                drifted: Sequence[Mapping] = (), workers: Workers | None = None) -> Plots:
     """Write every plot into ``out``; return the file names.
+
+    The scenario figures are split into one unit per worker (each unit reuses its figures
+    from one scenario to the next), the others are a unit each.
 
     Parameters
     ----------
@@ -243,12 +282,28 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
         This run's key metrics (default: ``key_metrics(result)``).
     drifted : sequence of mapping
         The report's drift records (``{"metric", "factor", ...}``), highlighted.
+    workers : Workers, optional
+        The job's processes (default: this process).
     """
     if metrics is None:
         metrics = key_metrics(result)
-    made = _scenarios(result, out)
+    workers = workers or Workers(1)
+    lean = dataclasses.replace(result, scenarios=())
+    step = workers.jobs
+    units = [Plot(f"scenarios {k + 1}/{step}", _scenarios,
+                  (dataclasses.replace(result, scenarios=result.scenarios[k::step]), out))
+             for k in range(min(step, len(result.scenarios)))]
     if result.convergence:
-        made.append(_convergence(result, out))
-    made.append(_eigenvalues(result, out))
-    made.append(_history(result, previous, metrics, drifted, out))
-    return made
+        units.append(Plot("convergence", _listed(_convergence), (lean, out)))
+    units.append(Plot("eigenvalues", _listed(_eigenvalues), (lean, out)))
+    units.append(Plot("history", _listed(_history), (lean, previous, metrics, drifted, out)))
+    done = workers.map(units)
+    lost = [d for d in done if isinstance(d, Lost)]
+    scenario_units = min(step, len(result.scenarios))
+    ordered = [None] * len(result.scenarios)  # chunk k holds scenarios k, k + step, ...
+    for k, drawn in enumerate(done[:scenario_units]):
+        if not isinstance(drawn, Lost):
+            ordered[k::step] = drawn
+    files = [f for f in ordered if f is not None]
+    files += [f for drawn in done[scenario_units:] if not isinstance(drawn, Lost) for f in drawn]
+    return Plots(tuple(files), tuple(lost))

@@ -31,6 +31,7 @@ from harness.nightly.verdicts import (
     outliers,
     verdict_rows,
 )
+from harness.nightly.workers import Workers
 
 __all__ = ["Report", "summary_json", "summary_markdown", "write_report", "write_summary"]
 
@@ -226,12 +227,13 @@ def _stage_failure(stage: str, exc: Exception) -> Failure:
     return Failure("report", stage, f"{type(exc).__name__}: {exc}".splitlines()[0])
 
 
-def write_report(result: RunResult, out: Path, history: Path,
-                 recordings: list[dict]) -> Report:
+def write_report(result: RunResult, out: Path, history: Path, recordings: list[dict], *,
+                 workers: Workers | None = None) -> Report:
     """Write plots, summary.json and summary.md into ``out`` and append to ``history``.
 
     Each stage that fails (reading or appending the history, the plots, summary.md) becomes a
-    failure of that stage in the summary; the others still run.
+    failure of that stage in the summary; the others still run. The plots are units for
+    ``workers`` (default: this process).
     """
     failures: list[Failure] = []
     past = read_history(history)
@@ -242,8 +244,11 @@ def write_report(result: RunResult, out: Path, history: Path,
         drift = check_drift(result, past.runs)
     made: list[str] = []
     try:
-        made = plots.write_plots(result, out, list(past.runs), metrics=key_metrics(result),
-                                 drifted=[d.to_json() for d in drift.drifted])
+        written = plots.write_plots(result, out, list(past.runs), metrics=key_metrics(result),
+                                    drifted=[d.to_json() for d in drift.drifted],
+                                    workers=workers)
+        made = list(written.files)
+        failures += [Failure("report", lost.label, lost.message) for lost in written.lost]
     except Exception as exc:  # noqa: BLE001 - a plot that fails must not lose the report
         failures.append(_stage_failure("plots", exc))
     passed = not any(r.failed for r in verdict_rows(

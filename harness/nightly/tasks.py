@@ -1,0 +1,185 @@
+"""The nightly cross-check's units of work and what they return.
+
+Each unit is a frozen, picklable task (``harness.nightly.workers.Task``) that one worker
+process (or the job's own, with one job) runs: one engine over one scenario
+(``ResponseTask``), the judgement of one scenario's responses against the exact reference
+(``JudgeTask``), one convergence study of one engine and integrator (``StudyTask``). Tasks
+carry the model and the names they need, never a closure; the road of a scenario is rebuilt
+from its name and seed where the task runs (a cheap closure over the road's parameters).
+An engine that raises, is missing or returns non-finite numbers is a ``Failure`` the task
+returns; nothing a unit does stops the others.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping
+
+from harness.analysis.response import Response
+from harness.check.compare import ResponseComparison
+from harness.check.convergence import DEFAULT_LADDER, ConvergenceStudy, study
+from harness.check.judgement import judge_responses
+from harness.check.tolerances import CONVERGENCE_LADDERS
+from harness.check.vote import Vote, response_vote
+from harness.equations.matrices import Matrices
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
+from harness.model.description import Model
+from harness.sources import Source, respond
+
+__all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult", "StudyTask",
+           "guard", "scenario_of"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Failure:
+    """An engine (or a stage) that could not deliver one unit."""
+
+    source: str
+    stage: str
+    message: str
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioResult:
+    """Everything computed for one scenario.
+
+    ``seconds`` is the compute time of its units (every engine's run and the judgement) [s],
+    whichever processes ran them.
+    """
+
+    name: str
+    definition: dict
+    responses: Mapping[str, Response]
+    comparisons: tuple[ResponseComparison, ...]
+    cross: tuple[ResponseComparison, ...]
+    failures: tuple[Failure, ...]
+    seconds: float
+    vote: Vote | None = None
+
+
+def guard(source: str, stage: str, failures: list, action: Callable):
+    """Run ``action``; an exception becomes a ``Failure`` of ``source`` (and None)."""
+    try:
+        return action()
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # noqa: BLE001 - any engine error is that engine's failure
+        failures.append(Failure(source, stage, f"{type(exc).__name__}: {exc}".splitlines()[0]))
+        return None
+
+
+def scenario_of(name: str, seed: int | None) -> Scenario:
+    """The registered scenario ``name``, its random road reseeded when ``seed`` is given."""
+    scenario = get_scenario(name)
+    if seed is not None and scenario.seed is not None:
+        scenario = scenario.with_seed(seed)
+    return scenario
+
+
+@dataclasses.dataclass(frozen=True)
+class EngineRun:
+    """One engine's response to one scenario, or the failure that stopped it.
+
+    Parameters
+    ----------
+    engine : str
+    response : Response or None
+    failures : tuple of Failure
+    seconds : float
+        Compute time [s].
+    """
+
+    engine: str
+    response: Response | None
+    failures: tuple[Failure, ...]
+    seconds: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ResponseTask:
+    """One engine over one scenario's road (``seed``: ``--seed``, or None)."""
+
+    model: Model
+    scenario: str
+    seed: int | None
+    engine: Source
+
+    @property
+    def label(self) -> str:
+        return f"scenario {self.scenario} {self.engine.value}"
+
+    def run(self) -> EngineRun:
+        start = time.perf_counter()
+        scenario = scenario_of(self.scenario, self.seed)
+        excitation = scenario.excitation(self.model)
+        failures: list[Failure] = []
+        response = guard(self.engine.value, f"response {self.scenario}", failures,
+                         lambda: respond(self.engine, self.model, excitation,
+                                         t_end=scenario.duration, dt=scenario.dt))
+        return EngineRun(self.engine.value, response, tuple(failures),
+                         time.perf_counter() - start)
+
+
+@dataclasses.dataclass(frozen=True)
+class JudgeTask:
+    """One scenario's engine runs against the exact response of the assembler's matrices.
+
+    ``omega_max`` holds each engine's highest natural frequency from its own matrices [rad/s].
+    """
+
+    model: Model
+    reference: Matrices
+    scenario: str
+    seed: int | None
+    runs: tuple[EngineRun, ...]
+    omega_max: Mapping[str, float]
+
+    @property
+    def label(self) -> str:
+        return f"judgement {self.scenario}"
+
+    def run(self) -> ScenarioResult:
+        start = time.perf_counter()
+        scenario = scenario_of(self.scenario, self.seed)
+        engines = {r.engine: r.response for r in self.runs if r.response is not None}
+        judged = judge_responses(self.scenario, self.model, self.reference,
+                                 scenario.excitation(self.model),
+                                 smoothness=scenario.smoothness, t_end=scenario.duration,
+                                 dt=scenario.dt, responses=engines, omega_max=self.omega_max)
+        definition = {**scenario.to_json(), "reference": judged.reference.to_json(),
+                      "input_scale": judged.scale.to_json()}
+        seconds = time.perf_counter() - start + math.fsum(r.seconds for r in self.runs)
+        return ScenarioResult(self.scenario, definition,
+                              {"linear": judged.reference.response, **engines},
+                              judged.comparisons, judged.cross,
+                              tuple(f for r in self.runs for f in r.failures), seconds,
+                              response_vote(self.scenario, judged.comparisons, judged.cross))
+
+
+@dataclasses.dataclass(frozen=True)
+class StudyTask:
+    """The convergence study of one engine and integrator on the convergence scenario."""
+
+    model: Model
+    engine: Source
+    integrator: str
+
+    @property
+    def label(self) -> str:
+        return f"convergence {self.engine.value} {self.integrator}"
+
+    def run(self) -> ConvergenceStudy | Failure:
+        failures: list[Failure] = []
+        scenario = get_scenario(CONVERGENCE_SCENARIO)
+        result = guard(self.engine.value, f"convergence {self.integrator}", failures,
+                       lambda: study(self.model, scenario.excitation(self.model),
+                                     scenario=scenario.name, source=self.engine,
+                                     integrator=self.integrator, t_end=scenario.duration,
+                                     ladder=CONVERGENCE_LADDERS.get(self.engine.value,
+                                                                    DEFAULT_LADDER)))
+        return result if result is not None else failures[0]

@@ -1,0 +1,150 @@
+"""The job's worker processes: one pool for the whole job, units of work run in a fixed order.
+
+A unit is a frozen task object with a ``label`` (what it computes, for progress lines and
+failures) and a ``run()`` that returns its result; tasks catch their own errors (an engine
+that raises is a ``Failure`` the task returns). ``Workers.map(tasks)`` returns the results in
+the order of ``tasks``, whatever order the processes finish in, so ``--jobs N`` gives the
+results of ``--jobs 1``. With one job the tasks run in this process, one after the other.
+
+Each worker runs one BLAS thread (``threadpoolctl`` limits the libraries already loaded, the
+environment those loaded later), ignores SIGINT (Ctrl-C reaches the whole process group; the
+job handles it) and dies on SIGTERM. When the job is interrupted the workers are terminated at
+once. A worker that dies (killed, out of memory, a crash in native code) breaks the pool: the
+results already in are kept, the pool is started again and the unfinished units are run once
+more, one at a time, so that a unit that kills its worker again is that unit's failure only.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import os
+import signal
+from collections.abc import Callable, Sequence
+from concurrent.futures.process import BrokenProcessPool
+from typing import Protocol
+
+__all__ = ["BLAS_THREADS", "Lost", "Task", "Workers"]
+
+#: BLAS (and OpenMP) threads per worker: the workers share the cores, so one each.
+BLAS_THREADS = 1
+#: The variables libraries read when they load to size their thread pools.
+_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                     "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+class Task(Protocol):
+    """A unit of work: frozen and picklable, module-level ``run``."""
+
+    @property
+    def label(self) -> str: ...
+
+    def run(self) -> object: ...
+
+
+@dataclasses.dataclass(frozen=True)
+class Lost:
+    """A unit whose worker died twice (``message``: the pool's error)."""
+
+    label: str
+    message: str
+
+
+def _start_worker() -> None:
+    """Worker initializer: one BLAS thread; SIGINT ignored, SIGTERM kills."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    for name in _THREAD_VARIABLES:
+        os.environ[name] = str(BLAS_THREADS)
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(BLAS_THREADS)  # the limit stays: nothing restores it
+
+
+def _run(task: Task) -> object:
+    return task.run()
+
+
+class Workers:
+    """``jobs`` processes for the job (none for one job), created once, used by every stage.
+
+    Use as a context manager: leaving it normally waits for the workers, leaving it by an
+    exception (an interrupt) terminates them.
+
+    Parameters
+    ----------
+    jobs : int
+        Processes [-], at least 1; at most the machine's cores are started.
+    """
+
+    def __init__(self, jobs: int) -> None:
+        self.jobs = max(1, min(jobs, os.cpu_count() or 1)) if jobs > 1 else 1
+        self._pool: concurrent.futures.ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> Workers:
+        return self
+
+    def __exit__(self, kind, _value, _traceback) -> None:
+        if kind is None:
+            self.close()
+        else:
+            self.terminate()
+
+    def map(self, tasks: Sequence[Task], progress: Callable[[str], None] = lambda _m: None
+            ) -> list[object]:
+        """Each task's result (or ``Lost``), in the order of ``tasks``."""
+        if self.jobs == 1:
+            out = []
+            for task in tasks:
+                progress(task.label)
+                out.append(task.run())
+            return out
+        futures = [self._executor().submit(_run, task) for task in tasks]
+        out: list[object] = []
+        broken = []
+        for k, (task, future) in enumerate(zip(tasks, futures, strict=True)):
+            try:
+                out.append(future.result())
+                progress(f"{task.label} done")
+            except BrokenProcessPool:
+                out.append(None)
+                broken.append(k)
+        if broken:
+            self.terminate()
+            for k in broken:
+                progress(f"{tasks[k].label} again (a worker died)")
+                out[k] = self._alone(tasks[k])
+        return out
+
+    def _alone(self, task: Task) -> object:
+        """Run ``task`` with no other unit beside it: if its worker dies, it is the cause."""
+        try:
+            return self._executor().submit(_run, task).result()
+        except BrokenProcessPool as exc:
+            self.terminate()
+            return Lost(task.label, f"{type(exc).__name__}: {exc}".splitlines()[0])
+
+    def _executor(self) -> concurrent.futures.ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                max_workers=self.jobs, initializer=_start_worker)
+        return self._pool
+
+    def close(self) -> None:
+        """Wait for the workers to exit."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+    def terminate(self) -> None:
+        """Stop the workers now, not when their units finish (an interrupt, a broken pool)."""
+        if self._pool is None:
+            return
+        # Python 3.11's executor has no public terminate for its processes
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        for process in processes:
+            process.terminate()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.join(timeout=1.0)
+        self._pool = None

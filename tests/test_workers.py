@@ -1,0 +1,93 @@
+"""The job's worker processes: one BLAS thread each, results in task order, a dead worker
+costs only its own unit."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import os
+import signal
+import time
+from concurrent.futures.process import BrokenProcessPool
+
+import pytest
+
+from harness.nightly.workers import BLAS_THREADS, Lost, Workers
+from harness.sources import ENGINES, engine_of
+
+
+@dataclasses.dataclass(frozen=True)
+class Threads:
+    """The thread pools of every native library, after loading every engine."""
+
+    label: str = "threads"
+
+    def run(self) -> list[tuple[str, int]]:
+        from threadpoolctl import threadpool_info
+
+        for source in ENGINES:
+            engine_of(source)
+        return [(info["filepath"], info["num_threads"]) for info in threadpool_info()]
+
+
+@dataclasses.dataclass(frozen=True)
+class Value:
+    """Returns ``value`` after ``seconds``; kills its own process when ``value`` is None."""
+
+    value: int | None
+    seconds: float = 0.0
+
+    @property
+    def label(self) -> str:
+        return f"value {self.value}"
+
+    def run(self) -> int:
+        time.sleep(self.seconds)
+        if self.value is None:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return self.value
+
+
+def test_a_worker_runs_one_blas_thread():
+    with Workers(2) as workers:
+        if workers.jobs < 2:
+            pytest.fail("this test needs two cores to start a worker")
+        (pools,) = workers.map([Threads()])
+    assert pools and all(threads == BLAS_THREADS for _path, threads in pools), pools
+
+
+def test_negative_control_a_plain_worker_runs_more_blas_threads():
+    """Without the initializer a forked worker keeps the parent's BLAS threads (one per core)."""
+    if (os.cpu_count() or 1) < 2:
+        pytest.fail("this test needs two cores")
+    with concurrent.futures.ProcessPoolExecutor(1) as pool:
+        pools = pool.submit(Threads().run).result()
+    assert any(threads > BLAS_THREADS for _path, threads in pools), pools
+
+
+def test_results_come_in_the_order_of_the_tasks():
+    """The first unit is the slowest, so the workers finish out of order."""
+    tasks = [Value(1, 0.6), Value(2), Value(3, 0.2), Value(4)]
+    with Workers(2) as workers:
+        assert workers.map(tasks) == [1, 2, 3, 4]
+    assert Workers(1).map(tasks) == [1, 2, 3, 4]
+
+
+def test_a_unit_that_kills_its_worker_is_lost_alone():
+    """The unit running beside the killer is run again and kept; the killer is ``Lost``."""
+    tasks = [Value(1, 0.3), Value(None, 0.1), Value(3), Value(4)]
+    with Workers(2) as workers:
+        got = workers.map(tasks)
+        assert workers.map([Value(5)]) == [5]  # the pool works again afterwards
+    assert [got[0], got[2], got[3]] == [1, 3, 4]
+    assert isinstance(got[1], Lost) and got[1].label == "value None"
+    assert "BrokenProcessPool" in got[1].message
+
+
+def test_negative_control_a_dead_worker_breaks_every_unit_of_a_plain_pool():
+    """Why ``Workers`` runs the unfinished units again: the executor fails them all."""
+    tasks = [Value(1, 0.3), Value(None, 0.1), Value(3), Value(4)]
+    with concurrent.futures.ProcessPoolExecutor(2) as pool:
+        futures = [pool.submit(t.run) for t in tasks]
+        broken = [isinstance(f.exception(), BrokenProcessPool) for f in futures]
+    assert broken[1] and broken[0] and broken[2]
