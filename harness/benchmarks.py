@@ -300,6 +300,12 @@ def _sweep() -> Benchmark:
     return sweep_benchmark()
 
 
+def _nightly_jobs() -> Benchmark:
+    from harness.nightly.jobsbench import jobs_benchmark
+
+    return jobs_benchmark()
+
+
 def _assemble() -> Benchmark:
     scaling = assembly_scaling()
     last = scaling.costs[-1]
@@ -326,6 +332,7 @@ BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "sweep": _sweep,
     "assemble": _assemble,
     "linear-modal": _linear_modal,
+    "nightly-jobs": _nightly_jobs,
 }
 
 

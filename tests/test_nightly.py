@@ -14,7 +14,7 @@ import pytest
 
 from harness.cli import main
 from harness.errors import BadInput
-from harness.nightly import files, history, job
+from harness.nightly import files, history, job, jobsbench
 from harness.sources import EngineUnavailable
 
 FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]
@@ -33,7 +33,8 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert {m["source"] for m in summary["matrices"]} == {"newton", "lagrange", "mujoco",
                                                           "exudyn", "drake"}
     assert summary["convergence"]["studies"] and summary["audit"]
-    assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings"}
+    assert set(summary["timings_s"]) >= {"matrices", "simulations", "judgement", "recordings",
+                                         "plots"}
     markdown = (out / "summary.md").read_text()
     assert markdown.startswith("# crosscheck run")
     audit = markdown.split("## Paper audit")[1].split("## ")[0]
@@ -177,9 +178,11 @@ def test_jobs_give_identical_results(tmp_path):
     assert main(["run", "--out", str(tmp_path / "a"), *args]) == 0
     assert main(["run", "--out", str(tmp_path / "b"), "--jobs", "2", *args]) == 0
     a, b = _summary(tmp_path / "a"), _summary(tmp_path / "b")
-    for s in a["scenarios"] + b["scenarios"]:
-        s.pop("seconds")  # wall time, the one thing allowed to differ
-    assert a["scenarios"] == b["scenarios"]
+    assert a["scenarios"][0]["comparisons"]  # something was compared
+    # every section but run id, provenance, history and times, to the last bit
+    assert jobsbench.differences(a, b) == []
+    b["scenarios"][0]["comparisons"][0]["worst"] *= 1 + 2 ** -52
+    assert jobsbench.differences(a, b) == ["scenarios"]  # negative control: one ulp shows
 
 
 #: Lines of every kind that once broke the job, numbered as the file numbers them.
@@ -277,7 +280,7 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
-        if "scenarios" in line:
+        if "simulations" in line:
             break
     time.sleep(1.0)  # the workers are busy
     assert len(_running(str(out))) >= 2  # the job and its workers

@@ -91,3 +91,26 @@ def test_negative_control_a_dead_worker_breaks_every_unit_of_a_plain_pool():
         futures = [pool.submit(t.run) for t in tasks]
         broken = [isinstance(f.exception(), BrokenProcessPool) for f in futures]
     assert broken[1] and broken[0] and broken[2]
+
+
+@pytest.mark.slow  # one short run, three engines
+def test_a_dead_worker_is_a_failure_of_its_unit_only(monkeypatch):
+    """MuJoCo's unit kills its worker (twice): its failure; Exudyn and Drake are kept."""
+    from harness.nightly import tasks
+    from harness.nightly.pipeline import RunConfig, run
+
+    parent = os.getpid()
+    real = tasks.respond
+
+    def dying(source, *args, **kwargs):
+        if source.value == "mujoco" and os.getpid() != parent:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(source, *args, **kwargs)
+
+    monkeypatch.setattr(tasks, "respond", dying)  # the workers fork after this
+    result = run(RunConfig(scenarios=("bump-10",), jobs=2, convergence=False))
+    assert [(f.source, f.stage) for f in result.failures] == [("mujoco", "response bump-10")]
+    assert "BrokenProcessPool" in result.failures[0].message
+    (scenario,) = result.scenarios
+    assert [c.source for c in scenario.comparisons] == ["exudyn", "drake"]
+    assert all(c.verdict.value == "pass" for c in scenario.comparisons)

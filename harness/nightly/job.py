@@ -21,7 +21,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from harness.analysis.linear import ModalTable
@@ -192,7 +192,9 @@ class RecordingTask:
 
 
 def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None = None, *,
-                     workers: Workers | None = None) -> tuple[list[dict], list[Failure]]:
+                     workers: Workers | None = None,
+                     progress: Callable[[str], None] = lambda _m: None
+                     ) -> tuple[list[dict], list[Failure]]:
     """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), each a unit
     for ``workers`` (default: in this process); a recorder error becomes a failure, not a lost
     report."""
@@ -207,7 +209,7 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
                            scenario_report(result.run_id, s, matrix_votes),
                            _properties(result, s)) for s in result.scenarios]
     infos, failures = [], []
-    for task, done in zip(tasks, (workers or Workers(1)).map(tasks), strict=True):
+    for task, done in zip(tasks, (workers or Workers(1)).map(tasks, progress), strict=True):
         if isinstance(done, Lost):
             done = Failure("rerun", task.label, done.message)
         (failures if isinstance(done, Failure) else infos).append(done)
@@ -245,7 +247,8 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
                 stage = "recordings"
                 progress(stage)
                 start = time.perf_counter()
-                recordings, failures = write_recordings(result, folder, workers=workers)
+                recordings, failures = write_recordings(result, folder, workers=workers,
+                                                        progress=progress)
                 timings = {**result.timings, "recordings": time.perf_counter() - start}
                 result = dataclasses.replace(result, failures=result.failures + tuple(failures),
                                              timings=timings)

@@ -167,11 +167,10 @@ def _study_tasks(model: Model, config: RunConfig, failures: list) -> list[StudyT
             for (source, name) in EXPECTED_ORDERS if source == engine.value]
 
 
-def _convergence_stage(model: Model, config: RunConfig, failures: list, workers: Workers,
-                       progress: Progress):
-    tasks = _study_tasks(model, config, failures)
+def _studied(tasks: list[StudyTask], results: list, failures: list):
+    """The studies that finished and their order checks; the others become failures."""
     studies, checks = [], []
-    for task, result in zip(tasks, workers.map(tasks, progress), strict=True):
+    for task, result in zip(tasks, results, strict=True):
         if isinstance(result, Lost):
             result = Failure(task.engine.value, f"convergence {task.integrator}",
                              result.message)
@@ -180,17 +179,26 @@ def _convergence_stage(model: Model, config: RunConfig, failures: list, workers:
             continue
         studies.append(result)
         checks.append(check_order(result, EXPECTED_ORDERS[task.engine.value, task.integrator]))
-    return studies, checks
+    return tuple(studies), tuple(checks)
 
 
-def _scenarios_stage(model: Model, reference: Matrices, config: RunConfig, names,
-                     omegas: Mapping[str, float], workers: Workers, progress: Progress
-                     ) -> list[ScenarioResult]:
-    """Every engine over every scenario, then each scenario's judgement, in the pool."""
-    tasks = [ResponseTask(model, name, config.seed, engine) for name in names
-             for engine in config.engines]
-    runs = [_run_of(task, result) for task, result in zip(tasks, workers.map(tasks, progress),
+def _simulations_stage(model: Model, config: RunConfig, names, failures: list,
+                       workers: Workers, progress: Progress):
+    """Every engine over every scenario and every convergence study: independent units, in
+    one batch for the pool, the studies (the longest units) first."""
+    studies = _study_tasks(model, config, failures) if config.convergence else []
+    responses = [ResponseTask(model, name, config.seed, engine) for name in names
+                 for engine in config.engines]
+    done = workers.map([*studies, *responses], progress)
+    runs = [_run_of(task, result) for task, result in zip(responses, done[len(studies):],
                                                           strict=True)]
+    return runs, studies, done[:len(studies)]
+
+
+def _judgement_stage(model: Model, reference: Matrices, config: RunConfig, names,
+                     runs: list[EngineRun], omegas: Mapping[str, float], workers: Workers,
+                     progress: Progress) -> list[ScenarioResult]:
+    """Each scenario's engine runs against its exact reference, a unit per scenario."""
     per = len(config.engines)
     judges = [JudgeTask(model, reference, name, config.seed, tuple(runs[k * per:(k + 1) * per]),
                         omegas) for k, name in enumerate(names)]
@@ -245,14 +253,15 @@ def run(config: RunConfig, *, run_id: str | None = None,
     modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
                     if e.value in modal]
     omegas = _omega_max(modal)
-    results = stage("scenarios", lambda: _scenarios_stage(model, reference, config, scenarios,
-                                                          omegas, workers, progress))
+    study_failures: list[Failure] = []
+    runs, study_tasks, study_results = stage("simulations", lambda: _simulations_stage(
+        model, config, scenarios, study_failures, workers, progress))
+    results = stage("judgement", lambda: _judgement_stage(
+        model, reference, config, scenarios, runs, omegas, workers, progress))
     for r in results:
         failures.extend(r.failures)
-    studies, conv_checks = ((), ())
-    if config.convergence:
-        studies, conv_checks = stage("convergence", lambda: _convergence_stage(
-            model, config, failures, workers, progress))
+    studies, conv_checks = _studied(study_tasks, study_results, study_failures)
+    failures.extend(study_failures)
     engines = [e.value for e in config.engines if e.value in mats]
     votes = (matrix_vote(reference, mats, checks, engines),
              *(r.vote for r in results if r.vote is not None))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import time
 from pathlib import Path
 
 from harness.nightly import plots
@@ -243,6 +244,7 @@ def write_report(result: RunResult, out: Path, history: Path, recordings: list[d
     else:
         drift = check_drift(result, past.runs)
     made: list[str] = []
+    start = time.perf_counter()
     try:
         written = plots.write_plots(result, out, list(past.runs), metrics=key_metrics(result),
                                     drifted=[d.to_json() for d in drift.drifted],
@@ -251,6 +253,8 @@ def write_report(result: RunResult, out: Path, history: Path, recordings: list[d
         failures += [Failure("report", lost.label, lost.message) for lost in written.lost]
     except Exception as exc:  # noqa: BLE001 - a plot that fails must not lose the report
         failures.append(_stage_failure("plots", exc))
+    result = dataclasses.replace(result, timings={**result.timings,
+                                                  "plots": time.perf_counter() - start})
     passed = not any(r.failed for r in verdict_rows(
         dataclasses.replace(result, failures=result.failures + tuple(failures)), drift.drifted))
     try:

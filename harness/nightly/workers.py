@@ -140,11 +140,16 @@ class Workers:
         """Stop the workers now, not when their units finish (an interrupt, a broken pool)."""
         if self._pool is None:
             return
-        # Python 3.11's executor has no public terminate for its processes
-        processes = list((getattr(self._pool, "_processes", None) or {}).values())
-        for process in processes:
-            process.terminate()
-        self._pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.join(timeout=1.0)
-        self._pool = None
+        # a second Ctrl-C must not cut this short: signals wait until the workers are gone
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            # Python 3.11's executor has no public terminate for its processes
+            processes = list((getattr(self._pool, "_processes", None) or {}).values())
+            for process in processes:
+                process.terminate()
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                process.join(timeout=1.0)
+            self._pool = None
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)

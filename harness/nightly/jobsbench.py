@@ -1,0 +1,130 @@
+"""``crosscheck bench --only nightly-jobs``: the default job with ``--jobs 2`` against
+``--jobs 1``, both measured in one bench run.
+
+Each job runs as ``python -m harness run`` in a fresh interpreter (imports included) into a
+temporary folder, ``--jobs 2`` first so that a cold file cache, if any, costs it and not the
+baseline. The stages the workers run (``PARALLEL_STAGES``) are read from each run's
+summary.json ``timings_s``; their sum gives the benchmark's ratio (``--jobs 2`` over
+``--jobs 1``, target ``1 / JOBS_TARGET_SPEEDUP``), the wall time of each process the overall
+speedup. The load average is printed before each run: the machine may be shared, and other
+processes take the cores the second worker would use. The two summaries are compared too:
+``--jobs 2`` must give the results of ``--jobs 1`` to the last bit (every section but run id,
+provenance, timings and compute times).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Mapping
+from pathlib import Path
+
+__all__ = ["JOBS_TARGET_SPEEDUP", "PARALLEL_STAGES", "JobRun", "jobs_benchmark", "run_job"]
+
+#: ``--jobs 2`` must be this much faster than ``--jobs 1`` on the stages it runs in the pool
+#: (issue 16 item 2), on a 2-core machine.
+JOBS_TARGET_SPEEDUP = 1.6
+#: The stages whose units run in the workers (summary.json ``timings_s`` keys).
+PARALLEL_STAGES = ("simulations", "judgement", "recordings", "plots")
+#: summary.json sections that may differ between two runs of the same job.
+_RUN_SPECIFIC = ("run_id", "provenance", "timings_s", "history", "drift")
+
+
+@dataclasses.dataclass(frozen=True)
+class JobRun:
+    """One measured job.
+
+    Parameters
+    ----------
+    jobs : int
+        ``--jobs`` [-].
+    wall : float
+        Wall time of the process, interpreter start to exit [s].
+    timings : mapping of str to float
+        summary.json ``timings_s`` [s].
+    load : float
+        One-minute load average just before the run [-].
+    summary : dict
+        summary.json.
+    """
+
+    jobs: int
+    wall: float
+    timings: Mapping[str, float]
+    load: float
+    summary: dict
+
+    @property
+    def parallel(self) -> float:
+        """Seconds in the stages the workers run [s]."""
+        return math.fsum(self.timings.get(s, 0.0) for s in PARALLEL_STAGES)
+
+
+def run_job(jobs: int, folder: Path, arguments: tuple[str, ...] = ()) -> JobRun:
+    """Run ``crosscheck run --jobs <jobs>`` into ``folder`` (a fresh interpreter) and read it."""
+    out = folder / f"jobs-{jobs}"
+    root = str(Path(__file__).resolve().parents[2])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", str(jobs),
+           "--history", str(folder / f"history-{jobs}.jsonl"), *arguments]
+    load = os.getloadavg()[0]
+    start = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+    wall = time.perf_counter() - start
+    if done.returncode not in (0, 1):
+        raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode}: "
+                           f"{done.stderr.strip().splitlines()[-1:]}")
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    return JobRun(jobs, wall, summary["timings_s"], load, summary)
+
+
+def _results(summary: Mapping) -> dict:
+    """The summary without what differs between runs (run id, timings, compute times)."""
+    out = {k: v for k, v in summary.items() if k not in _RUN_SPECIFIC}
+    out["scenarios"] = [{k: v for k, v in s.items() if k != "seconds"}
+                        for s in summary.get("scenarios", [])]
+    out["recordings"] = [{k: v for k, v in r.items() if k == "file"}
+                         for r in summary.get("recordings", [])]
+    return out
+
+
+def differences(one: Mapping, other: Mapping) -> list[str]:
+    """The summary sections in which two runs' results differ (none: identical)."""
+    a, b = _results(one), _results(other)
+    return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+
+
+def describe(serial: JobRun, parallel: JobRun) -> str:
+    """Per-stage times, speedups, load averages and the comparison of results, one line."""
+    stages = [s for s in serial.timings if s in parallel.timings]
+    cells = []
+    for s in stages:
+        one, two = serial.timings[s], parallel.timings[s]
+        mark = "*" if s in PARALLEL_STAGES else ""
+        cells.append(f"{s}{mark} {one:.1f}/{two:.1f}" + (f" ({one / two:.2f}x)" if two else ""))
+    diff = differences(serial.summary, parallel.summary)
+    return (f"stages [s] jobs 1/jobs 2: {', '.join(cells)} (* in the pool); pool stages "
+            f"{serial.parallel:.1f}/{parallel.parallel:.1f} s = "
+            f"{serial.parallel / parallel.parallel:.2f}x (target {JOBS_TARGET_SPEEDUP:g}x); "
+            f"whole process {serial.wall:.1f}/{parallel.wall:.1f} s = "
+            f"{serial.wall / parallel.wall:.2f}x; load average before the runs "
+            f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; results "
+            + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
+
+
+def jobs_benchmark(arguments: tuple[str, ...] = ()):
+    """The default job (plus ``arguments``) with ``--jobs 2`` and ``--jobs 1``, one run each."""
+    from harness.benchmarks import Benchmark
+
+    with tempfile.TemporaryDirectory(prefix="crosscheck-jobs-") as tmp:
+        parallel = run_job(2, Path(tmp), arguments)
+        serial = run_job(1, Path(tmp), arguments)
+    return Benchmark("nightly-jobs", parallel.parallel, serial.parallel,
+                     1 / JOBS_TARGET_SPEEDUP, describe(serial, parallel))
