@@ -147,7 +147,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="mujoco exudyn drake (default: all)")
     p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
     p.add_argument("--seed", type=int, default=None, help="seed of the random roads")
-    p.add_argument("--jobs", type=int, default=1, help="processes for the scenarios")
+    p.add_argument("--jobs", type=int, default=1,
+                   help="worker processes for the job's units (engine runs, convergence "
+                        "studies, judgements, recordings, plots), one BLAS thread each")
     p.add_argument("--no-convergence", action="store_true", help="skip the convergence study")
     p.add_argument("--no-record", action="store_true", help="write no rerun recordings")
     _model_options(p, many=True)

@@ -296,6 +296,31 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     assert "Traceback" not in proc.stderr.read()
 
 
+@pytest.mark.slow
+def test_sigterm_while_workers_write_recordings_leaves_only_complete_files(tmp_path):
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
+           "--scenarios", "bump-10", "cleat-10", "pothole-15", "iso-b-20", "--no-convergence"]
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
+    for line in proc.stderr:
+        if "recordings" in line:
+            break
+    time.sleep(0.3)  # the workers are writing
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=STOP_WAIT) == 143
+    time.sleep(0.5)
+    assert _running(str(out)) == []
+    summary = _summary(out)
+    assert summary["status"] == "interrupted"
+    assert summary["interrupted"] == {"signal": "SIGTERM", "stage": "recordings"}
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no partial file
+    for rrd in out.glob("*.rrd"):  # a finished recording has rerun's footer: it reads back
+        from harness.nightly.record import read_back
+
+        assert read_back(rrd).entity_paths
+
+
 def test_atomic_write_gives_the_ordinary_file_mode(tmp_path):
     import os
 

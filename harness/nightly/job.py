@@ -216,6 +216,13 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     return infos, failures
 
 
+def _load_recorder() -> None:
+    """Import the recorder before the workers fork, so that each inherits it instead of
+    importing rerun again; a broken install is reported by ``write_recordings``."""
+    with contextlib.suppress(Exception):
+        from harness.nightly import record  # noqa: F401
+
+
 def job(config: RunConfig, *, out: str | None = None, record: bool = True,
         history: str | None = None) -> int:
     """Run the nightly cross-check and write its report; return the exit status.
@@ -235,6 +242,8 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
     history_path = Path(history) if history else folder.parent / "history.jsonl"
     progress = _Progress()
     stage = "start"
+    if record and config.jobs > 1:
+        _load_recorder()
     try:
         with _signals(), Workers(config.jobs) as workers:
             write_atomic(folder / SUMMARY, json.dumps({"run_id": run_id, "status": "running",
