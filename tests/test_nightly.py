@@ -271,17 +271,23 @@ def _running(marker: str) -> list[int]:
 STOP_WAIT = 20.0
 
 
+def _start_job(out: Path, stage: str, scenarios: list[str], *options: str) -> subprocess.Popen:
+    """``crosscheck run --jobs 2`` on ``scenarios``, returned once ``stage`` has begun."""
+    cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
+           "--scenarios", *scenarios, "--no-convergence", *options]
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
+    for line in proc.stderr:
+        if stage in line:
+            break
+    return proc
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     out = tmp_path / f"run-{signum}"
-    cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", "iso-b-20", "iso-d-10", "--no-convergence", "--no-record"]
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
-    for line in proc.stderr:
-        if "simulations" in line:
-            break
+    proc = _start_job(out, "simulations", ["iso-b-20", "iso-d-10"], "--no-record")
     time.sleep(1.0)  # the workers are busy
     assert len(_running(str(out))) >= 2  # the job and its workers
     sent = time.perf_counter()
@@ -299,13 +305,7 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
 @pytest.mark.slow
 def test_sigterm_while_workers_write_recordings_leaves_only_complete_files(tmp_path):
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", "bump-10", "cleat-10", "pothole-15", "iso-b-20", "--no-convergence"]
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
-    for line in proc.stderr:
-        if "recordings" in line:
-            break
+    proc = _start_job(out, "recordings", ["bump-10", "cleat-10", "pothole-15", "iso-b-20"])
     time.sleep(0.3)  # the workers are writing
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=STOP_WAIT) == 143

@@ -24,11 +24,7 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from harness.analysis.linear import ModalTable
-from harness.check.compare import MatrixComparison
-from harness.equations.matrices import Matrices
 from harness.errors import BadInput
-from harness.model.description import Model
 from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
@@ -160,10 +156,7 @@ class RecordingTask:
 
     path: Path
     scenario: ScenarioResult
-    model: Model
-    matrices: Mapping[str, Matrices]
-    matrix_checks: tuple[MatrixComparison, ...]
-    modal: Mapping[str, ModalTable]
+    result: RunResult  # the run's model, matrices and modes (its scenarios left out)
     report_text: str
     properties: Mapping
 
@@ -178,9 +171,10 @@ class RecordingTask:
             from harness.nightly import record
 
             info = record.record_scenario(
-                partial, scenario_name=s.name, scenario_info=s.definition, model=self.model,
-                responses=s.responses, comparisons=s.comparisons + s.cross,
-                matrices=self.matrices, matrix_checks=self.matrix_checks, modal=self.modal,
+                partial, scenario_name=s.name, scenario_info=s.definition,
+                model=self.result.model, responses=s.responses,
+                comparisons=s.comparisons + s.cross, matrices=self.result.matrices,
+                matrix_checks=self.result.matrix_checks, modal=self.result.modal,
                 report_text=self.report_text, properties=self.properties)
             os.replace(partial, self.path)
         except Exception as exc:  # noqa: BLE001 - the report must still be written
@@ -204,8 +198,8 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
         return [], [Failure("rerun", "recording",
                             f"{type(exc).__name__}: {exc}".splitlines()[0])]
     matrix_votes = [v for v in result.votes if v.check == "matrices"]
-    tasks = [RecordingTask((paths or {}).get(s.name, out / f"{s.name}.rrd"), s, result.model,
-                           result.matrices, result.matrix_checks, result.modal,
+    lean = dataclasses.replace(result, scenarios=())
+    tasks = [RecordingTask((paths or {}).get(s.name, out / f"{s.name}.rrd"), s, lean,
                            scenario_report(result.run_id, s, matrix_votes),
                            _properties(result, s)) for s in result.scenarios]
     infos, failures = [], []

@@ -6,8 +6,10 @@ temporary folder, ``--jobs 2`` first so that a cold file cache, if any, costs it
 baseline. The stages the workers run (``PARALLEL_STAGES``) are read from each run's
 summary.json ``timings_s``; their sum gives the benchmark's ratio (``--jobs 2`` over
 ``--jobs 1``, target ``1 / JOBS_TARGET_SPEEDUP``), the wall time of each process the overall
-speedup. The load average is printed before each run: the machine may be shared, and other
-processes take the cores the second worker would use. The two summaries are compared too:
+speedup. The load average is printed before each run, and the CPU time of each job with its
+workers: the machine may be shared, and other processes take the cores the second worker
+would use (with L other busy processes on 2 cores, two workers get at most
+2 (L + 1) / (L + 2) times the share of one). The two summaries are compared too:
 ``--jobs 2`` must give the results of ``--jobs 1`` to the last bit (every section but run id,
 provenance, timings and compute times).
 """
@@ -18,6 +20,7 @@ import dataclasses
 import json
 import math
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -50,6 +53,8 @@ class JobRun:
         summary.json ``timings_s`` [s].
     load : float
         One-minute load average just before the run [-].
+    cpu : float
+        CPU time of the job and its workers, user + system [s].
     summary : dict
         summary.json.
     """
@@ -58,6 +63,7 @@ class JobRun:
     wall: float
     timings: Mapping[str, float]
     load: float
+    cpu: float
     summary: dict
 
     @property
@@ -75,14 +81,22 @@ def run_job(jobs: int, folder: Path, arguments: tuple[str, ...] = ()) -> JobRun:
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", str(jobs),
            "--history", str(folder / f"history-{jobs}.jsonl"), *arguments]
     load = os.getloadavg()[0]
+    before = _children_cpu()
     start = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
     wall = time.perf_counter() - start
+    cpu = _children_cpu() - before
     if done.returncode not in (0, 1):
         raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode}: "
                            f"{done.stderr.strip().splitlines()[-1:]}")
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    return JobRun(jobs, wall, summary["timings_s"], load, summary)
+    return JobRun(jobs, wall, summary["timings_s"], load, cpu, summary)
+
+
+def _children_cpu() -> float:
+    """CPU time of the finished child processes and theirs (the workers) [s]."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _results(summary: Mapping) -> dict:
@@ -114,7 +128,8 @@ def describe(serial: JobRun, parallel: JobRun) -> str:
             f"{serial.parallel:.1f}/{parallel.parallel:.1f} s = "
             f"{serial.parallel / parallel.parallel:.2f}x (target {JOBS_TARGET_SPEEDUP:g}x); "
             f"whole process {serial.wall:.1f}/{parallel.wall:.1f} s = "
-            f"{serial.wall / parallel.wall:.2f}x; load average before the runs "
+            f"{serial.wall / parallel.wall:.2f}x; CPU {serial.cpu:.1f}/{parallel.cpu:.1f} s; "
+            f"load average before the runs "
             f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; results "
             + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
 

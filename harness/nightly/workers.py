@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import multiprocessing
 import os
 import signal
 from collections.abc import Callable, Sequence
@@ -126,8 +127,11 @@ class Workers:
 
     def _executor(self) -> concurrent.futures.ProcessPoolExecutor:
         if self._pool is None:
+            # fork: the workers inherit the loaded engines and libraries (and Python 3.14's
+            # default, forkserver, would import them again in every worker)
             self._pool = concurrent.futures.ProcessPoolExecutor(
-                max_workers=self.jobs, initializer=_start_worker)
+                max_workers=self.jobs, initializer=_start_worker,
+                mp_context=multiprocessing.get_context("fork"))
         return self._pool
 
     def close(self) -> None:
