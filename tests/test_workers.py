@@ -56,6 +56,19 @@ def test_a_worker_runs_one_blas_thread():
     assert pools and all(threads == BLAS_THREADS for _path, threads in pools), pools
 
 
+def test_the_job_itself_runs_one_blas_thread_inside_workers():
+    """With one job every unit runs in this process: one thread inside, restored after."""
+    if (os.cpu_count() or 1) < 2:
+        pytest.fail("this test needs two cores")
+    for source in ENGINES:  # as the job loads them: in its matrices stage, before the units
+        engine_of(source)
+    with Workers(1) as workers:
+        (inside,) = workers.map([Threads()])
+    after = Threads().run()
+    assert inside and all(threads == BLAS_THREADS for _path, threads in inside), inside
+    assert any(threads > BLAS_THREADS for _path, threads in after), after  # negative control
+
+
 def test_negative_control_a_plain_worker_runs_more_blas_threads():
     """Without the initializer a forked worker keeps the parent's BLAS threads (one per core)."""
     if (os.cpu_count() or 1) < 2:

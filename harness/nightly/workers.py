@@ -6,12 +6,16 @@ that raises is a ``Failure`` the task returns). ``Workers.map(tasks)`` returns t
 the order of ``tasks``, whatever order the processes finish in, so ``--jobs N`` gives the
 results of ``--jobs 1``. With one job the tasks run in this process, one after the other.
 
-Each worker runs one BLAS thread (``threadpoolctl`` limits the libraries already loaded, the
-environment those loaded later), ignores SIGINT (Ctrl-C reaches the whole process group; the
-job handles it) and dies on SIGTERM. When the job is interrupted the workers are terminated at
-once. A worker that dies (killed, out of memory, a crash in native code) breaks the pool: the
-results already in are kept, the pool is started again and the unfinished units are run once
-more, one at a time, so that a unit that kills its worker again is that unit's failure only.
+Every process of the job runs one BLAS thread: the job's own while inside ``Workers``
+(limited on entering and before each stage's units: with one job it runs every unit, and a
+vehicle's matrices are far too small to gain from a second thread, which on a busy machine
+only spins), and each worker (``threadpoolctl`` limits the
+libraries already loaded, the environment those loaded later). A worker ignores SIGINT
+(Ctrl-C reaches the whole process group; the job handles it) and dies on SIGTERM. When the job
+is interrupted the workers are terminated at once. A worker that dies (killed, out of memory,
+a crash in native code) breaks the pool: the results already in are kept, the pool is started
+again and the unfinished units are run once more, one at a time, so that a unit that kills its
+worker again is that unit's failure only.
 """
 
 from __future__ import annotations
@@ -69,8 +73,8 @@ def _run(task: Task) -> object:
 class Workers:
     """``jobs`` processes for the job (none for one job), created once, used by every stage.
 
-    Use as a context manager: leaving it normally waits for the workers, leaving it by an
-    exception (an interrupt) terminates them.
+    Use as a context manager: inside it this process runs one BLAS thread too; leaving it
+    normally waits for the workers, leaving it by an exception (an interrupt) terminates them.
 
     Parameters
     ----------
@@ -81,20 +85,35 @@ class Workers:
     def __init__(self, jobs: int) -> None:
         self.jobs = max(1, min(jobs, os.cpu_count() or 1)) if jobs > 1 else 1
         self._pool: concurrent.futures.ProcessPoolExecutor | None = None
+        self._limits: list = []
 
     def __enter__(self) -> Workers:
+        self._limit()  # this process too: with one job it runs every unit
         return self
 
+    def _limit(self) -> None:
+        """One BLAS thread in this process for every library loaded so far."""
+        from threadpoolctl import threadpool_limits
+
+        self._limits.append(threadpool_limits(BLAS_THREADS))
+
     def __exit__(self, kind, _value, _traceback) -> None:
-        if kind is None:
-            self.close()
-        else:
-            self.terminate()
+        try:
+            if kind is None:
+                self.close()
+            else:
+                self.terminate()
+        finally:
+            for limits in reversed(self._limits):
+                limits.restore_original_limits()
+            self._limits.clear()
 
     def map(self, tasks: Sequence[Task], progress: Callable[[str], None] = lambda _m: None
             ) -> list[object]:
         """Each task's result (or ``Lost``), in the order of ``tasks``."""
         if self.jobs == 1:
+            if self._limits:  # inside the context: the libraries loaded since are limited too
+                self._limit()
             out = []
             for task in tasks:
                 progress(task.label)
