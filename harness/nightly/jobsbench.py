@@ -8,8 +8,9 @@ summary.json ``timings_s``; their sum gives the benchmark's ratio (``--jobs 2`` 
 ``--jobs 1``, target ``1 / JOBS_TARGET_SPEEDUP``), the wall time of each process the overall
 speedup. The load average is printed before each run, and the CPU time of each job with its
 workers: the machine may be shared, and other processes take the cores the second worker
-would use (with L other busy processes on 2 cores, two workers get at most
-2 (L + 1) / (L + 2) times the share of one). The two summaries are compared too:
+would use. As a control, the bench measures before and after the runs how much faster two
+plain CPU-bound processes finish than one (2 on two idle cores): the jobs' speedup cannot
+exceed what the machine gives them. The two summaries are compared too:
 ``--jobs 2`` must give the results of ``--jobs 1`` to the last bit (every section but run id,
 provenance, timings and compute times).
 """
@@ -19,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import multiprocessing
 import os
 import resource
 import subprocess
@@ -35,6 +37,8 @@ __all__ = ["JOBS_TARGET_SPEEDUP", "PARALLEL_STAGES", "JobRun", "jobs_benchmark",
 JOBS_TARGET_SPEEDUP = 1.6
 #: The stages whose units run in the workers (summary.json ``timings_s`` keys).
 PARALLEL_STAGES = ("simulations", "judgement", "recordings", "plots")
+#: Iterations of the control's pure-Python unit (about 0.3 s on one idle core).
+SPIN_COUNT = 3_000_000
 #: summary.json sections that may differ between two runs of the same job.
 _RUN_SPECIFIC = ("run_id", "provenance", "timings_s", "history", "drift")
 
@@ -99,6 +103,28 @@ def _children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
+def _spin(count: int) -> int:
+    """Pure-Python work of a fixed size: one CPU, no memory traffic."""
+    total = 0
+    for k in range(count):
+        total += k * k
+    return total
+
+
+def machine_parallelism(count: int = SPIN_COUNT) -> float:
+    """How much faster two CPU-bound processes finish two units than one process does [-]:
+    2 on two idle cores, less when other processes hold them (the control of the benchmark)."""
+    start = time.perf_counter()
+    _spin(count)
+    _spin(count)
+    one = time.perf_counter() - start
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        start = time.perf_counter()
+        pool.map(_spin, [count, count])
+        two = time.perf_counter() - start
+    return one / two
+
+
 def _results(summary: Mapping) -> dict:
     """The summary without what differs between runs (run id, timings, compute times)."""
     out = {k: v for k, v in summary.items() if k not in _RUN_SPECIFIC}
@@ -115,7 +141,7 @@ def differences(one: Mapping, other: Mapping) -> list[str]:
     return sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
 
 
-def describe(serial: JobRun, parallel: JobRun) -> str:
+def describe(serial: JobRun, parallel: JobRun, control: tuple[float, float]) -> str:
     """Per-stage times, speedups, load averages and the comparison of results, one line."""
     stages = [s for s in serial.timings if s in parallel.timings]
     cells = []
@@ -130,7 +156,9 @@ def describe(serial: JobRun, parallel: JobRun) -> str:
             f"whole process {serial.wall:.1f}/{parallel.wall:.1f} s = "
             f"{serial.wall / parallel.wall:.2f}x; CPU {serial.cpu:.1f}/{parallel.cpu:.1f} s; "
             f"load average before the runs "
-            f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; results "
+            f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; control: two "
+            f"CPU-bound processes {control[0]:.2f}x / {control[1]:.2f}x faster than one "
+            f"(before / after the runs); results "
             + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
 
 
@@ -138,8 +166,10 @@ def jobs_benchmark(arguments: tuple[str, ...] = ()):
     """The default job (plus ``arguments``) with ``--jobs 2`` and ``--jobs 1``, one run each."""
     from harness.benchmarks import Benchmark
 
+    before = machine_parallelism()
     with tempfile.TemporaryDirectory(prefix="crosscheck-jobs-") as tmp:
         parallel = run_job(2, Path(tmp), arguments)
         serial = run_job(1, Path(tmp), arguments)
+    after = machine_parallelism()
     return Benchmark("nightly-jobs", parallel.parallel, serial.parallel,
-                     1 / JOBS_TARGET_SPEEDUP, describe(serial, parallel))
+                     1 / JOBS_TARGET_SPEEDUP, describe(serial, parallel, (before, after)))
