@@ -266,7 +266,7 @@ def _one(draw: Callable[..., str], *arguments) -> list[str]:
 def write_plots(result: RunResult, out: Path, previous: list[dict], *,
                 metrics: Mapping[str, float] | None = None,
                 drifted: Sequence[Mapping] = (), workers: Workers | None = None) -> Plots:
-    """Write every plot into ``out``; return the file names.
+    """Write every plot into ``out``; return the files written and the units lost.
 
     The scenario figures are split into one unit per worker (each unit reuses its figures
     from one scenario to the next), the others are a unit each.
@@ -289,21 +289,19 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
         metrics = key_metrics(result)
     workers = workers or Workers(1)
     lean = dataclasses.replace(result, scenarios=())
-    step = workers.jobs
+    step = min(workers.jobs, len(result.scenarios))  # unit k: scenarios k, k + step, ...
     units = [Plot(f"scenarios {k + 1}/{step}", _scenarios,
                   (dataclasses.replace(result, scenarios=result.scenarios[k::step]), out))
-             for k in range(min(step, len(result.scenarios)))]
+             for k in range(step)]
     if result.convergence:
         units.append(Plot("convergence", _listed(_convergence), (lean, out)))
     units.append(Plot("eigenvalues", _listed(_eigenvalues), (lean, out)))
     units.append(Plot("history", _listed(_history), (lean, previous, metrics, drifted, out)))
     done = workers.map(units)
-    lost = [d for d in done if isinstance(d, Lost)]
-    scenario_units = min(step, len(result.scenarios))
-    ordered = [None] * len(result.scenarios)  # chunk k holds scenarios k, k + step, ...
-    for k, drawn in enumerate(done[:scenario_units]):
+    ordered: list[str | None] = [None] * len(result.scenarios)
+    for k, drawn in enumerate(done[:step]):
         if not isinstance(drawn, Lost):
             ordered[k::step] = drawn
     files = [f for f in ordered if f is not None]
-    files += [f for drawn in done[scenario_units:] if not isinstance(drawn, Lost) for f in drawn]
-    return Plots(tuple(files), tuple(lost))
+    files += [f for drawn in done[step:] if not isinstance(drawn, Lost) for f in drawn]
+    return Plots(tuple(files), tuple(d for d in done if isinstance(d, Lost)))
