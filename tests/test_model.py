@@ -4,10 +4,12 @@ import math
 
 import pytest
 
+from harness.check.tolerances import Tolerance
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.model.toml import load_model, parse_overrides
 from harness.model.zoo import load_vehicle, vehicle_names
+from harness.testing import assert_close
 
 HALF_CAR = (load_vehicle().origin)
 
@@ -85,3 +87,44 @@ def test_unknown_override_and_vehicle():
     with pytest.raises(BadInput, match="no such vehicle"):
         load_vehicle("unicycle")
     assert math.isfinite(load_vehicle().values["J"])
+
+
+# -- with_values: the parsed description reused, every value rule checked again -------------
+#: One description with one set of values, assembled twice: the same float operations.
+SAME_MATRICES = Tolerance("SAME_DESCRIPTION_SAME_MATRICES", 0.0,
+                          "the same expressions evaluated at the same values in the same order")
+
+
+def test_with_values_is_the_file_with_that_value(tmp_path, half_car):
+    """The same matrices as the description written with the value in its file."""
+    path = _variant(tmp_path, "value = 650.0", "value = 700.0")  # m3
+    from_file, revalued = assemble(load_model(path)), assemble(half_car.with_values({"m3": 700}))
+    for name in "MKSGH":
+        assert_close(name, getattr(revalued, name), getattr(from_file, name), SAME_MATRICES)
+    assert half_car.values["m3"] == 650.0  # the original keeps its value
+    # negative control: another value gives other matrices
+    with pytest.raises(AssertionError, match="SAME_DESCRIPTION_SAME_MATRICES"):
+        assert_close("M", assemble(half_car.with_values({"m3": 701})).M, from_file.M,
+                     SAME_MATRICES)
+
+
+@pytest.mark.parametrize(("item", "message"), [
+    ({"m1": -1.0}, "parameters.m1.value: the mass must be positive"),
+    ({"c1": -1.0}, "parameters.c1.value: a stiffness must not be negative"),
+    ({"J": math.nan}, "parameters.J.value: must be finite"),
+    ({"J": 900.0}, "bodies.body.inertia: the inertia must be positive"),
+])
+def test_with_values_checks_values_again(tmp_path, item, message):
+    model = load_model(_variant(tmp_path, 'inertia = "J"', 'inertia = "J - 1000"'))
+    model.with_values({"J": 1100.0})  # negative control: a valid value passes
+    with pytest.raises(BadInput, match=message) as info:
+        model.with_values(item)
+    assert "with --set" in str(info.value)
+
+
+def test_with_values_checks_expressions_again(tmp_path):
+    """An expression without a real value at the new values is refused, naming the --set."""
+    model = load_model(_variant(tmp_path, 'inertia = "J"', 'inertia = "sqrt(J - 1000)"'))
+    assert model.with_values({"J": 1001.0}).evaluate("sqrt(J - 1000)", {"J": 1001.0}) == 1.0
+    with pytest.raises(BadInput, match=r"with --set: bodies\.body\.inertia: .*no finite real"):
+        model.with_values({"J": 999.0})

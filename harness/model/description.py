@@ -336,7 +336,25 @@ class Model:
                 known = " ".join(sorted(params))
                 raise BadInput(f"--set {name}: unknown parameter of {self.name} (known: {known})")
             params[name] = dataclasses.replace(params[name], value=float(value))
-        return dataclasses.replace(self, parameters=params, origin=f"{self.origin} with --set")
+        return self._revalued(params, f"{self.origin} with --set")
+
+    def _revalued(self, parameters: dict[str, Parameter], origin: str) -> Model:
+        """This description with other parameter values, validated again in full.
+
+        The parsed expressions are carried over rather than parsed again: an ``Expression``
+        depends on its text and the parameter names (the same here), never on the values, and
+        every value-dependent rule (finite values, signs of roles and of every expression) is
+        checked again by ``validate``.
+        """
+        model = object.__new__(type(self))
+        for field in dataclasses.fields(self):
+            object.__setattr__(model, field.name, getattr(self, field.name))
+        object.__setattr__(model, "parameters", parameters)
+        object.__setattr__(model, "origin", origin)
+        model.__dict__["_parsed"] = {text: _relocated(parsed, self.origin, origin)
+                                     for text, parsed in self._parsed.items()}
+        validate(model)
+        return model
 
     def roles(self) -> dict[str, str]:
         """The role (a key of ``ROLE_UNITS``) each parameter plays, from its first use."""
@@ -345,3 +363,15 @@ class Model:
             for name in sorted(self.parsed(field.text, field.key).names):
                 roles.setdefault(name, field.role)
         return roles
+
+
+def _relocated(expression: Expression, old: str, new: str) -> Expression:
+    """``expression`` naming the origin ``new`` instead of ``old`` in its messages; what it
+    knows whatever the values (``is_zero``) is kept."""
+    where = expression.where
+    if where.startswith(f"{old}: "):
+        where = new + where[len(old):]
+    moved = dataclasses.replace(expression, where=where)
+    if "is_zero" in expression.__dict__:
+        moved.__dict__["is_zero"] = expression.is_zero
+    return moved
