@@ -182,10 +182,24 @@ def _same(a: dict, b: dict) -> None:
             assert value == b[key], key
 
 
+def _blas_threads(limit: int | None = None) -> list[int]:
+    import numpy  # noqa: F401 - loads the BLAS threadpoolctl reads
+    import threadpoolctl
+
+    with threadpoolctl.threadpool_limits(limit):  # None: as they are
+        return [i["num_threads"] for i in threadpoolctl.threadpool_info()]
+
+
 @pytest.mark.slow
 def test_workers_are_single_threaded(client):
-    values = client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
-    assert len(values) == 2 and set(values.values()) == {"1"}
+    """What the BLAS libraries loaded in each worker actually use, not only the environment."""
+    values = client.run(_blas_threads)
+    assert len(values) == 2 and all(threads for threads in values.values())
+    assert {n for threads in values.values() for n in threads} == {1}
+    # negative control: the reading sees a worker's BLAS with two threads
+    more = client.run(_blas_threads, 2)
+    assert {n for threads in more.values() for n in threads} == {2}
+    assert client.run(_blas_threads) == values  # and the limit is gone again
 
 
 @pytest.mark.slow
