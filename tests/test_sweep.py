@@ -10,6 +10,9 @@ import math
 import os
 import shlex
 import signal
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +32,7 @@ from harness.testing import assert_close
 #: Rows of one task computed twice (same machine, libraries and inputs) are the same floats.
 SAME_ROWS = Tolerance("SAME_SEED_SAME_ROWS", 0.0,
                       "one task is one deterministic computation: same inputs, same floats")
+ROOT = Path(__file__).resolve().parents[1]
 #: The columns that depend on the machine's moment, not on the task.
 _TIMING = {"wall_seconds"}
 
@@ -129,6 +133,22 @@ def test_failures_and_divergence_are_rows(half_car):
     lost = run_case(impossible, half_car)
     assert len(lost) == 3 and all(r.outcome == Outcome.FAILED.value for r in lost)
     assert all(r.message.startswith("vehicle: ") and "m1" in r.message for r in lost)
+
+
+# -- what the sweep loads -------------------------------------------------------------------
+def _loads_rerun(*modules: str) -> bool:
+    code = f"import sys; import {', '.join(modules)}; print('rerun' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    return done.stdout.strip() == "True"
+
+
+@pytest.mark.slow
+def test_rerun_is_loaded_only_to_write_a_recording():
+    """The workers' modules and the sink itself import without rerun (it is the recorder's)."""
+    assert not _loads_rerun("harness.sweep.compute", "harness.sweep.runner", "harness.sweep.job",
+                            "harness.sweep.summary", "harness.sweep.record")
+    assert _loads_rerun("harness.nightly.record.writer")  # negative control: a module that does
 
 
 # -- the store -------------------------------------------------------------------------------

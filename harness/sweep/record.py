@@ -3,19 +3,23 @@
 One 2-D view per engine and integrator: each row a point at (log10 omega_max dt, log10 error)
 coloured by verdict, the tolerance as a line, the summary as a text document. Property and
 component names hold no '.' or '_', so the viewer's renaming of '.' to '_' cannot merge two.
+rerun is imported when a recording is written, not with this module: the sweep's workers and
+everything upstream of this sink never load it.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import rerun as rr
-import rerun.blueprint as rrb
 
 from harness.sweep.compute import DIVERGENCE_ERROR
 from harness.sweep.plots import VERDICT_COLOURS
 from harness.sweep.summary import AccuracyMap, Analysis, tolerance_curve
+
+if TYPE_CHECKING:
+    import rerun as rr
 
 __all__ = ["APPLICATION_ID", "record_maps"]
 
@@ -29,6 +33,8 @@ def _entity(m: AccuracyMap) -> str:
 
 
 def _log_map(rec: rr.RecordingStream, m: AccuracyMap) -> None:
+    import rerun as rr
+
     x = np.log10(m.omega_dt)
     finite = np.isfinite(m.error) & (m.error > 0) & (m.error <= DIVERGENCE_ERROR)
     y = np.full(len(m.error), np.log10(DIVERGENCE_ERROR) + _OFF_SCALE_DECADES)
@@ -49,6 +55,9 @@ def _log_map(rec: rr.RecordingStream, m: AccuracyMap) -> None:
 
 def record_maps(analysis: Analysis, path: str | Path, summary: str) -> Path:
     """Write the maps and ``summary`` (markdown) to the .rrd file ``path``."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
     path = Path(path)
     views = [rrb.Spatial2DView(origin=_entity(m), name=f"{m.engine} {m.integrator}")
              for m in analysis.maps]
