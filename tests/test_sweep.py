@@ -304,3 +304,26 @@ def test_command_end_to_end(client, tmp_path, capsys):
     assert main(["sweep", "--out", str(out), "--resume", "--no-progress"]) == 0
     assert "0 rows written" in capsys.readouterr().out
     assert main(["sweep", "--out", str(out), "--resume", "--population", "3"]) == 2
+
+
+# -- the benchmark's arithmetic --------------------------------------------------------------
+#: The scaling's split into utilisation and CPU per task is an identity of three quotients.
+SPLIT = Tolerance("SCALING_SPLIT_RTOL", 1e-12, "a product of quotients: float round-off only")
+
+
+def test_benchmark_times_the_target_mix_and_splits_the_scaling():
+    from harness.sweep.benchmark import ENGINES, SCENARIOS, SweepTiming, benchmark_spec
+
+    spec = benchmark_spec(3, seed=1)
+    assert (spec.engines, spec.scenarios) == (ENGINES, SCENARIOS) == (
+        ("mujoco", "exudyn"), ("bump-10", "smooth-bump-10"))
+    assert len(spec.pairs()) == 2  # one integrator per engine: 2 x 2 tasks per vehicle
+    one = SweepTiming(1, 96, 12.0, 9.6, 0.5, (1.0, 1.0))
+    two = SweepTiming(2, 96, 7.0, 10.5, 0.5, (1.0, 1.0))
+    scaling = two.rate / (2 * one.rate)
+    split = (two.utilisation / one.utilisation) * (one.cpu_per_task / two.cpu_per_task)
+    assert_close("scaling", split, scaling, SPLIT)
+    # negative control: work that costs twice as much per task on two workers halves it
+    slower = dataclasses.replace(two, worker_cpu=2 * two.worker_cpu)
+    assert_close("CPU factor", one.cpu_per_task / slower.cpu_per_task,
+                 0.5 * one.cpu_per_task / two.cpu_per_task, SPLIT)

@@ -18,7 +18,9 @@ scaling is made of is printed beside it: with ``c_n`` the workers' CPU seconds p
 exactly: ``u_2 / u_1`` is lost to cores the workers did not get (the scheduler and the client
 share the machine's two cores with them, other processes the load average says, the last case
 running alone), ``c_1 / c_2`` to work that costs more when two run at once (shared cache and
-memory bandwidth).
+memory bandwidth). On a machine loaded by other work the first factor is the load's, not the
+sweep's; the note also gives what the two factors predict for two otherwise idle cores, where
+the workers would lose only the cores the driver process (client and scheduler) uses.
 
 ``python -m harness.sweep.benchmark --vehicles 200`` times the target sweep's mix on a subset
 and extrapolates its rate to the 1,000 vehicles.
@@ -159,6 +161,8 @@ def sweep_benchmark(vehicles: int = 24, rounds: int = 2) -> Benchmark:
     scaling = b2.rate / (2 * b1.rate)
     estimate = TARGET_VEHICLES * len(SCENARIOS) * len(ENGINES) / b2.rate
     rates = {n: " ".join(f"{t.rate:.2f}" for t in ts) for n, ts in timings.items()}
+    driver_cores = b2.driver_cpu / b2.seconds
+    free = b1.cpu_per_task / b2.cpu_per_task * (1 - driver_cores / 2)
     return Benchmark(
         "sweep", b2.seconds, b1.seconds, 1 / (2 * SCALING_TARGET),
         f"{vehicles} half cars x {', '.join(SCENARIOS)} x {', '.join(ENGINES)} (default "
@@ -166,7 +170,9 @@ def sweep_benchmark(vehicles: int = 24, rounds: int = 2) -> Benchmark:
         f"{max(blas.values())}, rounds {' '.join(map(str, order))}, fastest of each: "
         f"{_describe(b1)}; {_describe(b2)}; scaling {scaling:.2f} of linear (target >= "
         f"{SCALING_TARGET}) = utilisation {b2.utilisation / b1.utilisation:.2f} x CPU per "
-        f"task {b1.cpu_per_task / b2.cpu_per_task:.2f}; all rounds tasks/s: 1 worker "
+        f"task {b1.cpu_per_task / b2.cpu_per_task:.2f}; on two otherwise idle cores the "
+        f"utilisation would be what the driver leaves, 1 - {driver_cores:.2f}/2, predicting "
+        f"{free:.2f} of linear (a prediction, not a measurement); all rounds tasks/s: 1 worker "
         f"{rates[1]}, 2 workers {rates[2]}; 1,000 x 2 x 2 estimated {estimate:.0f} s at the "
         f"2-worker rate (target < {TARGET_SECONDS:.0f} s); {os.cpu_count()} cores")
 
