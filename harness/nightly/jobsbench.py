@@ -2,17 +2,18 @@
 ``--jobs 1``, both measured in one bench run.
 
 Each job runs as ``python -m harness run`` in a fresh interpreter (imports included) into a
-temporary folder, ``--jobs 2`` first so that a cold file cache, if any, costs it and not the
-baseline. The stages the workers run (``PARALLEL_STAGES``) are read from each run's
-summary.json ``timings_s``; their sum gives the benchmark's ratio (``--jobs 2`` over
-``--jobs 1``, target ``1 / JOBS_TARGET_SPEEDUP``), the wall time of each process the overall
-speedup. The load average is printed before each run, and the CPU time of each job with its
-workers: the machine may be shared, and other processes take the cores the second worker
-would use. As a control, the bench measures before and after the runs how much faster two
-plain CPU-bound processes finish than one (2 on two idle cores): the jobs' speedup cannot
-exceed what the machine gives them. The two summaries are compared too:
-``--jobs 2`` must give the results of ``--jobs 1`` to the last bit (every section but run id,
-provenance, timings and compute times).
+temporary folder, alternated ``--jobs 2``, ``1``, ``1``, ``2`` (``--jobs 2`` first, so that a
+cold file cache, if any, costs it and not the baseline); the best run of each counts. The
+stages the workers run (``PARALLEL_STAGES``) are read from each run's summary.json
+``timings_s``; their sum gives the benchmark's ratio (``--jobs 2`` over ``--jobs 1``, target
+``1 / JOBS_TARGET_SPEEDUP``), the wall time of each process the overall speedup. The load
+average is printed before each run, and the CPU time of each job with its workers: the
+machine may be shared, and other processes take the cores the second worker would use. As a
+control, the bench measures before and after the runs how much faster two plain CPU-bound
+processes finish than one (2 on two idle cores): the jobs' speedup cannot exceed what the
+machine gives them. The summaries are compared too: ``--jobs 2`` must give the results of
+``--jobs 1`` to the last bit (every section but run id, provenance, timings and compute
+times).
 """
 
 from __future__ import annotations
@@ -78,6 +79,7 @@ class JobRun:
 
 def run_job(jobs: int, folder: Path, arguments: tuple[str, ...] = ()) -> JobRun:
     """Run ``crosscheck run --jobs <jobs>`` into ``folder`` (a fresh interpreter) and read it."""
+    folder.mkdir(parents=True, exist_ok=True)
     out = folder / f"jobs-{jobs}"
     root = str(Path(__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(
@@ -162,14 +164,24 @@ def describe(serial: JobRun, parallel: JobRun, control: tuple[float, float]) -> 
             + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
 
 
-def jobs_benchmark(arguments: tuple[str, ...] = ()):
-    """The default job (plus ``arguments``) with ``--jobs 2`` and ``--jobs 1``, one run each."""
+def jobs_benchmark(arguments: tuple[str, ...] = (), *, rounds: int = 2):
+    """The default job (plus ``arguments``) with ``--jobs 2`` and ``--jobs 1``, ``rounds``
+    runs of each alternated 2 1 1 2 ...; the run of each with the least time in the pool
+    stages counts (the one least disturbed by the machine's other processes)."""
     from harness.benchmarks import Benchmark
 
     before = machine_parallelism()
+    order = [jobs for k in range(rounds) for jobs in ((2, 1) if k % 2 == 0 else (1, 2))]
+    runs: dict[int, list[JobRun]] = {1: [], 2: []}
     with tempfile.TemporaryDirectory(prefix="crosscheck-jobs-") as tmp:
-        parallel = run_job(2, Path(tmp), arguments)
-        serial = run_job(1, Path(tmp), arguments)
+        for k, jobs in enumerate(order):
+            runs[jobs].append(run_job(jobs, Path(tmp) / str(k), arguments))
     after = machine_parallelism()
+    serial = min(runs[1], key=lambda r: r.parallel)
+    parallel = min(runs[2], key=lambda r: r.parallel)
+    same = all(not differences(serial.summary, r.summary) for r in runs[1] + runs[2])
+    note = describe(serial, parallel, (before, after))
+    if not same:
+        note += "; the runs of one --jobs DIFFER among themselves"
     return Benchmark("nightly-jobs", parallel.parallel, serial.parallel,
-                     1 / JOBS_TARGET_SPEEDUP, describe(serial, parallel, (before, after)))
+                     1 / JOBS_TARGET_SPEEDUP, f"best of {rounds} runs each; {note}")
