@@ -11,14 +11,15 @@ import dataclasses
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from harness.analysis.response import Response, step_count
+from harness.analysis.transition import MODAL_RECURSION_MAX_COND, Transition
 from harness.equations.matrices import Matrices, singular_inertia
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 
 __all__ = [
+    "MODAL_RECURSION_MAX_COND",
     "FrequencyResponse",
     "ModalTable",
     "Mode",
@@ -31,9 +32,9 @@ __all__ = [
 ]
 
 
-#: Largest (1-norm) condition number of Phi's eigenvector basis for the modal recursion: its
-#: round-off is cond * eps (1e-8 at most), far below any integrator error it is compared with.
-MODAL_RECURSION_MAX_COND = 1e8
+#: Input samples evaluated at once by ``exact_response`` (about 8 MB of road and drive for the
+#: half car): a fine reference never holds its whole input grid.
+_CHUNK_SAMPLES = 1 << 16
 
 
 @dataclasses.dataclass(frozen=True)
@@ -195,74 +196,6 @@ def frequency_response(matrices: Matrices, frequency_hz: np.ndarray) -> Frequenc
     return FrequencyResponse(frequency_hz, out, -(omega**2)[:, None, None] * out)
 
 
-@dataclasses.dataclass(frozen=True)
-class Transition:
-    """Exact discretisation with first-order hold on the inputs, prepared once per step.
-
-    ``x[k+1] = Phi x[k] + Gamma0 w[k] + Gamma1 w[k+1]`` is exact when ``w`` is linear
-    between samples.
-    """
-
-    dt: float
-    Phi: np.ndarray
-    Gamma0: np.ndarray
-    Gamma1: np.ndarray
-
-    @classmethod
-    def first_order_hold(cls, system: StateSpace, dt: float) -> Transition:
-        """From one matrix exponential of the augmented system ``[[A, B, 0], [0, 0, I/dt]]``."""
-        nx, nw = system.B.shape
-        big = np.zeros((nx + 2 * nw, nx + 2 * nw))
-        big[:nx, :nx] = system.A * dt
-        big[:nx, nx:nx + nw] = system.B * dt
-        big[nx:nx + nw, nx + nw:] = np.eye(nw)
-        e = scipy.linalg.expm(big)
-        phi, g1, g2 = e[:nx, :nx], e[:nx, nx:nx + nw], e[:nx, nx + nw:]
-        return cls(dt, phi, g1 - g2, g2)
-
-    def run(self, x0: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """States at every sample, shape (nt, nx), for inputs ``w`` of shape (nt, nw).
-
-        The recursion runs in modal coordinates of ``Phi`` when its eigenvectors are well
-        conditioned, else as a plain loop; both are O(steps) with ``Phi`` prepared once.
-        """
-        lam, vec = np.linalg.eig(self.Phi)
-        try:
-            inverse = np.linalg.inv(vec)
-        except np.linalg.LinAlgError:
-            inverse = None
-        if inverse is not None and _cond_1(vec, inverse) < MODAL_RECURSION_MAX_COND:
-            return self._run_modal(x0, w, lam, vec, inverse)
-        return self._run_loop(x0, w[:-1] @ self.Gamma0.T + w[1:] @ self.Gamma1.T)
-
-    def _run_modal(self, x0, w, lam, vec, inverse) -> np.ndarray:
-        """One first-order recursion per real mode and per conjugate pair (one of the two).
-
-        The inputs and the start are real, so the modal coordinate of a conjugate eigenvalue
-        is the conjugate of its partner's and ``x = sum_real v z + 2 Re sum_upper v z``. The
-        inputs go straight to modal coordinates through ``V^-1 Gamma`` (prepared once): per
-        sample O(nw) per mode, then O(nx) per mode back to the states.
-        """
-        keep = lam.imag >= 0.0  # LAPACK returns real eigenvalues with an exact zero imaginary
-        inverse = inverse[keep]
-        drive = w[:-1] @ (inverse @ self.Gamma0).T + w[1:] @ (inverse @ self.Gamma1).T
-        z0 = inverse @ x0.astype(complex)
-        z = np.empty((int(keep.sum()), len(w)), complex)
-        z[:, 0] = z0
-        for i, li in enumerate(lam[keep]):
-            z[i, 1:], _ = scipy.signal.lfilter([1.0], [1.0, -li], drive[:, i], zi=[li * z0[i]])
-        back = vec[:, keep] * np.where(lam[keep].imag > 0.0, 2.0, 1.0)
-        return (back.real @ z.real - back.imag @ z.imag).T  # Re(V z) in real products
-
-    def _run_loop(self, x0, drive) -> np.ndarray:
-        x = np.empty((drive.shape[0] + 1, len(x0)))
-        x[0] = x0
-        phi_t = self.Phi.T
-        for k in range(drive.shape[0]):
-            x[k + 1] = x[k] @ phi_t + drive[k]
-        return x
-
-
 def _load_histories(matrices: Matrices, excitation: Excitation, sample) -> np.ndarray:
     """The loads' ``w`` in the order of F's columns, shape (nt, n_loads); zero where absent."""
     w = np.zeros((len(sample.u), len(matrices.loads)))
@@ -272,11 +205,6 @@ def _load_histories(matrices: Matrices, excitation: Excitation, sample) -> np.nd
         if name in given:
             w[:, j] = given[name]
     return w
-
-
-def _cond_1(matrix: np.ndarray, inverse: np.ndarray) -> float:
-    """The 1-norm condition number from a matrix and its inverse, O(n^2)."""
-    return float(np.abs(matrix).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
 
 
 def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
@@ -305,20 +233,29 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
     n = len(matrices.coordinates)
     steps = step_count("linear", t_end, dt)
     h = dt / substeps
-    t_fine = np.arange(steps * substeps + 1) * h
-    sample = excitation(t_fine)
-    loads = _load_histories(matrices, excitation, sample)
-    system, w = state_space(matrices), np.hstack([sample.u, sample.ud])
-    if loads.any():  # the loads drive it as further inputs, B_f = [0; M^-1 F]
+    system = state_space(matrices)
+    with_loads = bool(set(excitation.loads) & set(matrices.loads))
+    if with_loads:  # the loads drive it as further inputs, B_f = [0; M^-1 F]
         b_loads = np.vstack([np.zeros_like(matrices.F), np.linalg.solve(matrices.M, matrices.F)])
         system = StateSpace(system.A, np.hstack([system.B, b_loads]))
-        w = np.hstack([w, loads])
-    x = Transition.first_order_hold(system, h).run(np.zeros(2 * n), w)
-    keep = slice(None, None, substeps)
-    q, qd = x[keep, :n], x[keep, n:]
-    u, ud = sample.u[keep], sample.ud[keep]
-    rhs = (ud @ matrices.G.T + u @ matrices.H.T + loads[keep] @ matrices.F.T
+    step = Transition.first_order_hold(system, h).output_step(substeps)
+    chunk = max(1, _CHUNK_SAMPLES // substeps)  # output steps whose input is sampled at once
+    drives, u, ud, loads = [], [], [], []
+    for k0 in range(0, steps, chunk):
+        k1 = min(steps, k0 + chunk)
+        sample = excitation(np.arange(k0 * substeps, k1 * substeps + 1) * h)
+        held = _load_histories(matrices, excitation, sample)
+        w = np.hstack([sample.u, sample.ud, held] if with_loads else [sample.u, sample.ud])
+        drives.append(step.drive(w))
+        last = None if k1 == steps else -1  # the chunk's end is the next one's start
+        for kept, full in ((u, sample.u), (ud, sample.ud), (loads, held)):
+            kept.append(full[:last:substeps])
+    x = step.states(np.zeros(2 * n), np.concatenate(drives))
+    q, qd = x[:, :n], x[:, n:]
+    u, ud, loads = (np.concatenate(a) for a in (u, ud, loads))
+    rhs = (ud @ matrices.G.T + u @ matrices.H.T + loads @ matrices.F.T
            - qd @ matrices.K.T - q @ matrices.S.T)
     qdd = np.linalg.solve(matrices.M, rhs.T).T
-    return Response("linear", matrices.coordinates, matrices.inputs, t_fine[keep], q, qd, qdd,
+    t = (np.arange(steps + 1) * substeps) * h
+    return Response("linear", matrices.coordinates, matrices.inputs, t, q, qd, qdd,
                     u, ud, f"foh-exact/{substeps}", h)

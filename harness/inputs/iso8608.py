@@ -13,7 +13,8 @@ import numpy as np
 from harness.errors import BadInput, positive_number
 from harness.inputs.profiles import Profile, ProfileSample, Smoothness
 
-__all__ = ["N0", "WAVINESS", "IsoClass", "IsoRandomRoad", "Spacing", "SpectralLines", "check_seed"]
+__all__ = ["GRID_DEVIATION", "N0", "WAVINESS", "IsoClass", "IsoRandomRoad", "Spacing",
+           "SpectralLines", "check_seed"]
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m].
 N0 = 0.1
@@ -21,6 +22,15 @@ N0 = 0.1
 WAVINESS = 2.0
 #: Largest number of (point, line) pairs evaluated at once by ``IsoRandomRoad`` (8 MB a block).
 _BLOCK = 1 << 20
+#: Largest distance [m] of a point from the ideal grid ``s0 + j ds`` for the road to be
+#: evaluated on that grid by the angle-addition theorem (``_on_grid``). At the top line
+#: (5 cycles/m, k = 31.4 rad/m) it shifts the phase by at most 3.1e-10 rad, so the height by
+#: 3.1e-10 of its amplitude: four decades below the tightest time-response tolerance (1e-6).
+#: The distances of a time grid at constant speed, ``offset + v k dt``, deviate from it by
+#: rounding only (about 1e-13 m over a 400 m road).
+GRID_DEVIATION = 1e-11
+#: Points per block of ``_on_grid``: R in ``j = p R + r`` (the cosines it costs are (P + R) N).
+_GRID_ROWS = 256
 
 
 class Spacing(enum.Enum):
@@ -188,24 +198,67 @@ class IsoRandomRoad(Profile):
         return SpectralLines(n, dn, np.sqrt(2.0 * self.gd(n) * dn), phase)
 
     def evaluate(self, s) -> ProfileSample:
+        """The road at distances ``s`` [m]; each column of a 2-D ``s`` is evaluated alone, and
+        an evenly spaced run of distances (a time grid at constant speed) by ``_on_grid``."""
         s = np.asarray(s, dtype=float)
+        if s.ndim == 2:
+            columns = [self.evaluate(s[:, j]) for j in range(s.shape[1])]
+            return ProfileSample(*(np.stack([getattr(c, f) for c in columns], axis=1)
+                                   for f in ("z", "dz", "ddz")))
         flat = s.reshape(-1)
-        lines = self.lines
-        k = 2.0 * math.pi * lines.n
-        a, ak, akk = lines.amplitude, lines.amplitude * k, lines.amplitude * k * k
-        z, dz, ddz = (np.empty_like(flat) for _ in range(3))
-        rows = max(1, _BLOCK // self.n_lines)
-        for i in range(0, flat.size, rows):
-            phase = np.multiply.outer(flat[i:i + rows], k)
-            phase += lines.phase
-            cos, sin = np.cos(phase), np.sin(phase)
-            z[i:i + rows] = cos @ a
-            dz[i:i + rows] = -(sin @ ak)
-            ddz[i:i + rows] = -(cos @ akk)
-        return ProfileSample(z.reshape(s.shape), dz.reshape(s.shape), ddz.reshape(s.shape))
+        step = _even_step(flat)
+        out = _on_grid(self.lines, flat[0], step, flat.size) if step is not None \
+            else _anywhere(self.lines, flat)
+        return ProfileSample(*(a.reshape(s.shape) for a in out))
 
     def to_json(self) -> dict:
         out = super().to_json()
         out["iso_class"] = self.iso_class.name
         out.update(gd_n0_m3=self.iso_class.gd_n0, n0_cycles_per_m=N0, waviness=WAVINESS)
         return out
+
+
+def _even_step(s: np.ndarray) -> float | None:
+    """The spacing of ``s`` [m] when it is ``s[0] + j ds`` within ``GRID_DEVIATION``, else None."""
+    if s.size < 2 * _GRID_ROWS:
+        return None
+    step = (s[-1] - s[0]) / (s.size - 1)
+    ideal = s[0] + np.arange(s.size) * step
+    return float(step) if np.abs(s - ideal).max() <= GRID_DEVIATION else None
+
+
+def _anywhere(lines: SpectralLines, s: np.ndarray) -> tuple[np.ndarray, ...]:
+    """z, z', z'' at arbitrary distances: one cosine and sine per line and distance."""
+    k = 2.0 * math.pi * lines.n
+    a, ak, akk = lines.amplitude, lines.amplitude * k, lines.amplitude * k * k
+    z, dz, ddz = (np.empty_like(s) for _ in range(3))
+    rows = max(1, _BLOCK // lines.n.size)
+    for i in range(0, s.size, rows):
+        phase = np.multiply.outer(s[i:i + rows], k)
+        phase += lines.phase
+        cos, sin = np.cos(phase), np.sin(phase)
+        z[i:i + rows] = cos @ a
+        dz[i:i + rows] = -(sin @ ak)
+        ddz[i:i + rows] = -(cos @ akk)
+    return z, dz, ddz
+
+
+def _on_grid(lines: SpectralLines, s0: float, step: float, count: int
+             ) -> tuple[np.ndarray, ...]:
+    """z, z', z'' at ``s0 + j step`` for ``j < count``, by the angle-addition theorem.
+
+    With ``j = p R + r`` the phase is ``A_p + B_r``, ``A_p = k (s0 + p R step) + phi`` and
+    ``B_r = k r step``: ``cos(A + B) = cos A cos B - sin A sin B`` turns the ``count x N``
+    cosines into ``(P + R) x N`` of them and six matrix products.
+    """
+    k = 2.0 * math.pi * lines.n
+    rows = _GRID_ROWS
+    blocks = -(-count // rows)
+    outer = np.multiply.outer(s0 + np.arange(blocks) * (rows * step), k) + lines.phase
+    inner = np.multiply.outer(np.arange(rows) * step, k)
+    cos_a, sin_a, cos_b, sin_b = np.cos(outer), np.sin(outer), np.cos(inner), np.sin(inner)
+    a, ak, akk = lines.amplitude, lines.amplitude * k, lines.amplitude * k * k
+    z = (cos_a * a) @ cos_b.T - (sin_a * a) @ sin_b.T  # sum a cos(A + B)
+    dz = -((sin_a * ak) @ cos_b.T + (cos_a * ak) @ sin_b.T)  # -sum a k sin(A + B)
+    ddz = -((cos_a * akk) @ cos_b.T - (sin_a * akk) @ sin_b.T)
+    return tuple(x.reshape(-1)[:count] for x in (z, dz, ddz))

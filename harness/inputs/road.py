@@ -78,11 +78,15 @@ class FadeIn(Profile):
         w = ramp(s, self.start, self.length, 1.0)
         on = s > self.start
         z, dz, ddz = (np.zeros(s.shape) for _ in range(3))
-        inner = self.profile.evaluate(s[on])
-        won, dwon, ddwon = w.z[on], w.dz[on], w.ddz[on]
-        z[on] = won * inner.z
-        dz[on] = dwon * inner.z + won * inner.dz
-        ddz[on] = ddwon * inner.z + 2.0 * dwon * inner.dz + won * inner.ddz
+        # one wheel (column) at a time: its distances stay an evenly spaced run, which a
+        # random road evaluates fastest (``IsoRandomRoad.evaluate``)
+        for where in ([np.s_[:, j] for j in range(s.shape[1])] if s.ndim == 2 else [...]):
+            mask = on[where]
+            inner = self.profile.evaluate(s[where][mask])
+            won, dwon, ddwon = w.z[where][mask], w.dz[where][mask], w.ddz[where][mask]
+            z[where][mask] = won * inner.z
+            dz[where][mask] = dwon * inner.z + won * inner.dz
+            ddz[where][mask] = ddwon * inner.z + 2.0 * dwon * inner.dz + won * inner.ddz
         return ProfileSample(z, dz, ddz)
 
 

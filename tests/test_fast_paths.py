@@ -1,0 +1,114 @@
+"""The fast paths of the exact response and the random road against the plain ways they replace.
+
+Each fast path gives the same numbers as its plain counterpart within a named round-off bound,
+and each has a negative control: the plain way on a perturbed problem differs by far more.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.analysis.linear import exact_response, state_space
+from harness.analysis.transition import Transition, _scan
+from harness.check.compare import Tolerance
+from harness.equations.deformation import assemble
+from harness.inputs import iso8608
+from harness.inputs.iso8608 import GRID_DEVIATION, IsoRandomRoad
+from harness.inputs.scenarios import get_scenario
+from harness.model.zoo import load_vehicle
+from harness.testing import assert_close
+
+#: The angle-addition road against one cosine per line and point: phases of up to k s = 1.3e4
+#: rad are rounded at 2e-12 rad either way, summed over 256 lines (relative to the peak).
+GRID_ROAD = Tolerance("GRID_ROAD_RTOL", 1e-11, "phase round-off 2e-12 rad per line, 256 lines")
+#: The blocked doubling scan against the one-step loop: round-off of at most 64 products per
+#: block, relative to the largest modal coordinate.
+SCAN = Tolerance("SCAN_RTOL", 1e-12, "one exact recursion two ways; round-off per step")
+#: The output-step recursion against stepping every sample and keeping every s-th: the same
+#: exact discretisation, round-off of s-fold powers and sums.
+OUTPUT_STEP = Tolerance("OUTPUT_STEP_RTOL", 1e-11, "one exact recursion two ways, powers to 64")
+
+
+def _direct(road: IsoRandomRoad, s: np.ndarray):
+    return iso8608._anywhere(road.lines, s)
+
+
+@pytest.mark.parametrize("start, step, count", [(0.0, 1e-2, 20_001), (-3.2, 6.25e-4, 1_000),
+                                                 (412.5, 1e-3 / 16 * 20, 513)])
+def test_road_on_a_grid_equals_one_cosine_per_point(start, step, count):
+    road = IsoRandomRoad("D", seed=3)
+    s = start + np.arange(count) * step
+    fast = road.evaluate(s)
+    for name, plain in zip(("z", "dz", "ddz"), _direct(road, s), strict=True):
+        assert_close(f"road {name}", getattr(fast, name), plain, GRID_ROAD)
+
+
+def test_road_off_a_grid_takes_the_plain_way():
+    s = np.arange(5_000) * 1e-2
+    assert iso8608._even_step(s) is not None
+    jitter = s.copy()
+    jitter[2_500] += 100 * GRID_DEVIATION  # no longer a grid: the plain way, exactly
+    assert iso8608._even_step(jitter) is None
+    road = IsoRandomRoad("C")
+    np.testing.assert_array_equal(road.evaluate(jitter).z, _direct(road, jitter)[0])
+
+
+def test_grid_road_negative_control():
+    """The fast path on a grid shifted by one step differs from the plain way by far more."""
+    road = IsoRandomRoad("D")
+    s = np.arange(2_000) * 1e-2
+    shifted = road.evaluate(s + 1e-2).z
+    with pytest.raises(AssertionError):
+        assert_close("shifted road", shifted, _direct(road, s)[0], GRID_ROAD)
+
+
+def test_scan_equals_the_step_loop():
+    rng = np.random.default_rng(1)
+    factor = np.r_[1.0, 0.999 * np.exp(1j * rng.uniform(0, 1, 5))]
+    for steps in (1, 63, 64, 65, 3_001):
+        drive = rng.normal(size=(steps, 6)) + 1j * rng.normal(size=(steps, 6))
+        start = rng.normal(size=6) + 0j
+        loop = np.empty((steps + 1, 6), complex)
+        loop[0] = start
+        for k in range(steps):
+            loop[k + 1] = factor * loop[k] + drive[k]
+        got = _scan(factor, drive, start)
+        assert_close(f"scan of {steps}", got.view(float), loop.view(float), SCAN)
+        with pytest.raises(AssertionError):  # negative control: one drive dropped
+            wrong = _scan(factor, np.r_[drive[:-1], np.zeros((1, 6))], start)
+            assert_close(f"scan of {steps}", wrong.view(float), loop.view(float), SCAN)
+
+
+@pytest.mark.parametrize("substeps", [1, 4, 64])
+def test_output_step_equals_every_sample_kept_every_sth(substeps):
+    model = load_vehicle()
+    mat = assemble(model)
+    scenario = get_scenario("pothole-15")
+    h = 1e-3 / substeps
+    t = np.arange(300 * substeps + 1) * h
+    sample = scenario.excitation(model)(t)
+    w = np.hstack([sample.u, sample.ud])
+    transition = Transition.first_order_hold(state_space(mat), h)
+    plain = transition._run_loop(np.zeros(8), w[:-1] @ transition.Gamma0.T
+                                 + w[1:] @ transition.Gamma1.T)[::substeps]
+    step = transition.output_step(substeps)
+    assert_close(f"modal output step /{substeps}", step.states(np.zeros(8), step.drive(w)),
+                 plain, OUTPUT_STEP)
+
+
+def test_exact_response_in_chunks_equals_one_piece(monkeypatch):
+    """The input sampled in chunks of output steps gives the response of one piece."""
+    from harness.analysis import linear
+
+    model = load_vehicle()
+    mat = assemble(model)
+    scenario = get_scenario("iso-d-10")
+    exc = scenario.excitation(model)
+    whole = exact_response(mat, exc, t_end=0.5, dt=1e-3, substeps=8)
+    monkeypatch.setattr(linear, "_CHUNK_SAMPLES", 8 * 37)
+    pieces = exact_response(mat, exc, t_end=0.5, dt=1e-3, substeps=8)
+    np.testing.assert_array_equal(pieces.t, whole.t)
+    assert_close("chunked u", pieces.u, whole.u, GRID_ROAD)
+    assert_close("chunked q", pieces.q, whole.q, GRID_ROAD)
+    assert_close("chunked qdd", pieces.qdd, whole.qdd, GRID_ROAD)
