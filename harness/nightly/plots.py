@@ -106,7 +106,7 @@ def _scenario(result: RunResult, s: ScenarioResult, fig, axes, height: float) ->
                     ls="-" if ref_line else "--", color=_colour(source, k), label=source)
         what = coords[name].description if name in coords else name
         ax.set_ylabel(f"{name} [{shown}]", fontsize=8)
-        ax.set_title(f"{name}: {what} [{shown}]", fontsize=7, loc="left", pad=2)
+        ax.set_title(f"{name}: {what} [{shown}]", fontsize=7, loc="left", pad=2, y=1.0)
         _errors(ax_err, ref.t, against, j, unit, list(s.responses))
     top = 1 - 0.3 / height
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper left", ncol=4, fontsize=7,
@@ -147,7 +147,8 @@ def _errors(ax, t: np.ndarray, against, j: int, unit: str, order: Sequence[str])
                 ha="right", va="bottom", fontsize=6, color="0.3")
     name = against[0].metrics[j].signal
     ax.set_ylabel(f"error [{shown}]", fontsize=8)
-    ax.set_title(f"error of {name} vs exact linear [{shown}]", fontsize=7, loc="left", pad=2)
+    ax.set_title(f"error of {name} vs exact linear [{shown}]", fontsize=7, loc="left", pad=2,
+                 y=1.0)
 
 
 def _convergence(result: RunResult, out: Path) -> str:
