@@ -13,13 +13,13 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from harness.analysis.benchmark import RESPONSE_TARGET_RATIO, describe, response_costs
-from harness.analysis.linear import exact_response, state_space
-from harness.analysis.response import Response
-from harness.check.compare import compare_responses
-from harness.equations.deformation import assemble
+from harness.analysis.benchmark import (
+    RESPONSE_TARGET_RATIO,
+    describe,
+    response_cost,
+    response_costs,
+)
 from harness.equations.scaling import ASSEMBLE_TARGET_RATIO, assembly_scaling
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
@@ -31,8 +31,6 @@ from harness.model.zoo import load_vehicle
 __all__ = ["BENCHMARKS", "Benchmark", "engine_build_benchmark", "exudyn_step_benchmark",
            "linear_response_benchmark", "mujoco_step_benchmark", "run_benchmarks"]
 
-#: The exact response must beat solve_ivp by this factor at equal accuracy (issue target).
-LINEAR_TARGET_RATIO = 0.1
 #: simulate's loop against mujoco.rollout on the same model, per step (issue 16 item 5).
 MUJOCO_TARGET_RATIO = 1.5
 #: simulate against Exudyn solving the same model over the same road through its own symbolic
@@ -98,42 +96,16 @@ def _bump_road(model: Model) -> Excitation:
 def linear_response_benchmark() -> Benchmark:
     """FOH-exact response vs scipy's solve_ivp (DOP853) at equal accuracy, 10 s at 1e-3 s.
 
-    Accuracy of each is measured against the FOH response at 16 input samples per step;
-    solve_ivp's tolerance is tightened by decades until its error is no larger than FOH's.
+    Fair by construction (``harness.analysis.benchmark.response_cost``): both get the road as
+    one table of samples, solve_ivp looking it up by linear interpolation; its tolerance is
+    tightened by decades until its error against the 16-substep truth is no larger than the
+    exact response's. ``linear-modal`` holds the same response against ``scipy.signal.lsim``.
     """
-    from harness.inputs.scenarios import get_scenario
-
-    model = load_vehicle()
-    mat = assemble(model)
-    scenario = get_scenario("pothole-15")
-    exc = scenario.excitation(model)
-    t_end, dt = 10.0, 1e-3
-    truth = exact_response(mat, exc, t_end=t_end, dt=dt, substeps=16)
-    foh = exact_response(mat, exc, t_end=t_end, dt=dt)
-    target = compare_responses("bench", foh, truth, None).worst
-    ss = state_space(mat)
-    t = truth.t
-    # the solver sees the same exact road, evaluated where it asks
-    def rhs(time_, x):
-        s = exc(np.array([time_]))
-        return ss.A @ x + ss.B @ np.concatenate([s.u[0], s.ud[0]])
-
-    def ivp(rtol):
-        sol = solve_ivp(rhs, (0.0, t_end), np.zeros(len(ss.A)), t_eval=t, rtol=rtol,
-                        atol=rtol * 1e-3, method="DOP853")
-        n = len(mat.coordinates)
-        return Response("solve_ivp", mat.coordinates, mat.inputs, t, sol.y[:n].T,
-                        sol.y[n:].T, np.zeros((len(t), n)), truth.u, truth.ud, "dop853", dt)
-
-    rtol = 1e-3
-    while compare_responses("bench", ivp(rtol), truth, None).worst > target and rtol > 1e-12:
-        rtol /= 10
-    seconds = _best(lambda: exact_response(mat, exc, t_end=t_end, dt=dt), 3)
-    baseline = _best(lambda: ivp(rtol), 1)
-    return Benchmark("linear-response", seconds, baseline, LINEAR_TARGET_RATIO,
-                     f"pothole-15 road, 10 s at dt 1e-3 (10001 samples); FOH error {target:.1e}; "
-                     f"solve_ivp DOP853 rtol {rtol:.0e} for equal accuracy; road evaluation "
-                     "included in both")
+    half = response_cost(load_vehicle())
+    return Benchmark("linear-response", half.exact, half.ivp, RESPONSE_TARGET_RATIO,
+                     f"{half.model}, iso-d-10 road as a table, 10 s at dt 1e-3: exact "
+                     f"{half.exact:.3g} s (FOH error {half.error:.1e}) vs solve_ivp DOP853 rtol "
+                     f"{half.ivp_rtol:.0e} {half.ivp:.3g} s at equal accuracy")
 
 
 def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int = 5,
@@ -326,6 +298,7 @@ BENCHMARKS: dict[str, Callable[[], Benchmark]] = {
     "sweep": _sweep,
     "assemble": _assemble,
     "linear-modal": _linear_modal,
+    "nightly": lambda: __import__("harness.nightly.floor", fromlist=["_"]).nightly_floor(),
 }
 
 

@@ -8,16 +8,18 @@ import functools
 import numpy as np
 
 from harness.analysis.linear import exact_response
+from harness.analysis.response import Response
 from harness.check.compare import Verdict, compare_responses
 from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS, OrderRange
 from harness.engines import Engine
 from harness.equations.deformation import assemble
+from harness.heap import release
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, respond
 
 __all__ = ["DEFAULT_LADDER", "ConvergenceCheck", "ConvergenceStudy", "check_order",
-           "observed_order", "study"]
+           "ladder_reference", "observed_order", "study"]
 
 #: Steps of the ladder [s]: each half the one before, so that every grid is a sub-grid of
 #: the finest and the order is read off one factor of two at a time.
@@ -59,24 +61,50 @@ def observed_order(dts, errors) -> float:
     return float(slope)
 
 
+#: The last reference computed by ``ladder_reference``: (model, excitation, t_end, dt) and it.
+_LAST: list = []
+
+
+def ladder_reference(model: Model, excitation: Excitation, *, t_end: float, dt: float
+                     ) -> Response:
+    """The exact response at ``CONVERGENCE_REFERENCE_SUBSTEPS`` on the finest step ``dt`` [s].
+
+    Every study of one run shares it: the last one is kept and given again for the same
+    model and excitation objects (identity, not equality: nothing else is assumed about them),
+    duration and step.
+    """
+    key = (model, excitation, float(t_end), float(dt))
+    if _LAST:
+        (kept_model, kept_excitation, *grid), kept = _LAST
+        if kept_model is model and kept_excitation is excitation and grid == [*key[2:]]:
+            return kept
+    response = exact_response(assemble(model), excitation, t_end=t_end, dt=dt,
+                              substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
+    _LAST[:] = [key, response]
+    return response
+
+
 def study(model: Model, excitation: Excitation, *, scenario: str, source: Source | Engine,
-          integrator: str, t_end: float, ladder: tuple[float, ...] = DEFAULT_LADDER
-          ) -> ConvergenceStudy:
+          integrator: str, t_end: float, ladder: tuple[float, ...] = DEFAULT_LADDER,
+          reference: Response | None = None) -> ConvergenceStudy:
     """Run one engine and integrator over the ladder against the exact linear response.
 
     ``source`` is an engine's ``Source`` or any object satisfying ``Engine`` (a faulty one).
+    ``reference`` is the exact response on the ladder's finest step (default:
+    ``ladder_reference``, shared by the studies of one model and excitation).
     """
     if isinstance(source, Source):
         name, simulate = source.value, functools.partial(respond, source)
     else:
         name, simulate = source.name, source.simulate
     finest = min(ladder)
-    reference = exact_response(assemble(model), excitation, t_end=t_end, dt=finest,
-                               substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
+    if reference is None:
+        reference = ladder_reference(model, excitation, t_end=t_end, dt=finest)
     errors = []
     for dt in ladder:
         stride = int(round(dt / finest))
         response = simulate(model, excitation, t_end=t_end, dt=dt, integrator=integrator)
+        release()  # what the engine freed (Drake's logs: 17 MB a study) back to the system
         coarse_ref = dataclasses.replace(
             reference, t=reference.t[::stride], q=reference.q[::stride],
             qd=reference.qd[::stride], qdd=reference.qdd[::stride],
