@@ -71,6 +71,8 @@ def _scenarios(result: RunResult, out: Path) -> list[str]:
                 fig, axes = plt.subplots(n, 2, figsize=(11, height), sharex=True,
                                          squeeze=False)
                 _margins(fig, height, left=0.75, top=1.0)
+                for ax in axes[:-1].flat:  # no x label above the bottom row: placing one
+                    ax.xaxis.set_label_coords(0.5, 0.0)  # would measure every shared axis
                 figures[n] = (fig, axes, height)
             fig, axes, height = figures[n]
             for ax in axes.flat:
