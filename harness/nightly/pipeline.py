@@ -23,14 +23,19 @@ from harness.check.compare import (
     compare_matrices,
     compare_modes,
 )
-from harness.check.convergence import ConvergenceCheck, ConvergenceStudy, check_order
+from harness.check.convergence import (
+    ConvergenceCheck,
+    ConvergenceStudy,
+    check_order,
+    ladder_reference,
+)
 from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.check.vote import Vote, matrix_vote
 from harness.equations.deformation import assemble
 from harness.equations.matrices import Matrices
 from harness.equations.paper import Finding, audit
 from harness.errors import BadInput
-from harness.inputs.scenarios import scenario_names
+from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.description import Model
 from harness.model.toml import load_model
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
@@ -43,6 +48,7 @@ from harness.nightly.tasks import (
     ScenarioResult,
     StudyTask,
     guard,
+    ladder,
 )
 from harness.nightly.workers import Lost, Workers
 from harness.sources import ENGINES, Source, engine_of, matrices_of
@@ -160,11 +166,20 @@ def _modes_stage(mats: Mapping[str, Matrices], failures: list) -> dict[str, Moda
 
 
 def _study_tasks(model: Model, config: RunConfig, failures: list) -> list[StudyTask]:
-    """One study per engine that loads and integrator it is checked with."""
+    """One study per engine that loads and integrator it is checked with, all against one
+    exact reference per finest step (computed here, once)."""
     loaded = [e for e in config.engines
               if guard(e.value, "convergence", failures, lambda e=e: engine_of(e)) is not None]
-    return [StudyTask(model, engine, name) for engine in loaded
-            for (source, name) in EXPECTED_ORDERS if source == engine.value]
+    scenario = get_scenario(CONVERGENCE_SCENARIO)
+    excitation = scenario.excitation(model)
+    tasks = []
+    for engine in loaded:
+        reference = guard("linear", "convergence reference", failures, lambda e=engine: (
+            ladder_reference(model, excitation, t_end=scenario.duration, dt=min(ladder(e)))))
+        if reference is not None:
+            tasks += [StudyTask(model, engine, name, reference) for (source, name)
+                      in EXPECTED_ORDERS if source == engine.value]
+    return tasks
 
 
 def _studied(tasks: list[StudyTask], results: list, failures: list):

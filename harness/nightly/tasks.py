@@ -29,7 +29,7 @@ from harness.model.description import Model
 from harness.sources import Source, respond
 
 __all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult", "StudyTask",
-           "guard", "scenario_of"]
+           "guard", "ladder", "scenario_of"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -71,6 +71,11 @@ def guard(source: str, stage: str, failures: list, action: Callable):
     except Exception as exc:  # noqa: BLE001 - any engine error is that engine's failure
         failures.append(Failure(source, stage, f"{type(exc).__name__}: {exc}".splitlines()[0]))
         return None
+
+
+def ladder(engine: Source) -> tuple[float, ...]:
+    """The steps of ``engine``'s convergence study [s]."""
+    return CONVERGENCE_LADDERS.get(engine.value, DEFAULT_LADDER)
 
 
 def scenario_of(name: str, seed: int | None) -> Scenario:
@@ -163,11 +168,16 @@ class JudgeTask:
 
 @dataclasses.dataclass(frozen=True)
 class StudyTask:
-    """The convergence study of one engine and integrator on the convergence scenario."""
+    """The convergence study of one engine and integrator on the convergence scenario.
+
+    ``reference`` is the exact response on the ladder's finest step, computed once for every
+    study (``harness.check.convergence.ladder_reference``).
+    """
 
     model: Model
     engine: Source
     integrator: str
+    reference: Response
 
     @property
     def label(self) -> str:
@@ -180,6 +190,5 @@ class StudyTask:
                        lambda: study(self.model, scenario.excitation(self.model),
                                      scenario=scenario.name, source=self.engine,
                                      integrator=self.integrator, t_end=scenario.duration,
-                                     ladder=CONVERGENCE_LADDERS.get(self.engine.value,
-                                                                    DEFAULT_LADDER)))
+                                     ladder=ladder(self.engine), reference=self.reference))
         return result if result is not None else failures[0]
