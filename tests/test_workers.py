@@ -127,3 +127,16 @@ def test_a_dead_worker_is_a_failure_of_its_unit_only(monkeypatch):
     (scenario,) = result.scenarios
     assert [c.source for c in scenario.comparisons] == ["exudyn", "drake"]
     assert all(c.verdict.value == "pass" for c in scenario.comparisons)
+
+
+def test_the_prediction_hands_units_to_the_first_free_worker():
+    """A --jobs 1 log: 0.5 s before the units, units of 3, 1 and 1 s: two workers take
+    3.5 s (the 3 s unit on one, the two others after each other on the other)."""
+    from harness.check.tolerances import EXACT_TOLERANCE
+    from harness.nightly.jobsbench import predicted
+    from harness.testing import assert_close
+
+    log = ("[   0.0 s] simulations\n[   0.5 s] scenario a mujoco\n[   3.5 s] scenario b mujoco\n"
+           "[   4.5 s] scenario c mujoco\n[   5.5 s] judgement\n[   5.5 s] report\n")
+    assert_close("serial and predicted [s]", predicted(log), (5.5, 3.5), EXACT_TOLERANCE)
+    assert_close("one worker [s]", predicted(log, workers=1), (5.5, 5.5), EXACT_TOLERANCE)

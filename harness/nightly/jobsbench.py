@@ -23,6 +23,7 @@ import json
 import math
 import multiprocessing
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -30,6 +31,8 @@ import tempfile
 import time
 from collections.abc import Mapping
 from pathlib import Path
+
+import numpy as np
 
 __all__ = ["JOBS_TARGET_SPEEDUP", "PARALLEL_STAGES", "JobRun", "jobs_benchmark", "run_job"]
 
@@ -62,6 +65,8 @@ class JobRun:
         CPU time of the job and its workers, user + system [s].
     summary : dict
         summary.json.
+    log : str
+        The job's progress lines (stderr).
     """
 
     jobs: int
@@ -70,6 +75,7 @@ class JobRun:
     load: float
     cpu: float
     summary: dict
+    log: str = ""
 
     @property
     def parallel(self) -> float:
@@ -96,13 +102,41 @@ def run_job(jobs: int, folder: Path, arguments: tuple[str, ...] = ()) -> JobRun:
         raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode}: "
                            f"{done.stderr.strip().splitlines()[-1:]}")
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    return JobRun(jobs, wall, summary["timings_s"], load, cpu, summary)
+    return JobRun(jobs, wall, summary["timings_s"], load, cpu, summary, done.stderr)
 
 
 def _children_cpu() -> float:
     """CPU time of the finished child processes and theirs (the workers) [s]."""
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
+
+
+def _makespan(durations: list[float], workers: int) -> float:
+    """When the last of ``durations`` ends, each unit given in turn to the first free worker
+    (as the pool hands them out) [s]."""
+    free = [0.0] * workers
+    for duration in durations:
+        free[free.index(min(free))] += duration
+    return max(free)
+
+
+def predicted(log: str, workers: int = 2) -> tuple[float, float]:
+    """The pool stages' time in a ``--jobs 1`` run and as predicted on ``workers`` idle cores
+    from its units' times [s] (stages with a line per unit: simulations, judgement,
+    recordings; each stage's work before its first unit stays serial)."""
+    lines = [(float(t), m) for t, m in re.findall(r"^\[\s*([\d.]+) s\] (.+)$", log, re.M)]
+    serial = parallel = 0.0
+    for k, (start, stage) in enumerate(lines):
+        if stage not in PARALLEL_STAGES:
+            continue
+        end = next((k + 1 + j for j, (_t, m) in enumerate(lines[k + 1:]) if " " not in m),
+                   len(lines) - 1)
+        times = [t for t, _m in lines[k + 1:end]] + [lines[end][0]]
+        if len(times) < 2:
+            continue
+        serial += times[-1] - start
+        parallel += times[0] - start + _makespan(list(np.diff(times)), workers)
+    return serial, parallel
 
 
 def _spin(count: int) -> int:
@@ -152,6 +186,7 @@ def describe(serial: JobRun, parallel: JobRun, control: tuple[float, float]) -> 
         mark = "*" if s in PARALLEL_STAGES else ""
         cells.append(f"{s}{mark} {one:.1f}/{two:.1f}" + (f" ({one / two:.2f}x)" if two else ""))
     diff = differences(serial.summary, parallel.summary)
+    now, then = predicted(serial.log)
     return (f"stages [s] jobs 1/jobs 2: {', '.join(cells)} (* in the pool); pool stages "
             f"{serial.parallel:.1f}/{parallel.parallel:.1f} s = "
             f"{serial.parallel / parallel.parallel:.2f}x (target {JOBS_TARGET_SPEEDUP:g}x); "
@@ -160,7 +195,9 @@ def describe(serial: JobRun, parallel: JobRun, control: tuple[float, float]) -> 
             f"load average before the runs "
             f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; control: two "
             f"CPU-bound processes {control[0]:.2f}x / {control[1]:.2f}x faster than one "
-            f"(before / after the runs); results "
+            f"(before / after the runs); predicted on two idle cores from the --jobs 1 "
+            f"run's unit times (simulations, judgement, recordings: {now:.1f} s -> "
+            f"{then:.1f} s) {now / then:.2f}x; results "
             + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
 
 
