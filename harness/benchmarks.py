@@ -90,6 +90,17 @@ def _best(action: Callable[[], object], repeat: int = 5) -> float:
     return best
 
 
+def _interleaved(first: Callable[[], object], second: Callable[[], object],
+                 repeat: int) -> tuple[float, float]:
+    """The fastest of ``repeat`` runs of each [s], alternating, so that drifts of a shared
+    machine's load hit both alike."""
+    best_first, best_second = math.inf, math.inf
+    for _ in range(repeat):
+        best_first = min(best_first, _best(first, 1))
+        best_second = min(best_second, _best(second, 1))
+    return best_first, best_second
+
+
 def _bump_road(model: Model) -> Excitation:
     """A smooth 1-cos bump, 5 cm high and 2 m long, met by the front tyre at 0.5 s at 10 m/s."""
     return excitation(OneMinusCosine(height=0.05, length=2.0, start=5.0), model, 10.0)
@@ -146,7 +157,7 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
     and mapping to paper coordinates. The baseline is ``rollout.rollout`` on the same compiled
     model, the roads driven by their actuators only (rollout cannot write qpos): controls =
     the same drive rates and the static road load, prepared beforehand. Each is the best of
-    ``repeats`` runs after a warm-up, in the same process.
+    ``repeats`` runs after a warm-up, the two alternating, in the same process.
 
     Parameters
     ----------
@@ -193,15 +204,14 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
 
     ours()
     native()
-    seconds = _best(ours, repeats) / steps
-    baseline = _best(native, repeats) / steps
+    seconds, baseline = (best / steps for best in _interleaved(ours, native, repeats))
     return Benchmark(
         name="mujoco-step" if integrator is Integrator.RK4 else f"mujoco-step-{integrator.value}",
         seconds=seconds, baseline_seconds=baseline,
         target_ratio=MUJOCO_TARGET_RATIO,
         note=(f"half_car, {steps} steps of {dt:g} s, {integrator.value}, best of {repeats}: "
               "simulate's loop (road written each step, recorded, mapped) vs mujoco.rollout "
-              "on the same model, roads driven by their actuators"))
+              "on the same model, roads driven by their actuators; interleaved"))
 
 
 def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
@@ -245,10 +255,7 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
             system.mbs.SolveDynamic(integration_settings(alpha, steps, dt, sensors=False),
                                     solverType=solver_type(alpha))
 
-    harness_best, floor_best = math.inf, math.inf
-    for _ in range(repeats):
-        harness_best = min(harness_best, _best(harness_run, 1))
-        floor_best = min(floor_best, _best(floor_run, 1))
+    harness_best, floor_best = _interleaved(harness_run, floor_run, repeats)
     return Benchmark("exudyn-step", harness_best / steps, floor_best / steps,
                      EXUDYN_TARGET_RATIO,
                      note=(f"{model.name}, generalized-alpha, {steps} steps of {dt} s, best of "

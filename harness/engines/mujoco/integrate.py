@@ -38,11 +38,11 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 
 from harness.analysis.response import Response, step_count
 from harness.engines import refuse_load_histories
@@ -154,25 +154,25 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -
                  static=static)
 
 
-def _advance(integrator: Integrator) -> Callable[[mujoco.MjModel, mujoco.MjData], None]:
-    """The integration part of ``mj_step`` (the forward pass is done by the caller)."""
-    match integrator:
-        case Integrator.EULER:
-            return mujoco.mj_Euler
-        case Integrator.RK4:
-            return lambda m, d: mujoco.mj_RungeKutta(m, d, 4)
-        case Integrator.IMPLICIT | Integrator.IMPLICITFAST:
-            return mujoco.mj_implicit
-        case Integrator.DISCRETE:
-            return mujoco.mj_step  # no separate entry point; repeats the forward pass
+def _window(d: mujoco.MjData, *fields: np.ndarray) -> np.ndarray:
+    """A flat float64 view of ``d``'s memory from the lowest to the highest of ``fields``.
+
+    MjData keeps its fixed-size arrays (qpos, qvel, act, ctrl, qacc, ...) in one buffer, so
+    one view spans them and a single fancy-indexed assignment or read touches several of
+    them: one numpy operation per step instead of one per array (0.3 us against 1.7 us for
+    two slice writes, measured). The view's base chain keeps ``d`` alive.
+    """
+    starts = [a.ctypes.data for a in fields]
+    ends = [a.ctypes.data + a.nbytes for a in fields]
+    first = fields[int(np.argmin(starts))]
+    return as_strided(first, shape=((max(ends) - min(starts)) // first.itemsize,),
+                      strides=(first.itemsize,))
 
 
-def _slice(addresses: np.ndarray) -> slice | np.ndarray:
-    """A slice for contiguous addresses (cheaper to assign through than an index array)."""
-    first = int(addresses[0])
-    if np.array_equal(addresses, np.arange(first, first + len(addresses))):
-        return slice(first, first + len(addresses))
-    return addresses
+def _offsets(window: np.ndarray, field: np.ndarray, addresses: np.ndarray) -> np.ndarray:
+    """Indices into ``window`` of ``field[addresses]``."""
+    start = (field.ctypes.data - window.ctypes.data) // window.itemsize
+    return start + np.asarray(addresses, dtype=np.intp)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -192,37 +192,104 @@ class Trajectory:
 _STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
 
 
-def step_loop(engine: Compiled, road: RoadPlan, advance, *, drives: bool = True) -> Trajectory:
-    """Step through the grid: write the road (and its drives), forward, record, integrate.
+#: The warnings of mj_step's checks of qpos, qvel and qacc (non-finite or huge values).
+_CHECKED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+            mujoco.mjtWarning.mjWARN_BADQACC)
 
-    Everything per step is a write into a view cached before the loop; no array is allocated.
+
+def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
+              drives: bool | None = None) -> Trajectory:
+    """Step through the grid: write the road (and its drives), step, record.
+
+    Per step there is one write of the road (a fancy-indexed assignment into a view of
+    MjData's buffer), one MuJoCo call and one read of qpos, qvel and qacc into a preallocated
+    row. Every integrator but RK4 runs ``mj_step`` (forward pass + integrator in one call),
+    recording after it: their integrators leave the forward pass's ``qacc`` in ``d.qacc``
+    (tested bit-for-bit against ``mj_forward``), and the recorded road entries of qpos and
+    qvel are restored from the plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so
+    it records between ``mj_forward`` and ``mj_RungeKutta``. Auto-reset is disabled while
+    stepping, so a diverging run shows its non-finite state as it did with separate calls.
+
+    Parameters
+    ----------
+    engine : Compiled
+        The model, with ``opt.timestep`` and ``opt.integrator`` set.
+    road : RoadPlan
+        The road on the grid.
+    integrator : Integrator
+        Which loop to run (``m.opt.integrator`` decides MuJoCo's).
+    drives : bool, optional
+        Write the road drives' act and ctrl (default: for RK4 and discrete only).
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
+    drives = integrator in _STAGED if drives is None else drives
     addresses = Drives.of(engine)
-    nt = len(road.qpos)
-    out = Trajectory(np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv)))
+    nt, nq, nv = len(road.qpos), m.nq, m.nv
     mujoco.mj_resetData(m, d)
     d.qfrc_applied[cmap.road_dof] = road.static
-    qpos, qvel, qacc, act, ctrl = d.qpos, d.qvel, d.qacc, d.act, d.ctrl
-    rq, rv, ra, rc = (_slice(a) for a in (cmap.road_qpos, cmap.road_dof, addresses.act,
-                                           addresses.ctrl))
-    road_q, road_v, road_a, road_c = road.qpos, road.qvel, road.act, road.ctrl
-    out_q, out_v, out_a = out.qpos, out.qvel, out.qacc
-    forward = mujoco.mj_forward
-    last = nt - 1
-    for k in range(nt):
-        qpos[rq] = road_q[k]
-        qvel[rv] = road_v[k]
-        if drives:
-            act[ra] = road_a[k]
-            ctrl[rc] = road_c[k]
-        forward(m, d)
-        out_q[k] = qpos
-        out_v[k] = qvel
-        out_a[k] = qacc
-        if k < last:
-            advance(m, d)
+    window = _window(d, d.qpos, d.qvel, d.qacc, d.act, d.ctrl)
+    written = [_offsets(window, d.qpos, cmap.road_qpos), _offsets(window, d.qvel, cmap.road_dof)]
+    rows = [road.qpos, road.qvel]
+    if drives:
+        written += [_offsets(window, d.act, addresses.act),
+                    _offsets(window, d.ctrl, addresses.ctrl)]
+        rows += [road.act, road.ctrl]
+    into = np.concatenate(written)
+    plan = np.ascontiguousarray(np.hstack(rows))
+    read = np.concatenate([_offsets(window, d.qpos, np.arange(nq)),
+                           _offsets(window, d.qvel, np.arange(nv)),
+                           _offsets(window, d.qacc, np.arange(nv))])
+    record = np.empty((nt, nq + 2 * nv))
+    flags = m.opt.disableflags
+    m.opt.disableflags = flags | mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    # mj_step's state checks print (and log to MUJOCO_LOG.TXT) a warning whose count is 0;
+    # separate calls never checked, so the counts start at 1 and are given back afterwards.
+    for kind in _CHECKED:
+        d.warning[kind].number += 1
+    try:
+        if integrator is Integrator.RK4:
+            _forward_then_step(m, d, window, into, plan, read, record)
+        else:
+            _step_then_record(m, d, window, into, plan, read, record)
+    finally:
+        m.opt.disableflags = flags
+        for kind in _CHECKED:
+            d.warning[kind].number -= 1
+    out = Trajectory(record[:, :nq], record[:, nq:nq + nv], record[:, nq + nv:])
+    out.qpos[:, cmap.road_qpos] = road.qpos
+    out.qvel[:, cmap.road_dof] = road.qvel
     return out
+
+
+def _forward_then_step(m, d, window, into, plan, read, record) -> None:
+    """RK4: write, forward, record row k, integrate (RK4 overwrites qacc in its stages)."""
+    forward, runge_kutta = mujoco.mj_forward, mujoco.mj_RungeKutta
+    for row, out in zip(plan[:-1], record[:-1], strict=True):
+        window[into] = row
+        forward(m, d)
+        out[:] = window[read]
+        runge_kutta(m, d, 4)
+    window[into] = plan[-1]
+    forward(m, d)
+    record[-1] = window[read]
+
+
+def _step_then_record(m, d, window, into, plan, read, record) -> None:
+    """The others: write, mj_step, read (q, q' of row k + 1 and q'' of row k), then shift."""
+    nq, nv = m.nq, m.nv
+    start = window[read][: nq + nv]
+    step = mujoco.mj_step
+    for row, out in zip(plan[:-1], record[:-1], strict=True):
+        window[into] = row
+        step(m, d)
+        out[:] = window[read]
+    window[into] = plan[-1]
+    mujoco.mj_forward(m, d)
+    last = window[read][nq + nv:]
+    state = record[:, : nq + nv]
+    state[1:] = state[:-1].copy()
+    state[0] = start
+    record[-1, nq + nv:] = last
 
 
 def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int, dt: float,
@@ -230,8 +297,7 @@ def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int
     engine.m.opt.timestep = dt
     engine.m.opt.integrator = integrator.mjt
     road = road_plan(engine, excitation, steps, dt)
-    raw = step_loop(engine, road, _advance(integrator),
-                    drives=integrator in _STAGED)
+    raw = step_loop(engine, road, integrator)
     cmap = engine.cmap
     return Response(source=SOURCE, coordinates=model.coordinate_names,
                     inputs=model.input_names, t=np.arange(steps + 1) * dt,

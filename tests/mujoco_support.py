@@ -1,0 +1,41 @@
+"""Shared by the MuJoCo tests: named tolerances, the matrix assertion and a smooth road.
+
+Not a test module; ``tests/test_mujoco_*.py`` import from it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from harness.check.compare import Tolerance
+from harness.inputs.excitation import Excitation, InputSample
+from harness.testing import assert_close
+
+MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
+                 "float64 sums as the assembler (measured 0)")
+MATRIX = Tolerance("MATRIX_RTOL", 1e-8, "central differences at FD_STEP: truncation (sin of "
+                   "the pitch) ~4e-11, round-off of the kN preloads over the step ~1e-11 "
+                   "(measured 3.5e-11 worst, S); the ceiling the issue allows")
+EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
+
+
+def assert_matrices(ours, reference, label: str) -> None:
+    assert_close(f"{label} M", ours.M, reference.M, MASS)
+    for name in ("K", "S", "G", "H"):
+        assert_close(f"{label} {name}", ours.matrix(name), reference.matrix(name), MATRIX)
+
+
+def smooth_road(amplitude: float, inputs=("u1", "u2"), delay: float = 0.25) -> Excitation:
+    """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, each wheel ``delay`` [s]
+    after the one before it [m]."""
+    omega = 2.0 * np.pi * 2.0
+
+    def function(t: np.ndarray) -> InputSample:
+        phase = omega * (t[:, None] - delay * np.arange(len(inputs)))
+        on = phase > 0.0
+        c, s = np.cos(phase), np.sin(phase)
+        u = amplitude * (1.0 - c) ** 2 / 4.0
+        ud = amplitude * omega * (1.0 - c) * s / 2.0
+        udd = amplitude * omega**2 * (s * s + (1.0 - c) * c) / 2.0
+        return InputSample(*(np.where(on, x, 0.0) for x in (u, ud, udd)))
+    return Excitation(tuple(inputs), function, f"smooth {amplitude} m")
