@@ -254,6 +254,7 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
         with quiet():
             system.mbs.SolveDynamic(integration_settings(alpha, steps, dt, sensors=False),
                                     solverType=solver_type(alpha))
+        system.release()
 
     harness_best, floor_best = _interleaved(harness_run, floor_run, repeats)
     return Benchmark("exudyn-step", harness_best / steps, floor_best / steps,

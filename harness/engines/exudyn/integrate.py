@@ -93,11 +93,14 @@ def simulate(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     sample = excitation(t)
     refuse_load_histories("exudyn", excitation, sample.w)
     system = build(model, gravity=gravity, road=RoadTable(dt, sample.u, sample.ud))
-    recorder = _Recorder(system)
-    with quiet():
-        system.mbs.SolveDynamic(integration_settings(integrator, steps, dt),
-                                solverType=solver_type(integrator))
-    return recorder.response(model, t, integrator, dt)
+    try:
+        recorder = _Recorder(system)
+        with quiet():
+            system.mbs.SolveDynamic(integration_settings(integrator, steps, dt),
+                                    solverType=solver_type(integrator))
+        return recorder.response(model, t, integrator, dt)
+    finally:
+        system.release()
 
 
 def solver_type(integrator: Integrator) -> exu.DynamicSolverType:

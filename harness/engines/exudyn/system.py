@@ -85,6 +85,17 @@ class VehicleSystem:
     gravity: float
     keep_alive: tuple = ()
 
+    def release(self) -> None:
+        """Free the system now: ``SystemContainer.Reset()``.
+
+        A road's symbolic user functions and the system refer to each other through C++
+        (the constraint holds the function, the function its ``mbs``), a cycle Python's
+        garbage collector cannot see: without this, every system built with a road stays in
+        memory with its sensors' data (4.4 MB for 10 s at dt = 1e-3 on the half car,
+        measured). The system is empty afterwards.
+        """
+        self.system_container.Reset()
+
 
 def check_model(model: object) -> Layout:
     """The layout of ``model``, or BadInput for anything Exudyn cannot represent exactly."""

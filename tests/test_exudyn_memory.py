@@ -1,0 +1,66 @@
+"""Memory of repeated Exudyn simulations: a long sweep calls ``simulate`` thousands of times.
+
+Each call builds a system whose road is prescribed by symbolic user functions; the functions
+and the system refer to each other through C++, out of reach of Python's garbage collector,
+so unless ``simulate`` frees the system itself, every call leaves it in memory with its
+sensors' data (measured: 4.4 MB per call for 10 s at dt = 1e-3, 2.2 MB for 4 s).
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+
+import pytest
+
+from harness.check.compare import Tolerance
+from harness.engines import exudyn as ex
+from harness.engines.exudyn.system import VehicleSystem
+from harness.inputs.profiles import OneMinusCosine
+from harness.inputs.road import excitation
+from harness.model.zoo import load_vehicle
+
+#: Calls timed after the warm-up [-].
+CALLS = 15
+#: Calls before the first reading: allocator pools and caches fill on the first calls.
+WARM_UP = 3
+RSS_GROWTH = Tolerance(
+    "RSS_GROWTH_PER_CALL", 100e3,
+    "resident memory growth per simulate call [bytes]: measured 1.5-4 kB per call once the "
+    "system is released (allocator noise), 2.2 MB per call (4 s at dt = 1e-3) when it is "
+    "not; 100 kB sits a decade above the noise and below the smallest leak (a system with a "
+    "road and no sensors, 260 kB)")
+
+
+def _rss() -> int:
+    """Resident set size of this process [bytes] (Linux /proc)."""
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def _growth_per_call() -> float:
+    """Mean RSS growth [bytes] over ``CALLS`` simulations of 4 s of a bump (806 breakpoints: symbolic road functions)."""
+    model = load_vehicle("half_car")
+    road = excitation(OneMinusCosine(height=0.05, length=2.0, start=5.0), model, 10.0)
+    for _ in range(WARM_UP):
+        ex.simulate(model, road, t_end=4.0, dt=1e-3)
+    gc.collect()
+    before = _rss()
+    for _ in range(CALLS):
+        ex.simulate(model, road, t_end=4.0, dt=1e-3)
+    gc.collect()
+    return (_rss() - before) / CALLS
+
+
+@pytest.mark.slow
+def test_repeated_simulations_do_not_grow_memory():
+    growth = _growth_per_call()
+    assert growth <= RSS_GROWTH.value, (
+        f"{RSS_GROWTH.name}: {growth / 1e3:.0f} kB per call > {RSS_GROWTH.value / 1e3:.0f} kB")
+
+
+@pytest.mark.slow
+def test_memory_check_catches_an_unreleased_system(monkeypatch):
+    """Negative control: with ``release`` doing nothing the systems stay and the check fails."""
+    monkeypatch.setattr(VehicleSystem, "release", lambda self: None)
+    assert _growth_per_call() > RSS_GROWTH.value
