@@ -128,34 +128,43 @@ def integration_settings(integrator: Integrator, steps: int, dt: float, *,
 
 
 class _Recorder:
-    """Sensors (stored in memory) of the coordinates, rates and accelerations of every node."""
+    """Sensors (stored in memory) of the coordinates, rates and accelerations of the nodes.
+
+    Accelerations are recorded only for nodes that carry a paper coordinate (the response
+    has no road acceleration); every sensor's times are checked against the grid at once.
+    """
 
     _KINDS = ("Coordinates", "Coordinates_t", "Coordinates_tt")
 
     def __init__(self, system) -> None:
         self._mbs = system.mbs
         self._cmap = system.cmap
-        self._sensors = {}
+        self._sensors: dict[str, list[tuple[str, list[int], object]]] = {k: [] for k in
+                                                                          self._KINDS}
+        used = np.flatnonzero(np.any(system.cmap.P != 0.0, axis=0))
         for name, node in system.nodes.items():
+            ltg = list(system.mbs.systemData.GetNodeLTGODE2(node))
             for kind in self._KINDS:
-                self._sensors[name, kind] = (node, system.mbs.AddSensor(eii.SensorNode(
+                if kind == "Coordinates_tt" and not np.isin(ltg, used).any():
+                    continue
+                self._sensors[kind].append((name, ltg, system.mbs.AddSensor(eii.SensorNode(
                     nodeNumber=node, storeInternal=True, writeToFile=False,
-                    outputVariableType=getattr(exu.OutputVariableType, kind))))
+                    outputVariableType=getattr(exu.OutputVariableType, kind)))))
         system.mbs.Assemble()
 
     def _states(self, kind: str, t: np.ndarray) -> np.ndarray:
-        """Every ODE2 coordinate (its rate, acceleration) on the grid, shape (nt, size)."""
+        """The recorded ODE2 coordinates (rates, accelerations) on the grid, (nt, size)."""
         out = np.zeros((len(t), self._cmap.size))
-        for (name, sensor_kind), (node, sensor) in self._sensors.items():
-            if sensor_kind != kind:
-                continue
+        worst = 0.0
+        for name, ltg, sensor in self._sensors[kind]:
             data = np.asarray(self._mbs.GetSensorStoredData(sensor))
-            if data.shape[0] != len(t) or not np.allclose(
-                    data[:, 0], t, rtol=0.0, atol=GRID_TIME_RTOL * (t[1] - t[0])):
+            if data.shape[0] != len(t):
                 raise RuntimeError(f"exudyn: sensor of {name} {kind} recorded "
-                                   f"{data.shape[0]} samples off the grid of {len(t)}")
-            ltg = self._mbs.systemData.GetNodeLTGODE2(node)
-            out[:, list(ltg)] = data[:, 1:1 + len(ltg)]
+                                   f"{data.shape[0]} samples, the grid has {len(t)}")
+            worst = max(worst, float(np.max(np.abs(data[:, 0] - t))))
+            out[:, ltg] = data[:, 1:1 + len(ltg)]
+        if worst > GRID_TIME_RTOL * (t[1] - t[0]):
+            raise RuntimeError(f"exudyn: {kind} sensors recorded off the grid by {worst:.3g} s")
         return out
 
     def response(self, model: Model, t: np.ndarray, integrator: Integrator,
