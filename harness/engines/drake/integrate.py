@@ -226,13 +226,15 @@ def advance(run: Run, grid: InputSample, steps: int, dt: float) -> None:
     """
     plant, cmap = run.vehicle.plant, run.vehicle.cmap
     context = plant.GetMyMutableContextFromRoot(run.simulator.get_mutable_context())
-    road_q, road_v = cmap.road_q, cmap.nq + cmap.road_v
+    # the road's entries of the state and their values on the grid, prepared once
+    entries = np.concatenate([cmap.road_q, cmap.nq + np.asarray(cmap.road_v)])
+    values = np.hstack([cmap.road_sign * grid.u, cmap.road_sign * grid.ud])
+    advance_to = run.simulator.AdvanceTo
     for k in range(1, steps + 1):
-        run.simulator.AdvanceTo(k * dt)
+        advance_to(k * dt)
         x = context.get_mutable_continuous_state_vector()
         state = x.CopyToVector()
-        state[road_q] = cmap.road_sign * grid.u[k]
-        state[road_v] = cmap.road_sign * grid.ud[k]
+        state[entries] = values[k]
         x.SetFromVector(state)
 
 
