@@ -1,4 +1,5 @@
-"""Shared by the MuJoCo tests: named tolerances, the matrix assertion and a smooth road.
+"""Shared by the MuJoCo tests: named tolerances, the half-car fixtures, the matrix
+assertion and a smooth road.
 
 Not a test module; ``tests/test_mujoco_*.py`` import from it.
 """
@@ -6,9 +7,12 @@ Not a test module; ``tests/test_mujoco_*.py`` import from it.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from harness.check.compare import Tolerance
+from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation, InputSample
+from harness.model.zoo import load_vehicle
 from harness.testing import assert_close
 
 MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: the same "
@@ -17,6 +21,17 @@ MATRIX = Tolerance("MATRIX_RTOL", 1e-8, "central differences at FD_STEP: truncat
                    "the pitch) ~4e-11, round-off of the kN preloads over the step ~1e-11 "
                    "(measured 3.5e-11 worst, S); the ceiling the issue allows")
 EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle("half_car")
+
+
+@pytest.fixture(scope="module")
+def reference(vehicle):
+    return assemble(vehicle)
+
 
 
 def assert_matrices(ours, reference, label: str) -> None:

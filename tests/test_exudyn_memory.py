@@ -39,7 +39,8 @@ def _rss() -> int:
 
 
 def _growth_per_call() -> float:
-    """Mean RSS growth [bytes] over ``CALLS`` simulations of 4 s of a bump (806 breakpoints: symbolic road functions)."""
+    """Mean RSS growth [bytes] over ``CALLS`` simulations of 4 s of a bump (806 breakpoints,
+    so symbolic road functions)."""
     model = load_vehicle("half_car")
     road = excitation(OneMinusCosine(height=0.05, length=2.0, start=5.0), model, 10.0)
     for _ in range(WARM_UP):

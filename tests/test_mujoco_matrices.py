@@ -10,6 +10,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from mujoco_support import MATRIX, assert_matrices
+from mujoco_support import reference as reference  # a fixture
+from mujoco_support import vehicle as vehicle  # a fixture
 
 from harness.analysis.linear import state_space
 from harness.check.compare import Tolerance, compare_matrices, relative_error
@@ -33,16 +35,6 @@ EQUILIBRIUM_QACC = Tolerance("EQUILIBRIUM_QACC_ATOL", 1e-10, "residual accelerat
 GRAVITY_FREE = Tolerance("GRAVITY_FREE_RTOL", 1e-9, "loaded and gravity-free linearisations "
                          "differ only by the truncation of the same differences at slightly "
                          "different tendon lengths (measured 1.4e-11)")
-
-
-@pytest.fixture(scope="module")
-def vehicle():
-    return load_vehicle("half_car")
-
-
-@pytest.fixture(scope="module")
-def reference(vehicle):
-    return assemble(vehicle)
 
 
 def sorted_eigenvalues(matrices) -> np.ndarray:

@@ -14,6 +14,8 @@ import mujoco
 import numpy as np
 import pytest
 from mujoco_support import EXACT, assert_matrices, smooth_road
+from mujoco_support import reference as reference  # a fixture
+from mujoco_support import vehicle as vehicle  # a fixture
 
 from harness.check.compare import Tolerance, relative_error
 from harness.engines import engine
@@ -41,16 +43,6 @@ ANCHOR = Tolerance("ANCHOR_RTOL", 1e-12, "the generated and the hand-written hal
                    "differently ordered sums at most (measured 0)")
 MJCF_DEFAULTS = Tolerance("MJCF_DEFAULTS_RTOL", 1e-11, "the shipped MJCF's numbers are the "
                           "TOML defaults printed to 12 digits (springlengths)")
-
-
-@pytest.fixture(scope="module")
-def vehicle():
-    return load_vehicle("half_car")
-
-
-@pytest.fixture(scope="module")
-def reference(vehicle):
-    return assemble(vehicle)
 
 
 # -- the MJCF on its own -------------------------------------------------------------------

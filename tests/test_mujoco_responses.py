@@ -10,12 +10,13 @@ import mujoco
 import numpy as np
 import pytest
 from mujoco_support import EXACT, smooth_road
+from mujoco_support import reference as reference  # a fixture
+from mujoco_support import vehicle as vehicle  # a fixture
 
 from harness.analysis.linear import exact_response
 from harness.benchmarks import mujoco_step_benchmark
 from harness.check.compare import Tolerance
 from harness.engines import mujoco as mj
-from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.model.zoo import load_vehicle
@@ -33,16 +34,6 @@ FIRST_ORDER_RESPONSE = Tolerance("FIRST_ORDER_RESPONSE_RTOL", 3e-2, "explicit/se
                                  "discrete)")
 REST = Tolerance("REST_ATOL", 1e-12, "zero road: the vehicle must not move from the "
                  "equilibrium beyond round-off [m, rad]")
-
-
-@pytest.fixture(scope="module")
-def vehicle():
-    return load_vehicle("half_car")
-
-
-@pytest.fixture(scope="module")
-def reference(vehicle):
-    return assemble(vehicle)
 
 
 # -- simulation ----------------------------------------------------------------------------
