@@ -139,7 +139,8 @@ def _planned(name, integrator):
     method = Integrator.parse(integrator)
     engine_model = mj.compiled(model)
     engine_model.m.opt.timestep, engine_model.m.opt.integrator = 1e-3, method.mjt
-    plan = road_plan(engine_model, smooth_road(0.01, model.input_names), 400, 1e-3)
+    # 1100 steps: two full blocks of the recorder and a partial one
+    plan = road_plan(engine_model, smooth_road(0.01, model.input_names), 1100, 1e-3)
     return engine_model, plan, method
 
 

@@ -202,11 +202,12 @@ def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
     """Step through the grid: write the road (and its drives), step, record.
 
     Per step there is one write of the road (a fancy-indexed assignment into a view of
-    MjData's buffer), one MuJoCo call and one read of qpos, qvel and qacc into a preallocated
-    row. Every integrator but RK4 runs ``mj_step`` (forward pass + integrator in one call),
-    recording after it: their integrators leave the forward pass's ``qacc`` in ``d.qacc``
-    (tested bit-for-bit against ``mj_forward``), and the recorded road entries of qpos and
-    qvel are restored from the plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so
+    MjData's buffer), one MuJoCo call and one copy of the buffer's span holding qpos, qvel
+    and qacc into a preallocated block (``BLOCK``). Every integrator but RK4 runs
+    ``mj_step`` (forward pass + integrator in one call), recording after it: their
+    integrators leave the forward pass's ``qacc`` in ``d.qacc`` (tested bit-for-bit against
+    ``mj_forward``), and the recorded road entries of qpos and qvel are restored from the
+    plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so
     it records between ``mj_forward`` and ``mj_RungeKutta``. Auto-reset is disabled while
     stepping, so a diverging run shows its non-finite state as it did with separate calls.
 
@@ -261,14 +262,41 @@ def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
     return out
 
 
+#: Steps recorded per block: each step copies the contiguous span of MjData's buffer that
+#: holds qpos, qvel and qacc (one plain copy, 0.5 us against 0.9 us for a fancy-indexed
+#: read, measured), and each block is compacted to those entries at once.
+BLOCK = 512
+
+
+class _Reader:
+    """Records qpos, qvel and qacc of each step into rows of ``record``, a block at a time."""
+
+    def __init__(self, window: np.ndarray, read: np.ndarray, record: np.ndarray) -> None:
+        lo, hi = int(read.min()), int(read.max()) + 1
+        self.span, self.local, self.record = window[lo:hi], read - lo, record
+        self.block = np.empty((BLOCK, hi - lo))
+
+    def blocks(self, count: int):
+        """(first, stop) of each block of ``count`` rows."""
+        return ((first, min(first + BLOCK, count)) for first in range(0, count, BLOCK))
+
+    def keep(self, first: int, stop: int) -> None:
+        """Move the block's rows into ``record[first:stop]``."""
+        self.record[first:stop] = self.block[: stop - first, self.local]
+
+
 def _forward_then_step(m, d, window, into, plan, read, record) -> None:
     """RK4: write, forward, record row k, integrate (RK4 overwrites qacc in its stages)."""
     forward, runge_kutta = mujoco.mj_forward, mujoco.mj_RungeKutta
-    for row, out in zip(plan[:-1], record[:-1], strict=True):
-        window[into] = row
-        forward(m, d)
-        out[:] = window[read]
-        runge_kutta(m, d, 4)
+    reader = _Reader(window, read, record)
+    span = reader.span
+    for first, stop in reader.blocks(len(plan) - 1):
+        for row, out in zip(plan[first:stop], reader.block, strict=False):
+            window[into] = row
+            forward(m, d)
+            out[:] = span
+            runge_kutta(m, d, 4)
+        reader.keep(first, stop)
     window[into] = plan[-1]
     forward(m, d)
     record[-1] = window[read]
@@ -279,10 +307,14 @@ def _step_then_record(m, d, window, into, plan, read, record) -> None:
     nq, nv = m.nq, m.nv
     start = window[read][: nq + nv]
     step = mujoco.mj_step
-    for row, out in zip(plan[:-1], record[:-1], strict=True):
-        window[into] = row
-        step(m, d)
-        out[:] = window[read]
+    reader = _Reader(window, read, record)
+    span = reader.span
+    for first, stop in reader.blocks(len(plan) - 1):
+        for row, out in zip(plan[first:stop], reader.block, strict=False):
+            window[into] = row
+            step(m, d)
+            out[:] = span
+        reader.keep(first, stop)
     window[into] = plan[-1]
     mujoco.mj_forward(m, d)
     last = window[read][nq + nv:]
