@@ -164,6 +164,9 @@ def _window(d: mujoco.MjData, *fields: np.ndarray) -> np.ndarray:
     """
     starts = [a.ctypes.data for a in fields]
     ends = [a.ctypes.data + a.nbytes for a in fields]
+    base = d.qpos.ctypes.data  # qpos opens MjData's buffer of d.nbuffer bytes
+    if min(starts) < base or max(ends) > base + d.nbuffer:
+        raise RuntimeError("mujoco: the step loop's arrays are not all in MjData's buffer")
     first = fields[int(np.argmin(starts))]
     return as_strided(first, shape=((max(ends) - min(starts)) // first.itemsize,),
                       strides=(first.itemsize,))
@@ -207,9 +210,9 @@ def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
     ``mj_step`` (forward pass + integrator in one call), recording after it: their
     integrators leave the forward pass's ``qacc`` in ``d.qacc`` (tested bit-for-bit against
     ``mj_forward``), and the recorded road entries of qpos and qvel are restored from the
-    plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so
-    it records between ``mj_forward`` and ``mj_RungeKutta``. Auto-reset is disabled while
-    stepping, so a diverging run shows its non-finite state as it did with separate calls.
+    plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so it records between
+    ``mj_forward`` and ``mj_RungeKutta``. Auto-reset is disabled while stepping, so a
+    diverging run shows its non-finite state as it did with separate calls.
 
     Parameters
     ----------
