@@ -149,6 +149,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=None, help="seed of the random roads")
     p.add_argument("--jobs", type=int, default=1, help="processes for the scenarios")
     p.add_argument("--no-convergence", action="store_true", help="skip the convergence study")
+    p.add_argument("--no-sensitivity", action="store_true",
+                   help="skip the detection study (the fault catalogue at nominal sizes)")
     p.add_argument("--no-record", action="store_true", help="write no rerun recordings")
     _model_options(p, many=True)
     p.set_defaults(func=commands.cmd_run)
@@ -170,7 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("sensitivity", help="fault catalogue: what each check detects, from what "
                        "size (exit 1 if a detection target is missed)")
-    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn")
+    p.add_argument("--engines", nargs="+", default=None, help="default: mujoco exudyn drake")
     p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
     p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
     p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")

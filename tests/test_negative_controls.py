@@ -12,12 +12,13 @@ import pytest
 from harness.analysis.linear import modes
 from harness.check.compare import Verdict, compare_matrices, compare_modes
 from harness.check.judgement import judge_responses
+from harness.check.substeps import simulate
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import load_vehicle
-from harness.sources import ENGINES, Source, matrices_of, respond
+from harness.sources import ENGINES, Source, engine_of, matrices_of
 
 pytestmark = pytest.mark.crosscheck
 
@@ -25,14 +26,11 @@ pytestmark = pytest.mark.crosscheck
 MATRIX_FAULT = 1e-6
 #: The response fault: the front suspension stiffness c3 0.1 % off inside the engine's model.
 STIFFNESS_FAULT = 1e-3
-#: The step each engine is judged at for that fault [s]: c3 x 1.001 moves the response by
-#: 5e-4 (peak-normalised). MuJoCo's RK4 at the scenarios' 1e-3 s errs by 3e-7 on
-#: convergence-10 and sees it; Exudyn's second-order generalized-alpha errs by 3.6e-4 there
-#: (bound 1.1e-3), which hides it, so Exudyn is judged at a quarter of the step (error 2.2e-5,
-#: bound 6.6e-5). Drake's third-order RK3 errs by 1.5e-5 at 1e-3 s and sees it there.
-FAULT_STEP = {Source.MUJOCO: 1e-3, Source.EXUDYN: 2.5e-4, Source.DRAKE: 1e-3}
-
-
+#: c3 x 1.001 moves the response by 5.5e-4 (peak-normalised) on convergence-10. Every engine
+#: steps at its own dt / k there (``harness.check.substeps``): MuJoCo's RK4 errs by 3e-7 at
+#: the scenario's 1e-3 s (k = 1), Exudyn's generalized-alpha by 5.6e-6 at 1.25e-4 s (k = 8;
+#: at 1e-3 s it erred by 3.6e-4 under a bound of 1.1e-3, which hid the fault), Drake's RK3 by
+#: 2e-6 at 5e-4 s (k = 2).
 @pytest.fixture(scope="module")
 def vehicle():
     return load_vehicle()
@@ -42,18 +40,19 @@ def _omega_max(source, model):
     return 2 * np.pi * max(m.frequency_hz for m in modes(matrices_of(source, model)).modes)
 
 
-def _judge(name, model, responses, omegas, dt=None):
+def _judge(name, model, responses, omegas):
     """Judge engine ``responses`` to scenario ``name`` against the true vehicle ``model``."""
     scenario = get_scenario(name)
     return judge_responses(name, model, assemble(model), scenario.excitation(model),
                            smoothness=scenario.smoothness, t_end=scenario.duration,
-                           dt=dt or scenario.dt, responses=responses, omega_max=omegas)
+                           dt=scenario.dt, responses=responses, omega_max=omegas)
 
 
-def _simulate(engine, model, name, excitation=None, dt=None):
+def _simulate(engine, model, name, excitation=None):
+    """The engine's response as the nightly job makes it: at its own step, on the grid."""
     scenario = get_scenario(name)
     exc = excitation or scenario.excitation(model)
-    return respond(engine, model, exc, t_end=scenario.duration, dt=dt or scenario.dt)
+    return simulate(engine_of(engine), model, exc, t_end=scenario.duration, dt=scenario.dt)
 
 
 @pytest.mark.parametrize("engine", ENGINES, ids=lambda e: e.value)
@@ -73,12 +72,12 @@ def test_matrix_one_ppm_off_fails(vehicle, engine, name):
 def test_stiffness_one_per_mille_off_fails_a_response_check(vehicle, engine):
     """c3 x 1.001 in the engine's own model; the reference stays the true vehicle."""
     wrong_model = load_vehicle(overrides={"c3": vehicle.values["c3"] * (1 + STIFFNESS_FAULT)})
-    name, dt = "convergence-10", FAULT_STEP[engine]
-    good = _judge(name, vehicle, {engine.value: _simulate(engine, vehicle, name, dt=dt)},
-                  {engine.value: _omega_max(engine, vehicle)}, dt)
+    name = "convergence-10"
+    good = _judge(name, vehicle, {engine.value: _simulate(engine, vehicle, name)},
+                  {engine.value: _omega_max(engine, vehicle)})
     assert good.comparisons[0].verdict is Verdict.PASS, good.comparisons[0].worst
-    bad = _judge(name, vehicle, {engine.value: _simulate(engine, wrong_model, name, dt=dt)},
-                 {engine.value: _omega_max(engine, wrong_model)}, dt)
+    bad = _judge(name, vehicle, {engine.value: _simulate(engine, wrong_model, name)},
+                 {engine.value: _omega_max(engine, wrong_model)})
     comparison = bad.comparisons[0]
     assert comparison.verdict is Verdict.FAIL, (comparison.worst, comparison.tolerance)
 

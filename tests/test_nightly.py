@@ -17,7 +17,7 @@ from harness.errors import BadInput
 from harness.nightly import files, history, job
 from harness.sources import EngineUnavailable
 
-FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]
+FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record", "--no-sensitivity"]
 
 
 def _summary(folder):
@@ -173,7 +173,8 @@ def test_drift_flags_growth_within_tolerance():
 
 @pytest.mark.slow
 def test_jobs_give_identical_results(tmp_path):
-    args = ["--scenarios", "bump-10", "iso-b-20", "--no-convergence", "--no-record"]
+    args = ["--scenarios", "bump-10", "iso-b-20", "--no-convergence", "--no-record",
+            "--no-sensitivity"]
     assert main(["run", "--out", str(tmp_path / "a"), *args]) == 0
     assert main(["run", "--out", str(tmp_path / "b"), "--jobs", "2", *args]) == 0
     a, b = _summary(tmp_path / "a"), _summary(tmp_path / "b")
@@ -273,7 +274,8 @@ STOP_WAIT = 20.0
 def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     out = tmp_path / f"run-{signum}"
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", "iso-b-20", "iso-d-10", "--no-convergence", "--no-record"]
+           "--scenarios", "iso-b-20", "iso-d-10", "--no-convergence", "--no-record",
+           "--no-sensitivity"]
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
@@ -340,7 +342,7 @@ def test_a_full_disk_while_plotting_loses_no_result(tmp_path, monkeypatch, capsy
     monkeypatch.setattr(plots, "write_plots", full)
     out = tmp_path / "run"
     status = main(["run", "--out", str(out), "--scenarios", "bump-10", "--engines", "mujoco",
-                   "--no-convergence", "--no-record"])
+                   "--no-convergence", "--no-record", "--no-sensitivity"])
     summary = _summary(out)
     assert status == 1 and summary["passed"] is False
     assert any("No space left" in f["message"] for f in summary["failures"])

@@ -5,9 +5,13 @@ Each fault kind is applied inside a real engine and the check that should see it
 checks; bisection brackets a real check's threshold; bad input is one line.
 """
 
+import dataclasses
+import json
+
+import numpy as np
 import pytest
 
-from harness.check.compare import Verdict
+from harness.check.compare import Verdict, compare_responses
 from harness.check.detection import (
     Road,
     bisect,
@@ -17,11 +21,14 @@ from harness.check.detection import (
     threshold,
 )
 from harness.check.faults import SIZE_RANGE, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.check.sensitivity import NIGHTLY_SEEDS
+from harness.check.substeps import RESPONSE_SUBSTEPS, derive, simulate, substeps
 from harness.cli import main
 from harness.engines import engine
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import load_vehicle
+from harness.nightly.record.reader import read_back
 
 ENGINES = ("mujoco", "exudyn")
 #: Response checks of the engine tests: a bump with jumps in u' and a smooth short cleat.
@@ -135,12 +142,16 @@ def test_response_check_fails_on_fault(study, name, size, scenario):
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="on bump-10 and cleat-10, the roads of this fixture, the error-model "
-                   "bounds exceed c3 x 1.001's effect in both engines; crosscheck sensitivity "
-                   "shows MuJoCo catching it on smooth-bump-10, convergence-10, pothole-15 and "
-                   "iso-b-20 (test_negative_controls), Exudyn at dt 1e-3 on none (issue 11)")
-def test_response_check_fails_on_tenth_of_percent(study):
+def test_response_check_fails_on_tenth_of_percent(study, request):
+    """c3 x 1.001 moves bump-10 by 5.7e-4 and cleat-10 by 4.9e-4 (peak-normalised). Exudyn at
+    its own step dt / 8 is bounded by 2.9e-4 and 8.6e-5 there and sees it."""
+    if study.engine.name == "mujoco":
+        request.applymarker(pytest.mark.xfail(
+            strict=True, raises=AssertionError,
+            reason="MuJoCo's RK4 is order 1.5 on the C0 bump-10 and loses its order at "
+            "cleat-10's 5 cm edge: bounds 4.8e-3 and 7.7e-4 at dt = 1e-3 s (k = 1, which "
+            "harness.check.substeps derives: it catches every parameter on convergence-10, "
+            "smooth-bump-10, pothole-15 and iso-b-20, test_negative_controls)"))
     verdicts = [_verdict(study, "c3", f"response {s}", 1e-3) for s in SCENARIOS]
     assert Verdict.FAIL in verdicts
 
@@ -186,3 +197,107 @@ def test_bisection_brackets_the_matrix_threshold(study):
     assert 1e-9 <= found.undetected < found.detected <= SIZE_RANGE[fault.kind][0]
     assert _verdict(study, "c3", "matrices", found.detected) is Verdict.FAIL
     assert _verdict(study, "c3", "matrices", found.undetected) is Verdict.PASS
+
+
+# -- each engine's own response step (harness.check.substeps) ---------------------------------
+@pytest.mark.slow
+def test_substeps_are_derived_from_the_error_model(half_car):
+    """The written-down k per engine and integrator is what the error model and the exact
+    responses give: the smallest power of two with the predicted error below a quarter of every
+    parameter's 1e-3 effect on some scenario."""
+    derived = {(d.source, d.integrator): d.substeps for d in derive(half_car)}
+    assert derived == RESPONSE_SUBSTEPS
+    assert RESPONSE_SUBSTEPS[("exudyn", "generalized-alpha")] > 1  # the reason this exists
+
+
+@pytest.mark.crosscheck
+def test_response_is_stepped_finer_and_sampled_on_the_grid(half_car):
+    exudyn = engine("exudyn")
+    scenario = get_scenario("bump-10")
+    road = scenario.excitation(half_car)
+    k = substeps(exudyn.name, exudyn.default_integrator)
+    got = simulate(exudyn, half_car, road, t_end=0.2, dt=scenario.dt)
+    fine = exudyn.simulate(half_car, road, t_end=0.2, dt=scenario.dt / k)
+    assert k == RESPONSE_SUBSTEPS[("exudyn", "generalized-alpha")] and got.dt == scenario.dt / k
+    assert len(got.t) == 201 and np.array_equal(got.t, fine.t[::k])
+    assert np.array_equal(got.q, fine.q[::k]) and np.array_equal(got.u, fine.u[::k])
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_bound_is_the_error_models_at_the_engines_step(study):
+    """The bound of a response is the error model's at the step the engine took: the engine's
+    own step passes, and a response at the grid step that claims the finer one fails."""
+    name = "cleat-10"
+    scenario, j = get_scenario(name), SCENARIOS.index(name)
+    reference = study.responses[j]
+    k = substeps(study.engine.name, study.engine.default_integrator)
+    own = simulate(study.engine, study.model, study.excitations[j], t_end=scenario.duration,
+                   dt=scenario.dt)
+    tolerance = reference.tolerance(own, study.omega_max)
+    assert own.dt == tolerance.dt == scenario.dt / k
+    assert compare_responses(name, own, reference.response, tolerance).verdict is Verdict.PASS
+    coarse = study.engine.simulate(study.model, study.excitations[j], t_end=scenario.duration,
+                                   dt=scenario.dt)
+    honest = compare_responses(name, coarse, reference.response,
+                               reference.tolerance(coarse, study.omega_max))
+    assert honest.verdict is Verdict.PASS
+    if k > 1:
+        lying = dataclasses.replace(coarse, dt=own.dt)
+        assert compare_responses(name, lying, reference.response, tolerance).verdict \
+            is Verdict.FAIL
+
+
+# -- the nightly job's detection stage -----------------------------------------------------------
+NIGHTLY = ["--scenarios", "convergence-10", "--engines", "mujoco", "--no-convergence"]
+
+
+def _summary(folder):
+    return json.loads((folder / "summary.json").read_text())
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_nightly_job_shows_the_detection_table(tmp_path, half_car):
+    out = tmp_path / "run"
+    assert main(["run", "--out", str(out), *NIGHTLY]) == 0
+    summary = _summary(out)
+    table = summary["sensitivity"]
+    assert summary["passed"] and table["targets"]["met"] and "sensitivity" in summary["timings_s"]
+    assert {o["fault"]["name"] for o in table["outcomes"]} == {
+        f.name for f in catalogue(half_car)}
+    assert all(o["detected"] for o in table["outcomes"])
+    assert table["config"]["seeds"] == list(NIGHTLY_SEEDS) and not table["config"]["bisection"]
+    assert summary["verdict"] == "PASSED"
+    markdown = (out / "summary.md").read_text()
+    assert "## Detection power" in markdown and "| c3 | 0.001 relative |" in markdown
+    texts = read_back(out / "convergence-10.rrd").texts
+    assert any("## Detection power" in t and "| k1 |" in t for t in texts.values())
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_a_missed_fault_fails_the_nightly_job(tmp_path, monkeypatch, capsys):
+    """Negative control: a fault below every check (c3 x (1 + 1e-9)) is uncaught: exit 1."""
+    import harness.check.sensitivity as sensitivity
+
+    tiny = Fault("c3-tiny", FaultKind.PARAMETER, 1e-9, "below every check", ("c3",))
+    monkeypatch.setattr(sensitivity, "catalogue", lambda _model: (tiny,))
+    out = tmp_path / "run"
+    assert main(["run", "--out", str(out), *NIGHTLY, "--no-record"]) == 1
+    summary = _summary(out)
+    assert not summary["passed"] and summary["sensitivity"]["targets"]["uncaught"] == [
+        "mujoco c3-tiny"]
+    assert "sensitivity mujoco c3-tiny uncaught" in summary["verdict"]
+    assert "sensitivity mujoco c3-tiny uncaught" in capsys.readouterr().out
+
+
+def test_blind_spots_are_shown_not_counted(half_car):
+    """An uncaught fault that BLIND_SPOTS names is listed with its reason, not as a miss."""
+    from harness.check.sensitivity import FaultOutcome, _targets
+
+    fault = find_fault(catalogue(half_car), "integrator")
+    outcome = FaultOutcome("exudyn", fault, (), {}, 0.0)
+    targets = _targets((outcome,), {}, bisected=False)
+    assert targets.met and targets.blind_spots == ("exudyn integrator",)
+    assert not _targets((dataclasses.replace(outcome, engine="mujoco"),), {}, False).met

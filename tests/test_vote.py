@@ -59,7 +59,7 @@ def test_a_faulty_engine_is_named_the_outlier_everywhere(tmp_path, monkeypatch, 
     _faulty(monkeypatch, RunConfig().model(), "mujoco")
     out = tmp_path / "run"
     assert main(["run", "--out", str(out), "--scenarios", SCENARIO, "--no-convergence",
-                 "--no-record"]) == 1
+                 "--no-record", "--no-sensitivity"]) == 1
     line = capsys.readouterr().out
     assert f"outlier mujoco (matrices, {SCENARIO})" in line, line
     summary = json.loads((out / "summary.json").read_text())
@@ -73,7 +73,7 @@ def test_a_faulty_engine_is_named_the_outlier_everywhere(tmp_path, monkeypatch, 
 @pytest.mark.crosscheck
 def test_the_outlier_is_in_the_recordings_report_and_none_without_a_fault(tmp_path,
                                                                           monkeypatch):
-    config = RunConfig(scenarios=(SCENARIO,), convergence=False)
+    config = RunConfig(scenarios=(SCENARIO,), convergence=False, sensitivity=False)
     clean = run(config)
     assert all(v.agreed and v.outlier is None for v in clean.votes), clean.votes
     assert len(clean.votes) == 2  # the matrices and the one scenario
@@ -107,6 +107,6 @@ def test_a_wrong_assembler_is_the_outlier_when_every_engine_agrees(monkeypatch):
         return dataclasses.replace(mat, S=mat.S * (1 + 1e-6))
 
     monkeypatch.setattr(pipeline, "assemble", stiffer)
-    result = run(RunConfig(scenarios=(SCENARIO,), convergence=False))
+    result = run(RunConfig(scenarios=(SCENARIO,), convergence=False, sensitivity=False))
     assert result.votes[0].outlier == "deformation", result.votes[0]
     assert "outlier deformation (matrices)" in headline(verdict_rows(result))

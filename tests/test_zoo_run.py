@@ -11,7 +11,7 @@ from harness.cli import main
 from harness.model.zoo import vehicle_names
 from harness.nightly import zoo
 
-FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]
+FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record", "--no-sensitivity"]
 
 
 def _summary(folder: Path) -> dict:
@@ -123,7 +123,7 @@ def test_one_name_keeps_the_single_run(tmp_path, fake):
 def test_zoo_end_to_end_two_vehicles(tmp_path, capsys):
     out = tmp_path / "zoo"
     argv = ["run", "--vehicle", "quarter_car", "half_car_driver", "--out", str(out),
-            "--scenarios", "smooth-bump-10", "--no-convergence"]
+            "--scenarios", "smooth-bump-10", "--no-convergence", "--no-sensitivity"]
     assert main(argv) == 0
     summary = _summary(out)
     assert summary["passed"] is True

@@ -32,11 +32,12 @@ from harness.check.error_model import (
 )
 from harness.check.judgement import judge_responses
 from harness.check.reference import reference
+from harness.check.substeps import simulate
 from harness.equations.deformation import assemble
 from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import get_scenario, scenario_names
 from harness.model.description import Model
-from harness.sources import Source, matrices_of, respond
+from harness.sources import Source, engine_of, matrices_of, respond
 
 __all__ = ["CLASS_SCENARIOS", "LINEAR_SCALE", "Observation", "Ratio", "fit", "fit_text",
            "observe", "ratio_table", "ratio_text"]
@@ -211,9 +212,9 @@ def ratio_table(model: Model, progress: Progress, names: Iterable[str] | None = 
         responses = {}
         for source, integrator in _keys(sources):
             progress(f"{name} {source} {integrator}")
-            responses[f"{source}/{integrator}"] = respond(
-                Source(source), model, exc, t_end=scenario.duration, dt=scenario.dt,
-                integrator=integrator)
+            responses[f"{source}/{integrator}"] = simulate(
+                engine_of(Source(source)), model, exc, t_end=scenario.duration,
+                dt=scenario.dt, integrator=integrator)
         judged = judge_responses(name, model, matrices, exc, smoothness=scenario.smoothness,
                                  t_end=scenario.duration, dt=scenario.dt, responses=responses,
                                  omega_max=omegas, pairs=False)

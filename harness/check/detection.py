@@ -24,6 +24,7 @@ from harness.check.compare import Verdict, compare_matrices, compare_modes, comp
 from harness.check.convergence import check_order, study
 from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.check.judgement import scenario_reference
+from harness.check.substeps import simulate
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
@@ -159,8 +160,8 @@ def _modes(study_: Study, engine) -> CheckResult:
 
 def _response(study_: Study, engine, k: int) -> CheckResult:
     scenario, reference = study_.scenarios[k], study_.responses[k]
-    response = engine.simulate(study_.model, study_.excitations[k], t_end=scenario.duration,
-                               dt=scenario.dt)
+    response = simulate(engine, study_.model, study_.excitations[k], t_end=scenario.duration,
+                        dt=scenario.dt)
     tol = reference.tolerance(response, study_.omega_max)
     result = compare_responses(scenario.name, response, reference.response, tol)
     return CheckResult(f"response {scenario.name}", CheckKind.RESPONSE, result.verdict,

@@ -18,6 +18,7 @@ from harness.analysis.response import Response
 from harness.check.compare import ResponseComparison, compare_responses
 from harness.check.error_model import InputScale, input_scale, response_tolerance
 from harness.check.reference import FIRST_SUBSTEPS, REFERENCE_MARGIN, Reference, reference
+from harness.check.substeps import substeps as engine_substeps
 from harness.check.tolerances import Tolerance
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
@@ -56,7 +57,8 @@ class ScenarioReference:
     reference : Reference
     scale : InputScale
     dt : float
-        The step responses are judged at [s].
+        The grid responses are judged on [s] (each engine steps at ``dt / k``,
+        ``harness.check.substeps``).
     """
 
     reference: Reference
@@ -68,8 +70,9 @@ class ScenarioReference:
         return self.reference.response
 
     def tolerance(self, response: Response, omega_max: float) -> Tolerance:
-        """The bound on ``response`` (its source and integrator) at ``omega_max`` [rad/s]."""
-        return response_tolerance(response.source, response.integrator, self.dt,
+        """The bound on ``response`` (its source, integrator and the step it reports) at
+        ``omega_max`` [rad/s]."""
+        return response_tolerance(response.source, response.integrator, response.dt,
                                   self.scale.smoothness, omega_max,
                                   omega_input=self.scale.frequency, pitch=self.scale.pitch)
 
@@ -85,11 +88,12 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
         As for ``judge_responses``.
     bounds : iterable of (source, integrator, omega_max)
         The engines and integrators it will judge, each with its highest natural frequency
-        [rad/s].
+        [rad/s]; each is judged at its own step ``dt / substeps(source, integrator)``.
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     scale = input_scale(model, excitation, coarse, smoothness)
-    values = [response_tolerance(source, integrator, dt, smoothness, omega,
+    values = [response_tolerance(source, integrator, dt / engine_substeps(source, integrator),
+                                 smoothness, omega,
                                  omega_input=scale.frequency, pitch=scale.pitch).value
               for source, integrator, omega in bounds]
     target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
@@ -116,7 +120,8 @@ def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Exc
     t_end, dt : float
         Duration and step [s].
     responses : mapping of str to Response
-        The responses to judge, by any label (an engine may appear with several integrators).
+        The responses to judge, by any label (an engine may appear with several integrators),
+        each on the grid ``dt`` and at its engine's step (``harness.check.substeps.simulate``).
     omega_max : mapping of str to float
         Each engine's highest natural frequency, from its own matrices [rad/s], by source
         (a missing engine gets a NaN bound: its verdict is FAIL, never a bound borrowed from

@@ -19,23 +19,32 @@ from collections.abc import Mapping
 
 from harness.check import detection
 from harness.check.detection import CheckResult, Study, Threshold
-from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.check.faults import (
+    BLIND_SPOTS,
+    UNSUPPORTED,
+    Fault,
+    FaultKind,
+    FaultyEngine,
+    catalogue,
+    find_fault,
+)
+from harness.check.substeps import RESPONSE_TARGET
 from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 
-__all__ = ["BISECTION_SCENARIOS", "FaultOutcome", "SensitivityConfig", "SensitivityReport",
-           "Targets", "run"]
+__all__ = ["BISECTION_SCENARIOS", "NIGHTLY_SEEDS", "FaultOutcome", "SensitivityConfig",
+           "SensitivityReport", "Targets", "nightly", "run"]
 
 #: Scenarios whose response checks are bisected: short and deterministic.
 BISECTION_SCENARIOS = ("bump-10", "smooth-bump-10", "convergence-10", "pothole-15", "cleat-10")
 #: The issue's targets: every parameter caught at this size by the matrices [-] ...
 MATRIX_TARGET = 1e-6
-#: ... and at this size by at least one response check of each engine [-].
-RESPONSE_TARGET = 1e-3
 #: Seeds of the false-alarm control (the default ISO roads use 8608).
 CONTROL_SEEDS = tuple(range(1, 21))
+#: The nightly job's control: one seed (its own run is the control on the default seed).
+NIGHTLY_SEEDS = (1,)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,7 +66,7 @@ class SensitivityConfig:
     vehicle : str
     """
 
-    engines: tuple[str, ...] = ("mujoco", "exudyn")
+    engines: tuple[str, ...] = ("mujoco", "exudyn", "drake")
     faults: tuple[str, ...] = ()
     scenarios: tuple[str, ...] = ()
     seeds: tuple[int, ...] = CONTROL_SEEDS
@@ -97,9 +106,12 @@ class FaultOutcome:
         return tuple(r.check for r in self.results if r.detected)
 
     def smallest(self, kind: detection.CheckKind) -> float | None:
-        """The smallest detected size over the bisected checks of ``kind`` (None: none)."""
+        """The smallest size found detected by a check of ``kind``: over the bisected
+        thresholds, and the nominal size if a check of ``kind`` detects it (None: none)."""
         sizes = [t.detected for check, t in self.thresholds.items()
                  if check.split()[0] == kind.value and t.detected is not None]
+        if self.fault.continuous and any(r.detected and r.kind is kind for r in self.results):
+            sizes.append(self.fault.size)
         return min(sizes, default=None)
 
     def to_json(self) -> dict:
@@ -112,12 +124,17 @@ class FaultOutcome:
 
 @dataclasses.dataclass(frozen=True)
 class Targets:
-    """The issue's targets, as measured: each a list of what misses it (empty: met)."""
+    """The issue's targets, as measured: each a list of what misses it (empty: met).
+
+    ``blind_spots`` lists the uncaught faults that ``faults.BLIND_SPOTS`` names with the
+    reason no check can see them: shown, not counted as misses.
+    """
 
     uncaught: tuple[str, ...]
     matrices_above_target: tuple[str, ...]
     responses_above_target: tuple[str, ...]
     false_alarms: tuple[str, ...]
+    blind_spots: tuple[str, ...] = ()
 
     @property
     def met(self) -> bool:
@@ -130,17 +147,28 @@ class Targets:
         return out
 
 
+def _measurable(o: FaultOutcome, target: float, bisected: bool) -> bool:
+    """Whether the study tells if ``o``'s parameter is caught at ``target``: bisected, or
+    checked at a nominal size at or below it."""
+    return o.fault.kind is FaultKind.PARAMETER and (bisected or o.fault.size <= target)
+
+
 def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
              bisected: bool) -> Targets:
-    uncaught = tuple(f"{o.engine} {o.fault.name}" for o in outcomes if not o.caught_by)
-    params = [o for o in outcomes if o.fault.kind is FaultKind.PARAMETER] if bisected else []
-    matrices = tuple(f"{o.engine} {o.fault.name}" for o in params
-                     if (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
-    responses = tuple(f"{o.engine} {o.fault.name}" for o in params
-                      if (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
+    missed = [o for o in outcomes if not o.caught_by]
+    uncaught = tuple(f"{o.engine} {o.fault.name}" for o in missed
+                     if (o.engine, o.fault.name) not in BLIND_SPOTS)
+    blind = tuple(f"{o.engine} {o.fault.name}" for o in missed
+                  if (o.engine, o.fault.name) in BLIND_SPOTS)
+    matrices = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
+                     if _measurable(o, MATRIX_TARGET, bisected)
+                     and (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
+    responses = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
+                      if _measurable(o, RESPONSE_TARGET, bisected)
+                      and (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
     alarms = tuple(f"{engine} {r.check}" for engine, results in controls.items()
                    for r in results if r.detected)
-    return Targets(uncaught, matrices, responses, alarms)
+    return Targets(uncaught, matrices, responses, alarms, blind)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -178,6 +206,20 @@ class SensitivityReport:
                 "targets": self.targets.to_json(), "unsupported": dict(self.unsupported),
                 "seconds": self.seconds}
 
+    def misses(self, engine: str) -> tuple[str, ...]:
+        """What of ``engine`` misses a target, in words (empty: every target met)."""
+        t, head = self.targets, f"{engine} "
+
+        def mine(items: tuple[str, ...], text: str) -> list[str]:
+            return [text.format(i[len(head):]) for i in items if i.startswith(head)]
+
+        return (*mine(t.uncaught, "{} uncaught"),
+                *mine(t.matrices_above_target, f"{{}} not caught at {MATRIX_TARGET:g} by the "
+                      "matrices"),
+                *mine(t.responses_above_target, f"{{}} not caught at {RESPONSE_TARGET:g} by a "
+                      "response"),
+                *mine(t.false_alarms, "false alarm {}"))
+
     def table(self) -> str:
         """The detection-threshold table (markdown), one per engine, and the targets."""
         lines = []
@@ -201,15 +243,18 @@ class SensitivityReport:
             return f"- {what}: " + ("met" if not misses else "missed by " + ", ".join(misses))
 
         out = [line("every fault caught by at least one check", t.uncaught)]
-        params = sum(o.fault.kind is FaultKind.PARAMETER for o in self.outcomes)
-        if self.config.bisection and params:
-            out += [line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
-                         t.matrices_above_target),
-                    line(f"every parameter caught at {RESPONSE_TARGET:g} by a response check "
-                         "of each engine", t.responses_above_target)]
+        bisected = self.config.bisection
+        if any(_measurable(o, MATRIX_TARGET, bisected) for o in self.outcomes):
+            out.append(line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
+                            t.matrices_above_target))
+        if any(_measurable(o, RESPONSE_TARGET, bisected) for o in self.outcomes):
+            out.append(line(f"every parameter caught at {RESPONSE_TARGET:g} by a response "
+                            "check of each engine", t.responses_above_target))
         seeds = len(self.config.seeds)
         out.append(line(f"no false alarm on the unmutated vehicle ({seeds} seeds)",
                         t.false_alarms))
+        out += [f"- known blind spot, not caught: {b}: {BLIND_SPOTS[tuple(b.split(' ', 1))]}"
+                for b in t.blind_spots]
         out += [f"- not applicable: {k}: {v}" for k, v in self.unsupported.items()]
         return out
 
@@ -269,10 +314,22 @@ def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckR
     return own + tuple(out)
 
 
-def run(config: SensitivityConfig = SensitivityConfig(), *,
+def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
+            progress=lambda _msg: None) -> SensitivityReport:
+    """The nightly job's study of ``model``: every fault at its nominal size on every check,
+    no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only."""
+    config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
+                               bisection=False, vehicle=model.name)
+    return run(config, model=model, progress=progress)
+
+
+def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
         progress=lambda _msg: None) -> SensitivityReport:
-    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first."""
-    model = load_vehicle(config.vehicle)
+    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first.
+
+    ``model`` (a ``Model``) replaces ``config.vehicle`` when given (the nightly job's model).
+    """
+    model = model if model is not None else load_vehicle(config.vehicle)
     faults = _faults(config, model)
     scenarios = _scenarios(config)
     engines = tuple(engine_named(name) for name in config.engines)

@@ -161,7 +161,8 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
                 matrices=result.matrices, matrix_checks=result.matrix_checks,
                 modal=result.modal,
                 report_text=scenario_report(result.run_id, s, [v for v in result.votes
-                                                               if v.check == "matrices"]),
+                                                               if v.check == "matrices"],
+                                            result.sensitivity),
                 properties=_properties(result, s))
             infos.append({"file": path.name, "bytes": info.bytes, "seconds": info.seconds})
         except Exception as exc:  # noqa: BLE001 - the report must still be written

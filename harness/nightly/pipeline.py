@@ -35,6 +35,9 @@ from harness.check.convergence import (
     study,
 )
 from harness.check.judgement import judge_responses
+from harness.check.sensitivity import SensitivityReport
+from harness.check.sensitivity import nightly as nightly_sensitivity
+from harness.check.substeps import simulate
 from harness.check.tolerances import CONVERGENCE_LADDERS, EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.check.vote import Vote, matrix_vote, response_vote
 from harness.equations.deformation import assemble
@@ -46,7 +49,7 @@ from harness.model.description import Model
 from harness.model.toml import load_model
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 from harness.nightly.provenance import new_run_id, provenance
-from harness.sources import ENGINES, Source, engine_of, matrices_of, respond
+from harness.sources import ENGINES, Source, engine_of, matrices_of
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -73,6 +76,8 @@ class RunConfig:
         Processes for the scenarios (1: in this process).
     convergence : bool
         Whether to run the convergence study.
+    sensitivity : bool
+        Whether to run the detection study (``harness.check.sensitivity.nightly``).
     """
 
     engines: tuple[Source, ...] = ENGINES
@@ -83,6 +88,7 @@ class RunConfig:
     seed: int | None = None
     jobs: int = 1
     convergence: bool = True
+    sensitivity: bool = True
 
     def model(self) -> Model:
         if self.model_file:
@@ -142,13 +148,16 @@ class RunResult:
     failures: tuple[Failure, ...]
     timings: Mapping[str, float]
     votes: tuple[Vote, ...] = ()
+    sensitivity: SensitivityReport | None = None
 
     @property
     def passed(self) -> bool:
         checks = [*self.matrix_checks, *self.modal_checks, *self.convergence_checks]
         for s in self.scenarios:
             checks += list(s.comparisons)
-        return not self.failures and all(c.verdict is Verdict.PASS for c in checks)
+        detection = self.sensitivity is None or self.sensitivity.targets.met
+        return not self.failures and detection and all(c.verdict is Verdict.PASS
+                                                       for c in checks)
 
 
 Progress = Callable[[str], None]
@@ -180,8 +189,8 @@ def _scenario_task(config: RunConfig, name: str, omega_max: Mapping[str, float]
     engines: dict[str, Response] = {}
     failures: list[Failure] = []
     for engine in config.engines:
-        response = _guard(engine.value, f"response {name}", failures, lambda e=engine: respond(
-            e, model, excitation, t_end=scenario.duration, dt=scenario.dt))
+        response = _guard(engine.value, f"response {name}", failures, lambda e=engine: simulate(
+            engine_of(e), model, excitation, t_end=scenario.duration, dt=scenario.dt))
         if response is not None:
             engines[engine.value] = response
     judged = judge_responses(name, model, assemble(model), excitation,
@@ -284,11 +293,16 @@ def run(config: RunConfig, *, run_id: str | None = None,
         studies, conv_checks = stage("convergence", lambda: _convergence_stage(
             model, config, failures, progress))
     engines = [e.value for e in config.engines if e.value in mats]
+    detection = stage("sensitivity", lambda: _guard("sensitivity", "sensitivity", failures,
+                      lambda: nightly_sensitivity(model, engines=tuple(engines),
+                                                  scenarios=tuple(scenarios), progress=progress))
+                      ) if config.sensitivity and engines else None
     votes = (matrix_vote(reference, mats, checks, engines),
              *(r.vote for r in results if r.vote is not None))
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
-                     tuple(studies), tuple(conv_checks), tuple(failures), timings, votes)
+                     tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
+                     detection)
 
 
 def _ignore_interrupts() -> None:

@@ -29,6 +29,7 @@ from harness.nightly.verdicts import (
     markdown,
     number_text,
     outliers,
+    sensitivity_lines,
     verdict_rows,
 )
 
@@ -67,6 +68,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
                       for s in result.scenarios],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
+        "sensitivity": result.sensitivity.to_json() if result.sensitivity else None,
         "drift": drift.to_json(),
         "history": history.to_json() if history else None,
         "key_metrics": key_metrics(result),
@@ -102,6 +104,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
               "(worst peak-normalised coordinate error) against the exact linear response, "
               "observed orders of the convergence study.", "", *markdown(rows), ""]
     lines += _vote_lines(result)
+    lines += sensitivity_lines(result.sensitivity)
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")

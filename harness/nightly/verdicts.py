@@ -19,13 +19,15 @@ from harness.check.compare import (
     Verdict,
 )
 from harness.check.convergence import ConvergenceCheck
+from harness.check.sensitivity import SensitivityReport
 from harness.check.tolerances import MODAL_TOLERANCES
 from harness.check.vote import Vote
 from harness.nightly.history import DRIFT_FACTOR, Drift
 from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
 
 __all__ = ["Check", "VerdictRow", "failure_count", "headline", "markdown", "number_text",
-           "outliers", "scenario_report", "scenario_rows", "verdict_rows", "vote_row"]
+           "outliers", "scenario_report", "scenario_rows", "sensitivity_rows", "verdict_rows",
+           "vote_row"]
 
 
 class Check(enum.Enum):
@@ -39,6 +41,7 @@ class Check(enum.Enum):
     DRIFT = "drift"  # a key error that grew since the previous run
     STAGE = "stage"  # a source or stage that raised: no check could be made
     THREE_WAY = "three-way"  # the sources disagree: which one is the outlier (informative)
+    SENSITIVITY = "sensitivity"  # the fault catalogue on one engine: every fault caught
 
 
 @dataclasses.dataclass(frozen=True)
@@ -161,6 +164,26 @@ def vote_row(v: Vote) -> VerdictRow:
                       bound="informative")
 
 
+def sensitivity_rows(report: SensitivityReport | None) -> list[VerdictRow]:
+    """One row per engine of the detection study: FAIL naming every target it misses."""
+    if report is None:
+        return []
+    rows = []
+    for engine in report.checks:
+        outcomes = [o for o in report.outcomes if o.engine == engine]
+        caught = sum(bool(o.caught_by) for o in outcomes)
+        misses = report.misses(engine)
+        blind = [b.split(" ", 1)[1] for b in report.targets.blind_spots
+                 if b.startswith(f"{engine} ")]
+        note = f", blind spot {', '.join(blind)} (faults.BLIND_SPOTS)" if blind else ""
+        rows.append(VerdictRow(Check.SENSITIVITY, engine, measured=float(caught),
+                               bound="every fault caught", bound_name="issue 11 targets",
+                               verdict=Verdict.FAIL if misses else Verdict.PASS,
+                               failing=misses,
+                               message=f"{caught}/{len(outcomes)} faults caught{note}"))
+    return rows
+
+
 def _vote_rows(votes: Iterable[Vote | None]) -> list[VerdictRow]:
     """A row for every vote where the sources disagree."""
     return [vote_row(v) for v in votes if v is not None and not v.agreed]
@@ -172,12 +195,24 @@ def scenario_rows(scenario: ScenarioResult) -> tuple[VerdictRow, ...]:
             *_vote_rows([scenario.vote]), *(failure_row(f) for f in scenario.failures))
 
 
-def scenario_report(run_id: str, scenario: ScenarioResult, votes: Iterable[Vote] = ()) -> str:
+def scenario_report(run_id: str, scenario: ScenarioResult, votes: Iterable[Vote] = (),
+                    sensitivity: SensitivityReport | None = None) -> str:
     """The markdown a scenario's recording opens with: its verdict table, with the rows of
-    the run's ``votes`` (the matrices') first."""
+    the run's ``votes`` (the matrices') first, then the run's detection table if any."""
     lines = [f"# {scenario.name} (run {run_id})", "",
              *markdown([*_vote_rows(votes), *scenario_rows(scenario)])]
-    return "\n".join(lines)
+    return "\n".join(lines + sensitivity_lines(sensitivity))
+
+
+def sensitivity_lines(report: SensitivityReport | None) -> list[str]:
+    """The detection table of the run's sensitivity stage, as summary.md and the recordings
+    show it (``[]`` without one)."""
+    if report is None:
+        return []
+    return ["", "## Detection power: the fault catalogue (crosscheck sensitivity)", "",
+            "Every fault applied inside one engine at its nominal size, every check against "
+            "the true vehicle; a cell says whether the check detects it.", "",
+            report.table(), ""]
 
 
 def verdict_rows(result: RunResult, drifted: Iterable[Drift] = ()) -> tuple[VerdictRow, ...]:
@@ -187,6 +222,7 @@ def verdict_rows(result: RunResult, drifted: Iterable[Drift] = ()) -> tuple[Verd
     for s in result.scenarios:
         rows += [response_row(c) for c in s.comparisons + s.cross]
     rows += [convergence_row(c) for c in result.convergence_checks]
+    rows += sensitivity_rows(result.sensitivity)
     rows += _vote_rows(result.votes)
     rows += [failure_row(f) for f in result.failures]
     rows += [drift_row(d) for d in drifted]
@@ -232,7 +268,7 @@ def _measured(row: VerdictRow) -> str:
         return f"order {row.measured:.2f}"
     if row.check is Check.DRIFT:
         return f"x{row.measured:.2f} ({row.message})"
-    if row.check is Check.THREE_WAY:
+    if row.check in (Check.THREE_WAY, Check.SENSITIVITY):
         return row.message
     return number_text(row.measured)
 
