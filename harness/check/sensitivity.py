@@ -64,6 +64,12 @@ class SensitivityConfig:
     bisection : bool
         Whether to bisect the thresholds of continuous faults.
     vehicle : str
+    stop_at_detection : bool
+        Run each fault's checks only until one detects it (a parameter: until a response
+        check does, for the response target), cheapest first; the other cells stay unrun.
+    own_controls : bool
+        Whether the control runs every check of the unmutated engine too (the nightly job's
+        own verdicts are that control).
     """
 
     engines: tuple[str, ...] = ("mujoco", "exudyn", "drake")
@@ -72,6 +78,8 @@ class SensitivityConfig:
     seeds: tuple[int, ...] = CONTROL_SEEDS
     bisection: bool = True
     vehicle: str = DEFAULT_VEHICLE
+    stop_at_detection: bool = False
+    own_controls: bool = True
 
     def to_json(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v
@@ -260,7 +268,9 @@ class SensitivityReport:
 
 
 def _cell(outcome: FaultOutcome, check: str) -> str:
-    result = next(r for r in outcome.results if r.check == check)
+    result = next((r for r in outcome.results if r.check == check), None)
+    if result is None:
+        return "·"
     mark = {"pass": "", "fail": "", "error": "E "}[result.verdict.value]
     if check in outcome.thresholds:
         return mark + outcome.thresholds[check].text()
@@ -270,7 +280,8 @@ def _cell(outcome: FaultOutcome, check: str) -> str:
 def _legend() -> str:
     return ("A number is the smallest size bisection found detected (the fault's unit); "
             "'>x' not detected up to x, '<=x' detected down to x; yes/no: detected at the "
-            "nominal size (no bisection); E: the faulty engine raised.")
+            "nominal size (no bisection); E: the faulty engine raised; ·: not run (the "
+            "check stopped at the first detection).")
 
 
 def _scenarios(config: SensitivityConfig) -> tuple[Scenario, ...]:
@@ -285,12 +296,36 @@ def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
     return tuple(find_fault(every, name) for name in config.faults)
 
 
-def _outcome(study: Study, fault: Fault, bisection: bool) -> FaultOutcome:
+def _cheapest_first(study: Study) -> tuple[str, ...]:
+    """The checks by cost: matrices, modes, the responses by duration, the order study."""
+    duration = {f"response {s.name}": s.duration for s in study.scenarios}
+    return tuple(sorted(study.checks, key=lambda c: (
+        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, duration.get(c, 0.0))))
+
+
+def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ...]:
+    """The checks cheapest first, until one detects the fault (a parameter fault: until a
+    response check detects it, which the response target asks)."""
+    wanted = (detection.CheckKind.RESPONSE if faulty.fault.kind is FaultKind.PARAMETER
+              else None)
+    out = []
+    for check in _cheapest_first(study):
+        result = detection.evaluate(study, faulty, check)
+        out.append(result)
+        if result.detected and wanted in (None, result.kind):
+            break
+    return tuple(out)
+
+
+def _outcome(study: Study, fault: Fault, config: SensitivityConfig) -> FaultOutcome:
     faulty = FaultyEngine(study.engine, fault)
+    if config.stop_at_detection:
+        results, seconds = detection.timed(lambda: _until_detected(study, faulty))
+        return FaultOutcome(study.engine.name, fault, results, {}, seconds)
     (results, thresholds), seconds = detection.timed(lambda: (
         tuple(detection.evaluate(study, faulty, c) for c in study.checks),
         {c: detection.threshold(study, fault, c) for c in study.checks
-         if bisection and fault.continuous and _bisected(c)}))
+         if config.bisection and fault.continuous and _bisected(c)}))
     return FaultOutcome(study.engine.name, fault, results, thresholds, seconds)
 
 
@@ -299,10 +334,13 @@ def _bisected(check: str) -> bool:
     return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS
 
 
-def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckResult, ...]:
-    """Every check of the unmutated engine, then one random road per seed (the random
-    scenarios in turn); ``roads`` keeps each road's exact response for the next engine."""
-    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks)
+def _controls(study: Study, config: SensitivityConfig, roads: dict) -> tuple[CheckResult, ...]:
+    """Every check of the unmutated engine (if ``config.own_controls``), then one random road
+    per seed (the random scenarios in turn); ``roads`` keeps each road's exact response for the
+    next engine."""
+    seeds = config.seeds
+    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks
+                if config.own_controls)
     random = [s for s in study.scenarios if s.seed is not None]
     out = []
     for k, seed in enumerate(seeds if random else ()):
@@ -316,10 +354,13 @@ def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckR
 
 def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
             progress=lambda _msg: None) -> SensitivityReport:
-    """The nightly job's study of ``model``: every fault at its nominal size on every check,
-    no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only."""
+    """The nightly job's study of ``model``, only what its verdict needs: every fault at its
+    nominal size, its checks cheapest first until one detects it (a parameter: until a
+    response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
+    (the job's own verdicts are the control of the unmutated engines)."""
     config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
-                               bisection=False, vehicle=model.name)
+                               bisection=False, vehicle=model.name, stop_at_detection=True,
+                               own_controls=False)
     return run(config, model=model, progress=progress)
 
 
@@ -342,10 +383,10 @@ def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
             progress(f"{engine.name}: reference")
             study = detection.prepare(engine, model, scenarios)
             checks[engine.name] = study.checks
-            controls[engine.name] = _controls(study, config.seeds, roads)
+            controls[engine.name] = _controls(study, config, roads)
             for fault in faults:
                 progress(f"{engine.name}: {fault.name}")
-                outcomes.append(_outcome(study, fault, config.bisection))
+                outcomes.append(_outcome(study, fault, config))
         return tuple(outcomes), controls, checks
 
     (outcomes, controls, checks), seconds = detection.timed(body)
