@@ -89,7 +89,9 @@ class CheckResult:
 class Study:
     """Everything the checks of one engine compare against: the true vehicle's reference.
 
-    Built once per engine by ``prepare``; ``checks`` lists the check names in report order.
+    Built by ``prepare``; ``checks`` lists the check names in report order. ``serves`` are the
+    engines whose bounds its exact references are accurate enough for (``engine`` and any
+    others it was prepared for: one study can be shared by ``for_engine``).
     """
 
     engine: object
@@ -102,6 +104,18 @@ class Study:
     responses: tuple
     convergence: Scenario
     convergence_excitation: Excitation
+    serves: tuple = ()
+
+    def bounds(self) -> list[tuple[str, str, float]]:
+        """(source, integrator, omega_max) of every engine the references serve."""
+        return [(e.name, e.default_integrator.value, self.omega_max)
+                for e in self.serves or (self.engine,)]
+
+    def for_engine(self, engine) -> Study:
+        """The same references for another engine they serve."""
+        if engine not in self.serves:
+            raise ValueError(f"the study's references do not serve {engine.name}")
+        return dataclasses.replace(self, engine=engine)
 
     @property
     def checks(self) -> tuple[str, ...]:
@@ -110,19 +124,21 @@ class Study:
                 f"order {integrator}")
 
 
-def prepare(engine, model: Model, scenarios: tuple[Scenario, ...]) -> Study:
-    """The true reference for ``engine``'s checks: matrices, modes, exact responses."""
+def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=()) -> Study:
+    """The true reference for ``engine``'s checks: matrices, modes, exact responses (accurate
+    for the bounds of ``engine`` and of the other engines ``serves`` too)."""
     reference = assemble(model)
     table = modes(reference)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
     excitations = tuple(memoised(s.excitation(model)) for s in scenarios)
-    bounds = [(engine.name, engine.default_integrator.value, omega_max)]
+    bounds = [(e.name, e.default_integrator.value, omega_max) for e in (engine, *serves)]
     responses = tuple(scenario_reference(model, reference, e, smoothness=s.smoothness,
                                          t_end=s.duration, dt=s.dt, bounds=bounds)
                       for s, e in zip(scenarios, excitations, strict=True))
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
-                 responses, convergence, memoised(convergence.excitation(model)))
+                 responses, convergence, memoised(convergence.excitation(model)),
+                 (engine, *(e for e in serves if e is not engine)))
 
 
 def memoised(excitation: Excitation, *, size: int = 8) -> Excitation:
@@ -289,8 +305,7 @@ class Road:
     def of(cls, study_: Study, scenario: Scenario, seed: int) -> Road:
         scenario = scenario.with_seed(seed)
         excitation = memoised(scenario.excitation(study_.model))
-        bounds = [(study_.engine.name, study_.engine.default_integrator.value,
-                   study_.omega_max)]
+        bounds = study_.bounds()
         return cls(scenario, excitation, scenario_reference(
             study_.model, study_.reference, excitation, smoothness=scenario.smoothness,
             t_end=scenario.duration, dt=scenario.dt, bounds=bounds))

@@ -379,9 +379,10 @@ def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
 
     def body():
         outcomes, controls, checks, roads = [], {}, {}, {}
+        progress("references")
+        shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
         for engine in engines:
-            progress(f"{engine.name}: reference")
-            study = detection.prepare(engine, model, scenarios)
+            study = shared.for_engine(engine)
             checks[engine.name] = study.checks
             controls[engine.name] = _controls(study, config, roads)
             for fault in faults:
