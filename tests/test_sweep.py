@@ -10,6 +10,9 @@ import math
 import os
 import shlex
 import signal
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +32,7 @@ from harness.testing import assert_close
 #: Rows of one task computed twice (same machine, libraries and inputs) are the same floats.
 SAME_ROWS = Tolerance("SAME_SEED_SAME_ROWS", 0.0,
                       "one task is one deterministic computation: same inputs, same floats")
+ROOT = Path(__file__).resolve().parents[1]
 #: The columns that depend on the machine's moment, not on the task.
 _TIMING = {"wall_seconds"}
 
@@ -131,6 +135,22 @@ def test_failures_and_divergence_are_rows(half_car):
     assert all(r.message.startswith("vehicle: ") and "m1" in r.message for r in lost)
 
 
+# -- what the sweep loads -------------------------------------------------------------------
+def _loads_rerun(*modules: str) -> bool:
+    code = f"import sys; import {', '.join(modules)}; print('rerun' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    return done.stdout.strip() == "True"
+
+
+@pytest.mark.slow
+def test_rerun_is_loaded_only_to_write_a_recording():
+    """The workers' modules and the sink itself import without rerun (it is the recorder's)."""
+    assert not _loads_rerun("harness.sweep.compute", "harness.sweep.runner", "harness.sweep.job",
+                            "harness.sweep.summary", "harness.sweep.record")
+    assert _loads_rerun("harness.nightly.record.writer")  # negative control: a module that does
+
+
 # -- the store -------------------------------------------------------------------------------
 def test_store_refuses_to_mix_sweeps(tmp_path):
     store = ResultStore(tmp_path)
@@ -182,10 +202,24 @@ def _same(a: dict, b: dict) -> None:
             assert value == b[key], key
 
 
+def _blas_threads(limit: int | None = None) -> list[int]:
+    import numpy  # noqa: F401 - loads the BLAS threadpoolctl reads
+    import threadpoolctl
+
+    with threadpoolctl.threadpool_limits(limit):  # None: as they are
+        return [i["num_threads"] for i in threadpoolctl.threadpool_info()]
+
+
 @pytest.mark.slow
 def test_workers_are_single_threaded(client):
-    values = client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
-    assert len(values) == 2 and set(values.values()) == {"1"}
+    """What the BLAS libraries loaded in each worker actually use, not only the environment."""
+    values = client.run(_blas_threads)
+    assert len(values) == 2 and all(threads for threads in values.values())
+    assert {n for threads in values.values() for n in threads} == {1}
+    # negative control: the reading sees a worker's BLAS with two threads
+    more = client.run(_blas_threads, 2)
+    assert {n for threads in more.values() for n in threads} == {2}
+    assert client.run(_blas_threads) == values  # and the limit is gone again
 
 
 @pytest.mark.slow
@@ -270,3 +304,26 @@ def test_command_end_to_end(client, tmp_path, capsys):
     assert main(["sweep", "--out", str(out), "--resume", "--no-progress"]) == 0
     assert "0 rows written" in capsys.readouterr().out
     assert main(["sweep", "--out", str(out), "--resume", "--population", "3"]) == 2
+
+
+# -- the benchmark's arithmetic --------------------------------------------------------------
+#: The scaling's split into utilisation and CPU per task is an identity of three quotients.
+SPLIT = Tolerance("SCALING_SPLIT_RTOL", 1e-12, "a product of quotients: float round-off only")
+
+
+def test_benchmark_times_the_target_mix_and_splits_the_scaling():
+    from harness.sweep.benchmark import ENGINES, SCENARIOS, SweepTiming, benchmark_spec
+
+    spec = benchmark_spec(3, seed=1)
+    assert (spec.engines, spec.scenarios) == (ENGINES, SCENARIOS) == (
+        ("mujoco", "exudyn"), ("bump-10", "smooth-bump-10"))
+    assert len(spec.pairs()) == 2  # one integrator per engine: 2 x 2 tasks per vehicle
+    one = SweepTiming(1, 96, 12.0, 9.6, 0.5, (1.0, 1.0))
+    two = SweepTiming(2, 96, 7.0, 10.5, 0.5, (1.0, 1.0))
+    scaling = two.rate / (2 * one.rate)
+    split = (two.utilisation / one.utilisation) * (one.cpu_per_task / two.cpu_per_task)
+    assert_close("scaling", split, scaling, SPLIT)
+    # negative control: work that costs twice as much per task on two workers halves it
+    slower = dataclasses.replace(two, worker_cpu=2 * two.worker_cpu)
+    assert_close("CPU factor", one.cpu_per_task / slower.cpu_per_task,
+                 0.5 * one.cpu_per_task / two.cpu_per_task, SPLIT)
