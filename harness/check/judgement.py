@@ -69,12 +69,22 @@ class ScenarioReference:
     def response(self) -> Response:
         return self.reference.response
 
+    def bound(self, source: str, integrator: str, omega_max: float) -> Tolerance:
+        """The bound on an engine and integrator stepping at its own ``dt / k``
+        (``harness.check.substeps``) at ``omega_max`` [rad/s]."""
+        return _bound(source, integrator, self.dt / engine_substeps(source, integrator),
+                      self.scale, omega_max)
+
     def tolerance(self, response: Response, omega_max: float) -> Tolerance:
         """The bound on ``response`` (its source, integrator and the step it reports) at
         ``omega_max`` [rad/s]."""
-        return response_tolerance(response.source, response.integrator, response.dt,
-                                  self.scale.smoothness, omega_max,
-                                  omega_input=self.scale.frequency, pitch=self.scale.pitch)
+        return _bound(response.source, response.integrator, response.dt, self.scale, omega_max)
+
+
+def _bound(source: str, integrator: str, dt: float, scale: InputScale,
+           omega_max: float) -> Tolerance:
+    return response_tolerance(source, integrator, dt, scale.smoothness, omega_max,
+                              omega_input=scale.frequency, pitch=scale.pitch)
 
 
 def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation, *,
@@ -92,10 +102,8 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     scale = input_scale(model, excitation, coarse, smoothness)
-    values = [response_tolerance(source, integrator, dt / engine_substeps(source, integrator),
-                                 smoothness, omega,
-                                 omega_input=scale.frequency, pitch=scale.pitch).value
-              for source, integrator, omega in bounds]
+    values = [_bound(source, integrator, dt / engine_substeps(source, integrator), scale,
+                     omega).value for source, integrator, omega in bounds]
     target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
     ref = reference(matrices, excitation, t_end=t_end, dt=dt, target=target, coarse=coarse)
     return ScenarioReference(ref, scale, dt)

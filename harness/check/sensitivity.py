@@ -66,7 +66,8 @@ class SensitivityConfig:
     vehicle : str
     stop_at_detection : bool
         Run each fault's checks only until one detects it (a parameter: until a response
-        check does, for the response target), cheapest first; the other cells stay unrun.
+        check does, for the response target), the cheapest and tightest first; the other
+        cells stay unrun.
     own_controls : bool
         Whether the control runs every check of the unmutated engine too (the nightly job's
         own verdicts are that control).
@@ -296,20 +297,23 @@ def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
     return tuple(find_fault(every, name) for name in config.faults)
 
 
-def _cheapest_first(study: Study) -> tuple[str, ...]:
-    """The checks by cost: matrices, modes, the responses by duration, the order study."""
-    duration = {f"response {s.name}": s.duration for s in study.scenarios}
+def _likeliest_first(study: Study) -> tuple[str, ...]:
+    """The checks, cheapest and most sensitive first: matrices, modes, the responses by the
+    engine's bound on them (tightest first), the order study."""
+    integrator = study.engine.default_integrator.value
+    bound = {f"response {s.name}": r.bound(study.engine.name, integrator, study.omega_max).value
+             for s, r in zip(study.scenarios, study.responses, strict=True)}
     return tuple(sorted(study.checks, key=lambda c: (
-        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, duration.get(c, 0.0))))
+        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, bound.get(c, 0.0))))
 
 
 def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ...]:
-    """The checks cheapest first, until one detects the fault (a parameter fault: until a
+    """The checks likeliest first, until one detects the fault (a parameter fault: until a
     response check detects it, which the response target asks)."""
     wanted = (detection.CheckKind.RESPONSE if faulty.fault.kind is FaultKind.PARAMETER
               else None)
     out = []
-    for check in _cheapest_first(study):
+    for check in _likeliest_first(study):
         result = detection.evaluate(study, faulty, check)
         out.append(result)
         if result.detected and wanted in (None, result.kind):
@@ -355,7 +359,7 @@ def _controls(study: Study, config: SensitivityConfig, roads: dict) -> tuple[Che
 def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
             progress=lambda _msg: None) -> SensitivityReport:
     """The nightly job's study of ``model``, only what its verdict needs: every fault at its
-    nominal size, its checks cheapest first until one detects it (a parameter: until a
+    nominal size, its checks tightest first until one detects it (a parameter: until a
     response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
     (the job's own verdicts are the control of the unmutated engines)."""
     config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
