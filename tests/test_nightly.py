@@ -33,7 +33,9 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert {m["source"] for m in summary["matrices"]} == {"newton", "lagrange", "mujoco",
                                                           "exudyn", "drake"}
     assert summary["convergence"]["studies"] and summary["audit"]
-    assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings"}
+    assert set(summary["timings_s"]) >= {"matrices", "scenarios", "convergence", "recordings",
+                                          "sensitivity"}
+    assert summary["sensitivity"]["targets"]["met"]  # the detection stage, on every engine
     markdown = (out / "summary.md").read_text()
     assert markdown.startswith("# crosscheck run")
     audit = markdown.split("## Paper audit")[1].split("## ")[0]
