@@ -17,7 +17,7 @@ from harness.errors import BadInput
 from harness.nightly import files, history, job, jobsbench
 from harness.sources import EngineUnavailable
 
-FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record"]
+FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record", "--no-sensitivity"]
 
 
 def _summary(folder):
@@ -34,7 +34,8 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
                                                           "exudyn", "drake"}
     assert summary["convergence"]["studies"] and summary["audit"]
     assert set(summary["timings_s"]) >= {"matrices", "simulations", "judgement", "recordings",
-                                         "plots"}
+                                         "plots", "sensitivity"}
+    assert summary["sensitivity"]["targets"]["met"]  # the detection stage, on every engine
     markdown = (out / "summary.md").read_text()
     assert markdown.startswith("# crosscheck run")
     audit = markdown.split("## Paper audit")[1].split("## ")[0]
@@ -174,7 +175,8 @@ def test_drift_flags_growth_within_tolerance():
 
 @pytest.mark.slow
 def test_jobs_give_identical_results(tmp_path):
-    args = ["--scenarios", "bump-10", "iso-b-20", "--no-convergence", "--no-record"]
+    args = ["--scenarios", "bump-10", "iso-b-20", "--no-convergence", "--no-record",
+            "--no-sensitivity"]
     assert main(["run", "--out", str(tmp_path / "a"), *args]) == 0
     assert main(["run", "--out", str(tmp_path / "b"), "--jobs", "2", *args]) == 0
     a, b = _summary(tmp_path / "a"), _summary(tmp_path / "b")
@@ -274,7 +276,7 @@ STOP_WAIT = 20.0
 def _start_job(out: Path, stage: str, scenarios: list[str], *options: str) -> subprocess.Popen:
     """``crosscheck run --jobs 2`` on ``scenarios``, returned once ``stage`` has begun."""
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", *scenarios, "--no-convergence", *options]
+           "--scenarios", *scenarios, "--no-convergence", "--no-sensitivity", *options]
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
@@ -368,7 +370,7 @@ def test_a_full_disk_while_plotting_loses_no_result(tmp_path, monkeypatch, capsy
     monkeypatch.setattr(plots, "write_plots", full)
     out = tmp_path / "run"
     status = main(["run", "--out", str(out), "--scenarios", "bump-10", "--engines", "mujoco",
-                   "--no-convergence", "--no-record"])
+                   "--no-convergence", "--no-record", "--no-sensitivity"])
     summary = _summary(out)
     assert status == 1 and summary["passed"] is False
     assert any("No space left" in f["message"] for f in summary["failures"])

@@ -113,15 +113,16 @@ def test_a_dead_worker_is_a_failure_of_its_unit_only(monkeypatch):
     from harness.nightly.pipeline import RunConfig, run
 
     parent = os.getpid()
-    real = tasks.respond
+    real = tasks.simulate
 
-    def dying(source, *args, **kwargs):
-        if source.value == "mujoco" and os.getpid() != parent:
+    def dying(engine, *args, **kwargs):
+        if engine.name == "mujoco" and os.getpid() != parent:
             os.kill(os.getpid(), signal.SIGKILL)
-        return real(source, *args, **kwargs)
+        return real(engine, *args, **kwargs)
 
-    monkeypatch.setattr(tasks, "respond", dying)  # the workers fork after this
-    result = run(RunConfig(scenarios=("bump-10",), jobs=2, convergence=False))
+    monkeypatch.setattr(tasks, "simulate", dying)  # the workers fork after this
+    result = run(RunConfig(scenarios=("bump-10",), jobs=2, convergence=False,
+                           sensitivity=False))
     assert [(f.source, f.stage) for f in result.failures] == [("mujoco", "response bump-10")]
     assert "BrokenProcessPool" in result.failures[0].message
     (scenario,) = result.scenarios

@@ -19,23 +19,32 @@ from collections.abc import Mapping
 
 from harness.check import detection
 from harness.check.detection import CheckResult, Study, Threshold
-from harness.check.faults import UNSUPPORTED, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.check.faults import (
+    BLIND_SPOTS,
+    UNSUPPORTED,
+    Fault,
+    FaultKind,
+    FaultyEngine,
+    catalogue,
+    find_fault,
+)
+from harness.check.substeps import RESPONSE_TARGET
 from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 
-__all__ = ["BISECTION_SCENARIOS", "FaultOutcome", "SensitivityConfig", "SensitivityReport",
-           "Targets", "run"]
+__all__ = ["BISECTION_SCENARIOS", "NIGHTLY_SEEDS", "FaultOutcome", "SensitivityConfig",
+           "SensitivityReport", "Targets", "nightly", "run"]
 
 #: Scenarios whose response checks are bisected: short and deterministic.
 BISECTION_SCENARIOS = ("bump-10", "smooth-bump-10", "convergence-10", "pothole-15", "cleat-10")
 #: The issue's targets: every parameter caught at this size by the matrices [-] ...
 MATRIX_TARGET = 1e-6
-#: ... and at this size by at least one response check of each engine [-].
-RESPONSE_TARGET = 1e-3
 #: Seeds of the false-alarm control (the default ISO roads use 8608).
 CONTROL_SEEDS = tuple(range(1, 21))
+#: The nightly job's control: one seed (its own run is the control on the default seed).
+NIGHTLY_SEEDS = (1,)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,14 +64,23 @@ class SensitivityConfig:
     bisection : bool
         Whether to bisect the thresholds of continuous faults.
     vehicle : str
+    stop_at_detection : bool
+        Run each fault's checks only until one detects it (a parameter: until a response
+        check does, for the response target), the cheapest and tightest first; the other
+        cells stay unrun.
+    own_controls : bool
+        Whether the control runs every check of the unmutated engine too (the nightly job's
+        own verdicts are that control).
     """
 
-    engines: tuple[str, ...] = ("mujoco", "exudyn")
+    engines: tuple[str, ...] = ("mujoco", "exudyn", "drake")
     faults: tuple[str, ...] = ()
     scenarios: tuple[str, ...] = ()
     seeds: tuple[int, ...] = CONTROL_SEEDS
     bisection: bool = True
     vehicle: str = DEFAULT_VEHICLE
+    stop_at_detection: bool = False
+    own_controls: bool = True
 
     def to_json(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v
@@ -97,9 +115,12 @@ class FaultOutcome:
         return tuple(r.check for r in self.results if r.detected)
 
     def smallest(self, kind: detection.CheckKind) -> float | None:
-        """The smallest detected size over the bisected checks of ``kind`` (None: none)."""
+        """The smallest size found detected by a check of ``kind``: over the bisected
+        thresholds, and the nominal size if a check of ``kind`` detects it (None: none)."""
         sizes = [t.detected for check, t in self.thresholds.items()
                  if check.split()[0] == kind.value and t.detected is not None]
+        if self.fault.continuous and any(r.detected and r.kind is kind for r in self.results):
+            sizes.append(self.fault.size)
         return min(sizes, default=None)
 
     def to_json(self) -> dict:
@@ -112,12 +133,17 @@ class FaultOutcome:
 
 @dataclasses.dataclass(frozen=True)
 class Targets:
-    """The issue's targets, as measured: each a list of what misses it (empty: met)."""
+    """The issue's targets, as measured: each a list of what misses it (empty: met).
+
+    ``blind_spots`` lists the uncaught faults that ``faults.BLIND_SPOTS`` names with the
+    reason no check can see them: shown, not counted as misses.
+    """
 
     uncaught: tuple[str, ...]
     matrices_above_target: tuple[str, ...]
     responses_above_target: tuple[str, ...]
     false_alarms: tuple[str, ...]
+    blind_spots: tuple[str, ...] = ()
 
     @property
     def met(self) -> bool:
@@ -130,17 +156,28 @@ class Targets:
         return out
 
 
+def _measurable(o: FaultOutcome, target: float, bisected: bool) -> bool:
+    """Whether the study tells if ``o``'s parameter is caught at ``target``: bisected, or
+    checked at a nominal size at or below it."""
+    return o.fault.kind is FaultKind.PARAMETER and (bisected or o.fault.size <= target)
+
+
 def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
              bisected: bool) -> Targets:
-    uncaught = tuple(f"{o.engine} {o.fault.name}" for o in outcomes if not o.caught_by)
-    params = [o for o in outcomes if o.fault.kind is FaultKind.PARAMETER] if bisected else []
-    matrices = tuple(f"{o.engine} {o.fault.name}" for o in params
-                     if (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
-    responses = tuple(f"{o.engine} {o.fault.name}" for o in params
-                      if (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
+    missed = [o for o in outcomes if not o.caught_by]
+    uncaught = tuple(f"{o.engine} {o.fault.name}" for o in missed
+                     if (o.engine, o.fault.name) not in BLIND_SPOTS)
+    blind = tuple(f"{o.engine} {o.fault.name}" for o in missed
+                  if (o.engine, o.fault.name) in BLIND_SPOTS)
+    matrices = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
+                     if _measurable(o, MATRIX_TARGET, bisected)
+                     and (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
+    responses = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
+                      if _measurable(o, RESPONSE_TARGET, bisected)
+                      and (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
     alarms = tuple(f"{engine} {r.check}" for engine, results in controls.items()
                    for r in results if r.detected)
-    return Targets(uncaught, matrices, responses, alarms)
+    return Targets(uncaught, matrices, responses, alarms, blind)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -178,6 +215,20 @@ class SensitivityReport:
                 "targets": self.targets.to_json(), "unsupported": dict(self.unsupported),
                 "seconds": self.seconds}
 
+    def misses(self, engine: str) -> tuple[str, ...]:
+        """What of ``engine`` misses a target, in words (empty: every target met)."""
+        t, head = self.targets, f"{engine} "
+
+        def mine(items: tuple[str, ...], text: str) -> list[str]:
+            return [text.format(i[len(head):]) for i in items if i.startswith(head)]
+
+        return (*mine(t.uncaught, "{} uncaught"),
+                *mine(t.matrices_above_target, f"{{}} not caught at {MATRIX_TARGET:g} by the "
+                      "matrices"),
+                *mine(t.responses_above_target, f"{{}} not caught at {RESPONSE_TARGET:g} by a "
+                      "response"),
+                *mine(t.false_alarms, "false alarm {}"))
+
     def table(self) -> str:
         """The detection-threshold table (markdown), one per engine, and the targets."""
         lines = []
@@ -201,21 +252,26 @@ class SensitivityReport:
             return f"- {what}: " + ("met" if not misses else "missed by " + ", ".join(misses))
 
         out = [line("every fault caught by at least one check", t.uncaught)]
-        params = sum(o.fault.kind is FaultKind.PARAMETER for o in self.outcomes)
-        if self.config.bisection and params:
-            out += [line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
-                         t.matrices_above_target),
-                    line(f"every parameter caught at {RESPONSE_TARGET:g} by a response check "
-                         "of each engine", t.responses_above_target)]
+        bisected = self.config.bisection
+        if any(_measurable(o, MATRIX_TARGET, bisected) for o in self.outcomes):
+            out.append(line(f"every parameter caught at {MATRIX_TARGET:g} by the matrices",
+                            t.matrices_above_target))
+        if any(_measurable(o, RESPONSE_TARGET, bisected) for o in self.outcomes):
+            out.append(line(f"every parameter caught at {RESPONSE_TARGET:g} by a response "
+                            "check of each engine", t.responses_above_target))
         seeds = len(self.config.seeds)
         out.append(line(f"no false alarm on the unmutated vehicle ({seeds} seeds)",
                         t.false_alarms))
+        out += [f"- known blind spot, not caught: {b}: {BLIND_SPOTS[tuple(b.split(' ', 1))]}"
+                for b in t.blind_spots]
         out += [f"- not applicable: {k}: {v}" for k, v in self.unsupported.items()]
         return out
 
 
 def _cell(outcome: FaultOutcome, check: str) -> str:
-    result = next(r for r in outcome.results if r.check == check)
+    result = next((r for r in outcome.results if r.check == check), None)
+    if result is None:
+        return "·"
     mark = {"pass": "", "fail": "", "error": "E "}[result.verdict.value]
     if check in outcome.thresholds:
         return mark + outcome.thresholds[check].text()
@@ -225,7 +281,8 @@ def _cell(outcome: FaultOutcome, check: str) -> str:
 def _legend() -> str:
     return ("A number is the smallest size bisection found detected (the fault's unit); "
             "'>x' not detected up to x, '<=x' detected down to x; yes/no: detected at the "
-            "nominal size (no bisection); E: the faulty engine raised.")
+            "nominal size (no bisection); E: the faulty engine raised; ·: not run (the "
+            "check stopped at the first detection).")
 
 
 def _scenarios(config: SensitivityConfig) -> tuple[Scenario, ...]:
@@ -240,12 +297,39 @@ def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
     return tuple(find_fault(every, name) for name in config.faults)
 
 
-def _outcome(study: Study, fault: Fault, bisection: bool) -> FaultOutcome:
+def _likeliest_first(study: Study) -> tuple[str, ...]:
+    """The checks, cheapest and most sensitive first: matrices, modes, the responses by the
+    engine's bound on them (tightest first), the order study."""
+    integrator = study.engine.default_integrator.value
+    bound = {f"response {s.name}": r.bound(study.engine.name, integrator, study.omega_max).value
+             for s, r in zip(study.scenarios, study.responses, strict=True)}
+    return tuple(sorted(study.checks, key=lambda c: (
+        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, bound.get(c, 0.0))))
+
+
+def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ...]:
+    """The checks likeliest first, until one detects the fault (a parameter fault: until a
+    response check detects it, which the response target asks)."""
+    wanted = (detection.CheckKind.RESPONSE if faulty.fault.kind is FaultKind.PARAMETER
+              else None)
+    out = []
+    for check in _likeliest_first(study):
+        result = detection.evaluate(study, faulty, check)
+        out.append(result)
+        if result.detected and wanted in (None, result.kind):
+            break
+    return tuple(out)
+
+
+def _outcome(study: Study, fault: Fault, config: SensitivityConfig) -> FaultOutcome:
     faulty = FaultyEngine(study.engine, fault)
+    if config.stop_at_detection:
+        results, seconds = detection.timed(lambda: _until_detected(study, faulty))
+        return FaultOutcome(study.engine.name, fault, results, {}, seconds)
     (results, thresholds), seconds = detection.timed(lambda: (
         tuple(detection.evaluate(study, faulty, c) for c in study.checks),
         {c: detection.threshold(study, fault, c) for c in study.checks
-         if bisection and fault.continuous and _bisected(c)}))
+         if config.bisection and fault.continuous and _bisected(c)}))
     return FaultOutcome(study.engine.name, fault, results, thresholds, seconds)
 
 
@@ -254,10 +338,13 @@ def _bisected(check: str) -> bool:
     return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS
 
 
-def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckResult, ...]:
-    """Every check of the unmutated engine, then one random road per seed (the random
-    scenarios in turn); ``roads`` keeps each road's exact response for the next engine."""
-    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks)
+def _controls(study: Study, config: SensitivityConfig, roads: dict) -> tuple[CheckResult, ...]:
+    """Every check of the unmutated engine (if ``config.own_controls``), then one random road
+    per seed (the random scenarios in turn); ``roads`` keeps each road's exact response for the
+    next engine."""
+    seeds = config.seeds
+    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks
+                if config.own_controls)
     random = [s for s in study.scenarios if s.seed is not None]
     out = []
     for k, seed in enumerate(seeds if random else ()):
@@ -269,10 +356,25 @@ def _controls(study: Study, seeds: tuple[int, ...], roads: dict) -> tuple[CheckR
     return own + tuple(out)
 
 
-def run(config: SensitivityConfig = SensitivityConfig(), *,
+def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
+            progress=lambda _msg: None) -> SensitivityReport:
+    """The nightly job's study of ``model``, only what its verdict needs: every fault at its
+    nominal size, its checks tightest first until one detects it (a parameter: until a
+    response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
+    (the job's own verdicts are the control of the unmutated engines)."""
+    config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
+                               bisection=False, vehicle=model.name, stop_at_detection=True,
+                               own_controls=False)
+    return run(config, model=model, progress=progress)
+
+
+def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
         progress=lambda _msg: None) -> SensitivityReport:
-    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first."""
-    model = load_vehicle(config.vehicle)
+    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first.
+
+    ``model`` (a ``Model``) replaces ``config.vehicle`` when given (the nightly job's model).
+    """
+    model = model if model is not None else load_vehicle(config.vehicle)
     faults = _faults(config, model)
     scenarios = _scenarios(config)
     engines = tuple(engine_named(name) for name in config.engines)
@@ -281,14 +383,15 @@ def run(config: SensitivityConfig = SensitivityConfig(), *,
 
     def body():
         outcomes, controls, checks, roads = [], {}, {}, {}
+        progress("references")
+        shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
         for engine in engines:
-            progress(f"{engine.name}: reference")
-            study = detection.prepare(engine, model, scenarios)
+            study = shared.for_engine(engine)
             checks[engine.name] = study.checks
-            controls[engine.name] = _controls(study, config.seeds, roads)
+            controls[engine.name] = _controls(study, config, roads)
             for fault in faults:
                 progress(f"{engine.name}: {fault.name}")
-                outcomes.append(_outcome(study, fault, config.bisection))
+                outcomes.append(_outcome(study, fault, config))
         return tuple(outcomes), controls, checks
 
     (outcomes, controls, checks), seconds = detection.timed(body)

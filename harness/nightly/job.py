@@ -200,7 +200,8 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     matrix_votes = [v for v in result.votes if v.check == "matrices"]
     lean = dataclasses.replace(result, scenarios=())
     tasks = [RecordingTask((paths or {}).get(s.name, out / f"{s.name}.rrd"), s, lean,
-                           scenario_report(result.run_id, s, matrix_votes),
+                           scenario_report(result.run_id, s, matrix_votes,
+                                           result.sensitivity),
                            _properties(result, s)) for s in result.scenarios]
     infos, failures = [], []
     for task, done in zip(tasks, (workers or Workers(1)).map(tasks, progress), strict=True):

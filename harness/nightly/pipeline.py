@@ -29,6 +29,8 @@ from harness.check.convergence import (
     check_order,
     ladder_reference,
 )
+from harness.check.sensitivity import SensitivityReport
+from harness.check.sensitivity import nightly as nightly_sensitivity
 from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.check.vote import Vote, matrix_vote
 from harness.equations.deformation import assemble
@@ -79,6 +81,8 @@ class RunConfig:
         convergence studies, the recordings and the plots (1: all in this process).
     convergence : bool
         Whether to run the convergence study.
+    sensitivity : bool
+        Whether to run the detection study (``harness.check.sensitivity.nightly``).
     """
 
     engines: tuple[Source, ...] = ENGINES
@@ -89,6 +93,7 @@ class RunConfig:
     seed: int | None = None
     jobs: int = 1
     convergence: bool = True
+    sensitivity: bool = True
 
     def model(self) -> Model:
         if self.model_file:
@@ -122,13 +127,16 @@ class RunResult:
     failures: tuple[Failure, ...]
     timings: Mapping[str, float]
     votes: tuple[Vote, ...] = ()
+    sensitivity: SensitivityReport | None = None
 
     @property
     def passed(self) -> bool:
         checks = [*self.matrix_checks, *self.modal_checks, *self.convergence_checks]
         for s in self.scenarios:
             checks += list(s.comparisons)
-        return not self.failures and all(c.verdict is Verdict.PASS for c in checks)
+        detection = self.sensitivity is None or self.sensitivity.targets.met
+        return not self.failures and detection and all(c.verdict is Verdict.PASS
+                                                       for c in checks)
 
 
 Progress = Callable[[str], None]
@@ -278,8 +286,13 @@ def run(config: RunConfig, *, run_id: str | None = None,
     studies, conv_checks = _studied(study_tasks, study_results, study_failures)
     failures.extend(study_failures)
     engines = [e.value for e in config.engines if e.value in mats]
+    detection = stage("sensitivity", lambda: guard("sensitivity", "sensitivity", failures,
+                      lambda: nightly_sensitivity(model, engines=tuple(engines),
+                                                  scenarios=tuple(scenarios), progress=progress))
+                      ) if config.sensitivity and engines else None
     votes = (matrix_vote(reference, mats, checks, engines),
              *(r.vote for r in results if r.vote is not None))
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
-                     tuple(studies), tuple(conv_checks), tuple(failures), timings, votes)
+                     tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
+                     detection)

@@ -17,16 +17,18 @@ import math
 import time
 from collections.abc import Callable, Mapping
 
+from harness import sources
 from harness.analysis.response import Response
 from harness.check.compare import ResponseComparison
 from harness.check.convergence import DEFAULT_LADDER, ConvergenceStudy, study
 from harness.check.judgement import judge_responses
+from harness.check.substeps import simulate
 from harness.check.tolerances import CONVERGENCE_LADDERS
 from harness.check.vote import Vote, response_vote
 from harness.equations.matrices import Matrices
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
-from harness.sources import Source, respond
+from harness.sources import Source
 
 __all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult", "StudyTask",
            "guard", "ladder", "scenario_of"]
@@ -124,8 +126,9 @@ class ResponseTask:
         excitation = scenario.excitation(self.model)
         failures: list[Failure] = []
         response = guard(self.engine.value, f"response {self.scenario}", failures,
-                         lambda: respond(self.engine, self.model, excitation,
-                                         t_end=scenario.duration, dt=scenario.dt))
+                         lambda: simulate(sources.engine_of(self.engine), self.model,
+                                          excitation, t_end=scenario.duration,
+                                          dt=scenario.dt))
         return EngineRun(self.engine.value, response, tuple(failures),
                          time.perf_counter() - start)
 
