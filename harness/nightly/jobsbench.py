@@ -162,13 +162,20 @@ def machine_parallelism(count: int = SPIN_COUNT) -> float:
 
 
 def _results(summary: Mapping) -> dict:
-    """The summary without what differs between runs (run id, timings, compute times)."""
-    out = {k: v for k, v in summary.items() if k not in _RUN_SPECIFIC}
-    out["scenarios"] = [{k: v for k, v in s.items() if k != "seconds"}
-                        for s in summary.get("scenarios", [])]
+    """The summary without what differs between runs (run id, timings, every ``seconds``: the
+    compute times of scenarios and sensitivity outcomes; recordings' sizes, which hold ids)."""
+    out = _timeless({k: v for k, v in summary.items() if k not in _RUN_SPECIFIC})
     out["recordings"] = [{k: v for k, v in r.items() if k == "file"}
                          for r in summary.get("recordings", [])]
     return out
+
+
+def _timeless(value):
+    if isinstance(value, Mapping):
+        return {k: _timeless(v) for k, v in value.items() if k != "seconds"}
+    if isinstance(value, list):
+        return [_timeless(v) for v in value]
+    return value
 
 
 def differences(one: Mapping, other: Mapping) -> list[str]:
