@@ -292,10 +292,13 @@ def test_a_missed_fault_fails_the_nightly_job(tmp_path, monkeypatch, capsys):
     assert "sensitivity mujoco c3-tiny uncaught" in capsys.readouterr().out
 
 
-def test_blind_spots_are_shown_not_counted(half_car):
-    """An uncaught fault that BLIND_SPOTS names is listed with its reason, not as a miss."""
+def test_blind_spots_are_shown_not_counted(half_car, monkeypatch):
+    """An uncaught fault that BLIND_SPOTS names is listed with its reason, not as a miss (the
+    catalogue has none left: one is named here)."""
+    from harness.check import sensitivity
     from harness.check.sensitivity import FaultOutcome, _targets
 
+    monkeypatch.setattr(sensitivity, "BLIND_SPOTS", {("exudyn", "integrator"): "for the test"})
     fault = find_fault(catalogue(half_car), "integrator")
     outcome = FaultOutcome("exudyn", fault, (), {}, 0.0)
     targets = _targets((outcome,), {}, bisected=False)

@@ -2,10 +2,12 @@
 
 ``prepare`` computes the true vehicle's reference once per engine (matrices, modes, exact
 responses); ``evaluate`` runs one check on an engine against it: the matrices, the modes, one
-scenario's response, or the convergence order of the engine's default integrator, with the
-tolerances of ``harness.check.compare``. ``bisect`` finds, on a log scale, the size at which a
-check starts to detect a fault (assuming detection is monotone in the size, which holds for
-every error that grows with the fault); ``control`` runs the unmutated engine on another seed.
+scenario's response, the convergence order of the engine's default integrator, with the
+tolerances of ``harness.check.compare``, and (where the engine declares a scheme the harness
+knows) the integrator's identity at a large step (``harness.check.dissipation``). ``bisect``
+finds, on a log scale, the size at which a check starts to detect a fault (assuming detection
+is monotone in the size, which holds for every error that grows with the fault); ``control``
+runs the unmutated engine on another seed.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from harness.analysis.linear import modes
 from harness.check import tolerances
 from harness.check.compare import Verdict, compare_matrices, compare_modes, compare_responses
 from harness.check.convergence import check_order, study
+from harness.check.dissipation import check_scheme, declared_scheme
 from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.check.judgement import scenario_reference
 from harness.check.substeps import simulate
@@ -51,6 +54,7 @@ class CheckKind(enum.Enum):
     MODES = "modes"
     RESPONSE = "response"
     ORDER = "order"
+    SCHEME = "scheme"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,7 +69,8 @@ class CheckResult:
     verdict : Verdict
     value : float
         What was measured: the worst relative matrix error, the worst relative frequency
-        error, the worst peak-normalised response error, or the observed order [-].
+        error, the worst peak-normalised response error, the observed order, or the worst
+        peak-normalised difference from the declared scheme [-].
     bound : str
         What it was held against, in words (the tolerance's name and value).
     """
@@ -120,8 +125,10 @@ class Study:
     @property
     def checks(self) -> tuple[str, ...]:
         integrator = self.engine.default_integrator.value
+        scheme = ((f"scheme {integrator}",) if declared_scheme(self.engine.name, integrator)
+                  else ())
         return ("matrices", "modes", *(f"response {s.name}" for s in self.scenarios),
-                f"order {integrator}")
+                f"order {integrator}", *scheme)
 
 
 def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=()) -> Study:
@@ -199,6 +206,13 @@ def _order(study_: Study, engine) -> CheckResult:
                        f"order in [{expected.low:g}, {expected.high:g}]")
 
 
+def _scheme(study_: Study, engine) -> CheckResult:
+    result = check_scheme(engine, study_.model, study_.reference, omega_max=study_.omega_max)
+    tol = result.tolerance
+    return CheckResult(f"scheme {result.integrator}", CheckKind.SCHEME, result.verdict,
+                       result.difference, f"{tol.name} = {tol.value:.3g}")
+
+
 def evaluate(study_: Study, engine, check: str) -> CheckResult:
     """Run one check (by name, from ``study_.checks``) on ``engine``.
 
@@ -216,6 +230,8 @@ def evaluate(study_: Study, engine, check: str) -> CheckResult:
                 return _response(study_, engine, names.index(check.split()[1]))
             case CheckKind.ORDER:
                 return _order(study_, engine)
+            case CheckKind.SCHEME:
+                return _scheme(study_, engine)
     except Exception as exc:  # noqa: BLE001 - a faulty engine's error is that check's ERROR
         return CheckResult(check, kind, Verdict.ERROR, float("nan"),
                            f"{type(exc).__name__}: {exc}".splitlines()[0])

@@ -105,17 +105,11 @@ UNSUPPORTED: Mapping[str, str] = {
 
 #: Faults of the catalogue that no check can honestly see on one engine, with the numbers that
 #: say why: the study shows them (``harness.check.sensitivity``), uncaught, as blind spots and
-#: not as misses of the target "every fault caught". Measured on half_car, Exudyn 1.13.6.
-BLIND_SPOTS: Mapping[tuple[str, str], str] = {
-    ("exudyn", "integrator"):
-        "the trapezoidal rule run for generalized-alpha (rho_inf 0.9): both second order, "
-        "their errors against the exact response differ by 0.5 .. 1.3 % (convergence-10: "
-        "3.58e-4 vs 3.54e-4 at 1e-3 s, 5.60e-6 vs 5.53e-6 at 1.25e-4 s; bump-10 2.81e-4 vs "
-        "2.78e-4; cleat-10 1.62e-3 vs 1.60e-3) and the two responses by 1.2 % of the error; "
-        "generalized-alpha's algorithmic damping at omega_max dt = 0.073 is 2.8e-8: a bound "
-        "telling them apart would need the error known to 0.5 %, the error model's envelope "
-        "is 1.0 .. 2.7 x the error across scenarios",
-}
+#: not as misses of the target "every fault caught". None left: Exudyn's trapezoidal rule run
+#: for generalized-alpha, whose errors at the nightly steps differ by 0.5 .. 1.3 % (below what
+#: the error model resolves), is caught by the scheme check at a large step
+#: (``harness.check.dissipation``).
+BLIND_SPOTS: Mapping[tuple[str, str], str] = {}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -19,6 +19,8 @@ __all__ = [
     "MATRIX_TOLERANCE",
     "MODAL_TOLERANCES",
     "PAIR_MATRIX_TOLERANCE",
+    "SCHEME_ABSOLUTE_FLOOR",
+    "SCHEME_GEOMETRIC_COEFFICIENT",
     "OrderRange",
     "Tolerance",
 ]
@@ -131,3 +133,22 @@ EXPECTED_ORDERS = {
 #: (Before the road joints were reset after every step, RK3 too looked pre-asymptotic at
 #: 4e-3 s, local order 7.7: that was the road bodies drifting off the road, not RK3.)
 CONVERGENCE_LADDERS = {"drake": (2e-3, 1e-3, 5e-4, 2.5e-4)}
+
+# -- integrator identity (harness.check.dissipation) -------------------------------------------
+#: The geometric floor of the scheme check, ``G theta^2`` with theta the peak pitch [1/rad^2]:
+#: the engine rotates, the matrices do not. Measured (engine against its declared scheme at
+#: h = 0.02 s over the check's cleat scaled to 1e-3 and 1e-2 m, where the geometry dominates):
+#: difference / theta^2 = 2.05 and 1.53 (generalized-alpha), 2.04 and 1.12 (trapezoidal); the
+#: largest, rounded up. Above the response checks' 0.918: this input is short and the check
+#: normalises each coordinate by its own peak.
+SCHEME_GEOMETRIC_COEFFICIENT = Tolerance(
+    "SCHEME_GEOMETRIC_COEFFICIENT", 2.1,
+    "largest measured (engine - declared scheme) / theta^2 on the check's cleat at 1e-3 and "
+    "1e-2 m: 2.05 (generalized-alpha), 2.04 (trapezoidal)")
+#: The absolute floor of the scheme check [m]: the engine's static equilibrium and Newton
+#: residual leave an offset that does not scale with the road, so the peak-normalised
+#: difference is this over the cleat height. Measured at 1e-6 and 1e-5 m (where it dominates):
+#: difference x height = 2.8e-15 and 3.0e-15 m (generalized-alpha), 2.6e-15 m (trapezoidal).
+SCHEME_ABSOLUTE_FLOOR = Tolerance(
+    "SCHEME_ABSOLUTE_FLOOR", 3e-15,
+    "largest measured (engine - declared scheme) x cleat height at 1e-6 and 1e-5 m [m]")
