@@ -30,7 +30,7 @@ import numpy as np
 
 from harness.analysis.response import Response
 from harness.check.compare import Verdict, compare_responses
-from harness.check.error_model import SAFETY_FACTOR
+from harness.check.error_model import SAFETY_FACTOR, input_scale
 from harness.check.tolerances import (
     SCHEME_ABSOLUTE_FLOOR,
     SCHEME_GEOMETRIC_COEFFICIENT,
@@ -274,8 +274,7 @@ def check_scheme(engine, model: Model, reference: Matrices, *, omega_max: float,
                                integrator=used)
     sample = road(response.t)
     want = scheme_response(reference, scheme, response.t, sample.u, integrator=name)
-    rotations = [j for j, c in enumerate(model.coordinates) if c.unit == "rad"]
-    pitch = float(np.abs(want.q[:, rotations]).max()) if rotations else 0.0
+    pitch = input_scale(model, road, want, profile.smoothness).pitch
     height = float(np.abs(sample.u).max())
     tol = scheme_tolerance(engine.name, name, pitch, height)
     result = compare_responses("scheme", response, want, tol)
