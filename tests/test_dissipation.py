@@ -165,3 +165,16 @@ def test_detection_study_runs_the_scheme_check(half_car):
 
 def test_module_constants_make_a_large_step(omega_max):
     assert 1.0 < omega_max * dissipation.SCHEME_STEP < 3.0
+
+
+@pytest.mark.crosscheck
+def test_sensitivity_study_catches_exudyn_integrator_fault():
+    """What ``crosscheck sensitivity --engines exudyn --faults integrator --no-bisection``
+    reports, on one scenario: caught by the scheme check only, no blind spot, no false alarm."""
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    report = run(SensitivityConfig(engines=("exudyn",), faults=("integrator",),
+                                   scenarios=("cleat-10",), seeds=(), bisection=False))
+    (outcome,) = report.outcomes
+    assert outcome.caught_by == ("scheme generalized-alpha",)
+    assert report.targets.met and not report.targets.blind_spots
