@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import types
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import pytest
@@ -51,3 +52,23 @@ def test_negative_control_no_drift_no_highlight(figures):
     _history([])
     labels = [t.get_text() for t in figures[0].legends[0].get_texts()]
     assert not any(label.startswith("DRIFT") for label in labels)
+
+
+def test_a_failing_png_writer_leaves_no_file_under_either_name(tmp_path, monkeypatch):
+    """A PNG whose writing fails (a full disk) leaves neither a partial file nor the real name;
+    the control: a writer that succeeds leaves exactly the real name."""
+    import errno
+
+    fig = plt.figure()
+    assert plots._write_png(fig, tmp_path, "ok.png") == "ok.png"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ok.png"]
+
+    def full(self, path, **kwargs):
+        Path(path).write_bytes(b"\x89PNG half")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(type(fig), "savefig", full)
+    with pytest.raises(OSError, match="No space"):
+        plots._write_png(fig, tmp_path, "broken.png")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ok.png"]
+    plt.close(fig)

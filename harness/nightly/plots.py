@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
@@ -55,10 +56,23 @@ def _margins(fig, height: float, *, left: float, top: float, right: float = 0.15
                         top=1 - top / height, hspace=0.28, wspace=0.16)
 
 
-def _save(fig, out: Path, name: str) -> str:
-    fig.savefig(out / name, dpi=DPI)
-    plt.close(fig)
+def _write_png(fig, out: Path, name: str) -> str:
+    """Write ``out/name`` under a temporary name and rename it: an interrupt or a full disk
+    never leaves a partial PNG under the real name."""
+    partial = out / f".{name}.partial"
+    try:
+        fig.savefig(partial, dpi=DPI, format="png")
+        os.replace(partial, out / name)
+    finally:
+        partial.unlink(missing_ok=True)
     return name
+
+
+def _save(fig, out: Path, name: str) -> str:
+    try:
+        return _write_png(fig, out, name)
+    finally:
+        plt.close(fig)
 
 
 def _scenarios(result: RunResult, out: Path) -> list[str]:
@@ -88,9 +102,7 @@ def _scenarios(result: RunResult, out: Path) -> list[str]:
             for ax in axes.flat:
                 ax.relim()
                 ax.autoscale_view()
-            name = f"scenario-{s.name}.png"
-            fig.savefig(out / name, dpi=DPI)
-            made.append(name)
+            made.append(_write_png(fig, out, f"scenario-{s.name}.png"))
     finally:
         for fig, _axes, _height in figures.values():
             plt.close(fig)
