@@ -213,8 +213,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return 0
     print(f"{'benchmark':<18} {'seconds':>12} {'baseline [s]':>12} {'ratio':>7} {'target':>7}")
     for b in results:
-        print(f"{b.name:<18} {b.seconds:12.4e} {b.baseline_seconds:12.4e} {b.ratio:7.2f} "
-              f"{b.target_ratio:7.1f}  {'met' if b.met else 'NOT MET'}  {b.note}")
+        print(f"{b.name:<18} {b.seconds:12.4e} {b.baseline_seconds:12.4e} {b.ratio:7.4g} "
+              f"{b.target_ratio:7.3g}  {'met' if b.met else 'NOT MET'}  {b.note}")
     return 0
 
 
