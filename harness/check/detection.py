@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import hashlib
 import math
 import time
 from collections.abc import Callable
@@ -137,11 +138,13 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=())
     reference = assemble(model)
     table = modes(reference)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
-    excitations = tuple(memoised(s.excitation(model)) for s in scenarios)
+    roads = tuple(s.excitation(model) for s in scenarios)
     bounds = [(e.name, e.default_integrator.value, omega_max) for e in (engine, *serves)]
+    # the references evaluate the road on their own fine grids, used once: not memoised
     responses = tuple(scenario_reference(model, reference, e, smoothness=s.smoothness,
                                          t_end=s.duration, dt=s.dt, bounds=bounds)
-                      for s, e in zip(scenarios, excitations, strict=True))
+                      for s, e in zip(scenarios, roads, strict=True))
+    excitations = tuple(memoised(e) for e in roads)
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
                  responses, convergence, memoised(convergence.excitation(model)),
@@ -152,12 +155,15 @@ def memoised(excitation: Excitation, *, size: int = 8) -> Excitation:
     """The same excitation, remembering its last ``size`` samples by their time grid.
 
     Every faulty engine evaluates the road on the same few grids (steps, half steps); an ISO
-    road of 256 spectral lines costs 0.7 s per evaluation of 10^4 times.
+    road of 256 spectral lines costs 0.7 s per evaluation of 10^4 times. A grid is known by
+    its length and a 128-bit BLAKE2 digest of its bytes (not the bytes: a grid of 10 s at
+    1/16 ms is 1.3 MB).
     """
-    cache: dict[bytes, InputSample] = {}
+    cache: dict[tuple[int, bytes], InputSample] = {}
 
     def function(t: np.ndarray) -> InputSample:
-        key = np.ascontiguousarray(t, dtype=float).tobytes()
+        grid = np.ascontiguousarray(t, dtype=float)
+        key = (grid.size, hashlib.blake2b(grid.tobytes(), digest_size=16).digest())
         if key not in cache:
             if len(cache) >= size:
                 cache.pop(next(iter(cache)))
@@ -320,9 +326,9 @@ class Road:
     @classmethod
     def of(cls, study_: Study, scenario: Scenario, seed: int) -> Road:
         scenario = scenario.with_seed(seed)
-        excitation = memoised(scenario.excitation(study_.model))
+        excitation = scenario.excitation(study_.model)
         bounds = study_.bounds()
-        return cls(scenario, excitation, scenario_reference(
+        return cls(scenario, memoised(excitation), scenario_reference(
             study_.model, study_.reference, excitation, smoothness=scenario.smoothness,
             t_end=scenario.duration, dt=scenario.dt, bounds=bounds))
 
