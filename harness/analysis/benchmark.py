@@ -9,7 +9,9 @@ is held to the same accuracy, measured against the exact response at 16 input sa
 - ``scipy.integrate.solve_ivp`` (DOP853), its tolerance tightened by decades until its error is
   no larger than the exact response's.
 
-The per-state cost is the time divided by the number of states (2n).
+The per-state cost is the time divided by the number of states (2n). Every way runs with one
+BLAS thread, as every process of the nightly job does: on a shared 2-core machine a second
+thread only waits for a core, and the small products of the exact response would pay for it.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import dataclasses
 import numpy as np
 import scipy.signal
 from scipy.integrate import solve_ivp
+from threadpoolctl import threadpool_limits
 
 from harness.analysis.linear import exact_response, state_space
 from harness.equations.deformation import assemble
@@ -31,6 +34,8 @@ __all__ = ["RESPONSE_TARGET_RATIO", "ResponseCost", "describe", "response_cost",
 
 #: The exact response must cost at most this fraction of lsim and of solve_ivp (issue 16).
 RESPONSE_TARGET_RATIO = 0.05
+#: BLAS threads of every way (the nightly job's ``harness.nightly.workers.BLAS_THREADS``).
+_BLAS_THREADS = 1
 #: The road every way is given: a random road, 10 s sampled at the output step.
 _SCENARIO, _T_END, _DT = "iso-d-10", 10.0, 1e-3
 
@@ -70,10 +75,16 @@ class ResponseCost:
 
 
 def _table(excitation: Excitation, t: np.ndarray) -> Excitation:
-    """The road as a table: linear interpolation of samples taken once."""
+    """The road as a table: linear interpolation of samples taken once.
+
+    Asked at the table's own times it gives its samples (what interpolation gives there,
+    and what lsim is handed): no way pays for evaluating the road at its own grid.
+    """
     sample = excitation(t)
 
     def function(times: np.ndarray) -> InputSample:
+        if times.shape == t.shape and np.array_equal(times, t):
+            return sample
         cols = [np.stack([np.interp(times, t, c) for c in a.T], axis=1)
                 for a in (sample.u, sample.ud, sample.udd)]
         return InputSample(*cols)
@@ -87,6 +98,11 @@ def _error(q: np.ndarray, truth: np.ndarray) -> float:
 
 def response_cost(model, *, repeat: int = 3, with_ivp: bool = True) -> ResponseCost:
     """Time the exact response, lsim and (``with_ivp``) solve_ivp on one model."""
+    with threadpool_limits(_BLAS_THREADS):
+        return _response_cost(model, repeat=repeat, with_ivp=with_ivp)
+
+
+def _response_cost(model, *, repeat: int, with_ivp: bool) -> ResponseCost:
     mat = assemble(model)
     steps = round(_T_END / _DT)
     t = np.arange(steps + 1) * _DT

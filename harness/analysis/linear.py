@@ -57,11 +57,13 @@ def state_space(matrices: Matrices) -> StateSpace:
     problem = singular_inertia(matrices.coordinates, matrices.M)
     if problem:
         raise BadInput(f"{matrices.source}: {problem}")
-    m_inv_s = np.linalg.solve(matrices.M, matrices.S)
-    m_inv_k = np.linalg.solve(matrices.M, matrices.K)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv_s, -m_inv_k]])
-    b = np.block([[np.zeros((n, 2 * m))],
-                  [np.linalg.solve(matrices.M, np.hstack([matrices.H, matrices.G]))]])
+    solved = np.linalg.solve(matrices.M, np.hstack([matrices.S, matrices.K, matrices.H,
+                                                    matrices.G]))  # one factorisation of M
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:] = -solved[:, :2 * n]  # [-M^-1 S, -M^-1 K]
+    b = np.zeros((2 * n, 2 * m))
+    b[n:] = solved[:, 2 * n:]  # [M^-1 H, M^-1 G]
     return StateSpace(a, b)
 
 
@@ -207,6 +209,10 @@ def _load_histories(matrices: Matrices, excitation: Excitation, sample) -> np.nd
     return w
 
 
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+
 def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
                    substeps: int = 1) -> Response:
     """The response from rest, exact for inputs linear between samples (first-order hold).
@@ -240,22 +246,20 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
         system = StateSpace(system.A, np.hstack([system.B, b_loads]))
     step = Transition.first_order_hold(system, h).output_step(substeps)
     chunk = max(1, _CHUNK_SAMPLES // substeps)  # output steps whose input is sampled at once
-    drives, u, ud, loads = [], [], [], []
+    drives, kept = [], ([], [], [])  # the drives; w, u and u' at the output steps
     for k0 in range(0, steps, chunk):
         k1 = min(steps, k0 + chunk)
         sample = excitation(np.arange(k0 * substeps, k1 * substeps + 1) * h)
-        held = _load_histories(matrices, excitation, sample)
-        w = np.hstack([sample.u, sample.ud, held] if with_loads else [sample.u, sample.ud])
+        w = np.hstack([sample.u, sample.ud, _load_histories(matrices, excitation, sample)]
+                      if with_loads else [sample.u, sample.ud])
         drives.append(step.drive(w))
-        last = None if k1 == steps else -1  # the chunk's end is the next one's start
-        for kept, full in ((u, sample.u), (ud, sample.ud), (loads, held)):
-            kept.append(full[:last:substeps])
-    x = step.states(np.zeros(2 * n), np.concatenate(drives))
+        last = None if k1 == steps else -1  # a chunk's end starts the next
+        for part, full in zip(kept, (w, sample.u, sample.ud), strict=True):
+            part.append(full[:last:substeps])
+    x = step.states(np.zeros(2 * n), _joined(drives))
+    w, u, ud = (_joined(part) for part in kept)
+    qdd = (system.A[n:] @ x.T + system.B[n:] @ w.T).T  # x' = A x + B w, its lower half
     q, qd = x[:, :n], x[:, n:]
-    u, ud, loads = (np.concatenate(a) for a in (u, ud, loads))
-    rhs = (ud @ matrices.G.T + u @ matrices.H.T + loads @ matrices.F.T
-           - qd @ matrices.K.T - q @ matrices.S.T)
-    qdd = np.linalg.solve(matrices.M, rhs.T).T
     t = (np.arange(steps + 1) * substeps) * h
     return Response("linear", matrices.coordinates, matrices.inputs, t, q, qd, qdd,
                     u, ud, f"foh-exact/{substeps}", h)

@@ -24,9 +24,18 @@ __all__ = ["MODAL_RECURSION_MAX_COND", "OutputStep", "Transition"]
 #: Largest (1-norm) condition number of Phi's eigenvector basis for the modal recursion: its
 #: round-off is cond * eps (1e-8 at most), far below any integrator error it is compared with.
 MODAL_RECURSION_MAX_COND = 1e8
-#: Output steps per block of the scan (``_scan``), a power of two: log2 of it vector passes
-#: per block, and one vector operation to chain each block to the next.
+#: Output steps per block of the doubling scan (``_doubling_scan``), a power of two: log2 of
+#: it vector passes per block, and one vector operation to chain each block to the next.
 _SCAN_BLOCK = 64
+#: Longest block of the rescaled scan (``_rescaled_scan``): its round-off grows as the block
+#: (``B eps``, 2.3e-13 at 1024, relative to the sum of the absolute contributions), its block
+#: chain as steps / B (10 blocks for 10 s at 1 ms).
+_RESCALED_BLOCK_MAX = 1024
+#: ``ln`` of the largest ``|f|^-B`` (and ``|f|^B``) of a rescaled block: e^460 = 1e200 keeps
+#: the terms ``f^-(i+1) d_i`` and their sums finite for drives up to 1e100 (x 1024 terms) and
+#: the powers ``f^j`` far above the smallest normal number (1e-308): no overflow, no
+#: underflow, so the round-off stays ``O(B eps)`` (see ``_rescaled_scan``).
+_RESCALE_LOG_BOUND = 460.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,6 +121,10 @@ class OutputStep:
     back, inverse : ndarray or None
         Modal: ``V`` of the kept modes (doubled for a conjugate pair), shape (nx, modes), and
         the kept rows of ``V^-1``, shape (modes, nx). None in the states.
+
+    The products are prepared once, in real arithmetic: a complex (..., modes) array is the
+    real (..., 2 modes) array of its (re, im) pairs (numpy's ``view``), so the drive is one
+    real product per kernel part and the states one real product of the modal coordinates.
     """
 
     substeps: int
@@ -119,26 +132,43 @@ class OutputStep:
     kernel: np.ndarray
     back: np.ndarray | None
     inverse: np.ndarray | None
+    _body: np.ndarray = dataclasses.field(init=False, repr=False)
+    _last: np.ndarray = dataclasses.field(init=False, repr=False)
+    _back: np.ndarray | None = dataclasses.field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        s, (size, nw) = self.substeps, self.kernel.shape[1:]
+        body = np.ascontiguousarray(self.kernel[:s].transpose(0, 2, 1).reshape(s * nw, size))
+        last = np.ascontiguousarray(self.kernel[s].T)
+        back = None
+        if np.iscomplexobj(self.kernel):  # (re, im) columns: row w of (s nw) times C
+            body, last = body.view(float), last.view(float)
+        if self.back is not None:  # Re(V z) = Re V Re z - Im V Im z: rows (Re V, -Im V)
+            back = np.stack([self.back.real.T, -self.back.imag.T], axis=1)
+            back = back.reshape(-1, self.back.shape[0])
+        object.__setattr__(self, "_body", body)
+        object.__setattr__(self, "_last", last)
+        object.__setattr__(self, "_back", back)
 
     def drive(self, w: np.ndarray) -> np.ndarray:
         """Each step's input term ``sum_j C_j w[k s + j]``, shape (K, modes or nx), for ``w``
         of shape (K s + 1, nw): the samples of K output steps, both ends included."""
-        s, (size, nw) = self.substeps, self.kernel.shape[1:]
+        s, nw = self.substeps, self.kernel.shape[2]
         steps = (len(w) - 1) // s
-        body = w[:-1].reshape(steps, s * nw)
-        flat = self.kernel[:s].transpose(0, 2, 1).reshape(s * nw, size)
-        last = self.kernel[s].T
-        if np.iscomplexobj(self.kernel):  # real products: the input is real
-            real = body @ flat.real + w[s::s] @ last.real
-            return real + 1j * (body @ flat.imag + w[s::s] @ last.imag)
-        return body @ flat + w[s::s] @ last
+        out = np.matmul(w[:-1].reshape(steps, s * nw), self._body)
+        out += w[s::s] @ self._last  # the real input times real (re, im) columns
+        return out.view(complex) if np.iscomplexobj(self.kernel) else out
 
     def states(self, x0: np.ndarray, drive: np.ndarray) -> np.ndarray:
         """States at every output step from ``x0``, shape (K + 1, nx)."""
         if self.back is None:
             return _loop(self.factor, x0, drive)
-        z = _scan(self.factor, drive, self.inverse @ x0.astype(complex))
-        return z.real @ self.back.real.T - z.imag @ self.back.imag.T  # Re(V z), real products
+        z = _scan(self.factor, drive, self.inverse @ x0.astype(complex)).view(float)
+        x = np.empty((len(self._back[0]), len(z)))  # transposed: each state's history
+        half = len(x) // 2  # in one block of memory (the result is in Fortran order)
+        for rows in (slice(0, half), slice(half, None)):  # positions, then velocities
+            np.matmul(self._back[:, rows].T, z.T, out=x[rows])  # Re(V z) in real products
+        return x.T
 
 
 def _kernel(lam, p0, p1, substeps: int) -> np.ndarray:
@@ -153,9 +183,90 @@ def _kernel(lam, p0, p1, substeps: int) -> np.ndarray:
 def _scan(factor: np.ndarray, drive: np.ndarray, start: np.ndarray) -> np.ndarray:
     """``z[0] = start``, ``z[k+1] = factor z[k] + drive[k]`` per mode, shape (K + 1, modes).
 
-    In blocks of ``_SCAN_BLOCK`` steps: within every block at once by recursive doubling
-    (after the pass with shift ``d`` each entry holds the sum over its last ``2 d`` drives,
-    ``log2`` of the block passes), then each block's start carried into the next.
+    Each mode goes by the rescaled scan (``_rescaled_scan``) in the longest block its factor
+    allows (``_block_lengths``), the modes too stiff for a block of ``_SCAN_BLOCK`` by the
+    doubling scan (``_doubling_scan``).
+    """
+    lengths = _block_lengths(factor, len(drive))
+    kinds = sorted(set(lengths.tolist()))
+    if len(kinds) == 1:
+        return _scan_one(kinds[0], factor, drive, start)
+    out = np.empty((len(drive) + 1, len(factor)), complex)
+    for length in kinds:
+        modes = np.flatnonzero(lengths == length)
+        out[:, modes] = _scan_one(length, factor[modes], drive[:, modes], start[modes])
+    return out
+
+
+def _scan_one(length: int, factor, drive, start) -> np.ndarray:
+    if length:
+        return _rescaled_scan(factor, drive, start, length)
+    return _doubling_scan(factor, drive, start)
+
+
+def _block_lengths(factor: np.ndarray, steps: int) -> np.ndarray:
+    """Per mode: the block of the rescaled scan, 0 for the doubling scan.
+
+    The longest block ``B <= min(steps, _RESCALED_BLOCK_MAX)`` with ``|f|^-B`` and ``|f|^B``
+    within ``e^_RESCALE_LOG_BOUND`` (shorter ones in powers of two), or 0 where that is
+    shorter than ``_SCAN_BLOCK`` (the block chain would cost more than doubling). A factor
+    of 0 counts as the smallest positive number (a decay by e^-745 per step).
+    """
+    full = min(steps, _RESCALED_BLOCK_MAX)
+    rate = np.abs(np.log(np.maximum(np.abs(factor), np.finfo(float).smallest_subnormal)))
+    limit = np.divide(_RESCALE_LOG_BOUND, rate, out=np.full(len(rate), np.inf), where=rate > 0)
+    shorter = np.exp2(np.floor(np.log2(np.maximum(limit, 1.0))))
+    return np.where(limit >= full, full, np.where(shorter >= _SCAN_BLOCK, shorter, 0)).astype(int)
+
+
+def _rescaled_scan(factor, drive, start, block: int) -> np.ndarray:
+    """The scan in blocks of ``block`` steps, each by one cumulative sum.
+
+    Within a block from ``z_0``: ``z_j = f^j (z_0 + sum_{i<j} f^-(i+1) d_i)``, the powers by
+    cumulative products of ``1/f`` (``f^j`` their reciprocals, so ``f^-(i+1) f^j`` is
+    ``f^(j-i-1)`` to ``O(j eps)``); the block starts by the same recursion over blocks
+    (``_block_starts``). ``np.cumsum`` adds in order, so the rounding of ``z_j`` is ``O(j eps)``
+    times ``sum_i |f^(j-1-i) d_i|``, whatever ``|f|``: the bound ``|f|^-B <= e^460`` only
+    keeps the terms and the powers in range.
+    """
+    steps, size = drive.shape
+    full, tail = divmod(steps, block)
+    grow = np.cumprod(np.broadcast_to(1.0 / factor, (block, size)), axis=0)  # f^-(j+1)
+    decay = 1.0 / grow  # f^(j+1)
+    out = np.empty((steps + 1, size), complex)
+    out[0] = start
+    body = out[1:full * block + 1].reshape(full, block, size)
+    np.multiply(drive[:full * block].reshape(full, block, size), grow, out=body)
+    np.cumsum(body, axis=1, out=body)
+    starts = _block_starts(decay[-1], body[:, -1], start)
+    body += starts[:-1, None]
+    body *= decay
+    if tail:
+        rest = out[full * block + 1:]
+        np.multiply(drive[full * block:], grow[:tail], out=rest)
+        np.cumsum(rest, axis=0, out=rest)
+        rest += starts[-1]
+        rest *= decay[:tail]
+    return out
+
+
+def _block_starts(power, sums, start) -> np.ndarray:
+    """``s[0] = start``, ``s[k+1] = power (s[k] + sums[k])``: the scan over blocks, shape
+    (blocks + 1, modes); step by step up to ``_SCAN_BLOCK`` blocks, else by ``_scan``."""
+    if len(sums) > _SCAN_BLOCK:
+        return _scan(power, power * sums, start)
+    starts = np.empty((len(sums) + 1, len(start)), complex)
+    starts[0] = start
+    for k, total in enumerate(sums):
+        starts[k + 1] = power * (starts[k] + total)
+    return starts
+
+
+def _doubling_scan(factor, drive, start) -> np.ndarray:
+    """The scan in blocks of ``_SCAN_BLOCK`` steps: within every block at once by recursive
+    doubling (after the pass with shift ``d`` each entry holds the sum over its last ``2 d``
+    drives, ``log2`` of the block passes), then each block's start carried into the next.
+    Robust for any ``|f|`` (powers only shrink or underflow to 0); it serves the stiff modes.
     """
     steps, size = drive.shape
     b = _SCAN_BLOCK
