@@ -7,9 +7,11 @@ exact when ``w`` is linear between samples. In the modal coordinates of ``Phi`` 
 step it is ``z[k+1] = lam^s z[k] + sum_j C_j w[k s + j]`` with ``C_j = lam^(s-1-j) V^-1 Gamma0 +
 lam^(s-j) V^-1 Gamma1`` (each term where its exponent is >= 0). So the input goes straight to
 modal coordinates, O(nw) per sample per mode, in real products; the recursion runs once per
-output step, O(1) per mode, as a blocked scan; and the states come back at the output step
-only, O(nx) per mode. One mode stands for each conjugate pair (the input and the start are
-real, so the partner's coordinate is the conjugate): ``x = sum_real v z + 2 Re sum_upper v z``.
+output step, O(1) per mode, as a blocked scan (a rescaled cumulative sum within each block,
+``_rescaled_scan``; recursive doubling for modes too stiff for it); and the states come back
+at the output step only, O(nx) per mode. One mode stands for each conjugate pair (the input
+and the start are real, so the partner's coordinate is the conjugate):
+``x = sum_real v z + 2 Re sum_upper v z``.
 """
 
 from __future__ import annotations
@@ -141,8 +143,8 @@ class OutputStep:
         body = np.ascontiguousarray(self.kernel[:s].transpose(0, 2, 1).reshape(s * nw, size))
         last = np.ascontiguousarray(self.kernel[s].T)
         back = None
-        if np.iscomplexobj(self.kernel):  # (re, im) columns: row w of (s nw) times C
-            body, last = body.view(float), last.view(float)
+        if np.iscomplexobj(self.kernel):  # columns (Re C, Im C) per mode: a real input
+            body, last = body.view(float), last.view(float)  # gives (Re, Im) of the drive
         if self.back is not None:  # Re(V z) = Re V Re z - Im V Im z: rows (Re V, -Im V)
             back = np.stack([self.back.real.T, -self.back.imag.T], axis=1)
             back = back.reshape(-1, self.back.shape[0])
