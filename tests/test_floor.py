@@ -15,6 +15,7 @@ from harness.heap import release
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import load_vehicle
 from harness.nightly import floor
+from harness.nightly.footprint import Footprint
 from harness.testing import assert_close
 
 #: The recorded road looked up at the very half steps it was sampled on: exact.
@@ -46,14 +47,36 @@ def test_recording_mode_records_every_call_and_the_road(recorded):
     engines.engine("mujoco").simulate(model, exc, t_end=0.05, dt=1e-3, integrator="euler")
     linear.exact_response(assemble(model), exc, t_end=0.05, dt=1e-3, substeps=4)
     recorder.file.close()
-    calls = floor._read_calls(path)
+    calls, overhead = floor._read_calls(path)
     assert [(c.engine, c.integrator, c.substeps) for c in calls] == [
         ("mujoco", "euler", 1), (None, None, 4)]
     sim = calls[0]
     assert (sim.t_end, sim.dt, len(sim.road.u)) == (0.05, 1e-3, 101)
     half = np.arange(101) * 5e-4
     assert_close("recorded road", floor._table(sim)(half).u, exc(half).u, TABLE)
-    assert recorder.overhead > 0.0
+    assert overhead > 0.0
+
+
+@pytest.mark.crosscheck
+def test_calls_made_in_a_forked_computation_are_recorded(recorded):
+    # the job computes in a forked child (harness.nightly.computation) that exits without
+    # flushing what it inherited: every call must reach the file all the same
+    import multiprocessing
+
+    recorder, path = recorded
+    model = load_vehicle()
+    exc = get_scenario("bump-10").excitation(model)
+
+    def call():
+        engines.engine("mujoco").simulate(model, exc, t_end=0.05, dt=1e-3)
+
+    child = multiprocessing.get_context("fork").Process(target=call)
+    child.start()
+    child.join()
+    assert child.exitcode == 0
+    recorder.file.close()
+    calls, _ = floor._read_calls(path)
+    assert [c.engine for c in calls] == ["mujoco"]
 
 
 @pytest.mark.crosscheck
@@ -74,10 +97,12 @@ def test_replayed_references_cover_every_recorded_one():
 
 
 def test_floor_describes_its_parts():
-    f = floor.Floor(12.0, {"scenarios": 5.0}, 350.0, 1.0, 2.0, 0.5, {"mujoco": 2.0}, 3)
+    memory = Footprint(350.0, 420.0, 300.0, 2, 900)
+    f = floor.Floor(12.0, {"scenarios": 5.0}, memory, 1.0, 2.0, 0.5, {"mujoco": 2.0}, 3)
     assert f.seconds == 3.5
     text = f.describe()
-    assert "job 12.0 s" in text and "floor 3.5 s" in text and "peak RSS 350 MB" in text
+    assert "job 12.0 s" in text and "floor 3.5 s" in text
+    assert "350 MB PSS of its 2 processes" in text and "RSS summed 420" in text
 
 
 def test_studies_share_one_ladder_reference():

@@ -18,8 +18,9 @@ substeps) likewise. The floor is then, measured in this run:
   step and substeps, on a closed-form road: the recursion, not the road, is the floor).
 
 The calls come from the job itself, so the floor follows the job when it changes (a new stage,
-the sensitivity study, a longer ladder). The job's peak memory is its ``ru_maxrss``
-(``RUSAGE_SELF`` and ``RUSAGE_CHILDREN`` of the job's process as it ends). The time spent
+the sensitivity study, a longer ladder). The job's peak memory is that of all its processes
+together (the job's, its computation's, any workers), sampled while it runs
+(``harness.nightly.footprint``): the target holds the sum of their PSS. The time spent
 recording is measured in the job and taken off its wall time.
 """
 
@@ -29,7 +30,6 @@ import dataclasses
 import json
 import os
 import pickle
-import resource
 import subprocess
 import sys
 import tempfile
@@ -39,11 +39,14 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.nightly.footprint import Footprint, Sampler
+
 __all__ = ["NIGHTLY_TARGET_RATIO", "PEAK_RSS_TARGET_MB", "Call", "Floor", "nightly_floor"]
 
 #: The job may cost at most this many times its floor (issue 16 item 1).
 NIGHTLY_TARGET_RATIO = 3.0
-#: The job's peak resident memory must stay below this [MB] (issue 16 item 1).
+#: The job's peak memory, its processes' PSS summed, must stay below this [MB] (issue 16
+#: item 1).
 PEAK_RSS_TARGET_MB = 400.0
 #: What the job imports for the engines and the linear algebra (the Drake engine's modules).
 FLOOR_IMPORTS = ("numpy", "scipy.linalg", "mujoco", "exudyn", "pydrake.systems.analysis",
@@ -87,15 +90,19 @@ class Call:
 
 # -- the recording job (runs in the child interpreter) ---------------------------------------
 class _Recorder:
-    """Appends every call to a pickle stream and counts the time spent doing so."""
+    """Appends every call to a pickle stream, then the time spent recording it [s] (a float).
+
+    Each write is flushed: the calls are made in the job's computation process, a fork of the
+    one that opened the stream, which exits without flushing what it inherited.
+    """
 
     def __init__(self, path: str) -> None:
         self.file = open(path, "wb")  # noqa: SIM115 - open for the job's lifetime
-        self.overhead = 0.0
 
     def write(self, call: Call, started: float) -> None:
         pickle.dump(call, self.file)
-        self.overhead += time.perf_counter() - started
+        pickle.dump(time.perf_counter() - started, self.file)
+        self.file.flush()
 
 
 class _RecordedEngine:
@@ -157,10 +164,6 @@ def _child(argv: list[str]) -> int:
         return main(argv)
     finally:
         recorder.file.close()
-        peak_kb = max(resource.getrusage(who).ru_maxrss
-                      for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
-        Path(os.environ[_CALLS] + ".json").write_text(json.dumps(
-            {"overhead_s": recorder.overhead, "peak_rss_kb": peak_kb}))
 
 
 # -- the benchmark (runs in the parent) -------------------------------------------------------
@@ -174,8 +177,8 @@ class Floor:
         Wall time of ``python -m harness run`` less the time spent recording [s].
     stages : dict of str to float
         The job's ``timings_s`` from its summary.json [s].
-    peak_rss_mb : float
-        The job's peak resident memory [MB].
+    memory : Footprint
+        The job's processes' peak memory together.
     imports, engines, references : float
         The floor's parts [s]: imports, engine steps (by engine in ``by_engine``), references.
     by_engine : dict of str to float
@@ -185,7 +188,7 @@ class Floor:
 
     job_seconds: float
     stages: dict
-    peak_rss_mb: float
+    memory: Footprint
     imports: float
     engines: float
     references: float
@@ -202,39 +205,46 @@ class Floor:
         engines = ", ".join(f"{k} {v:.2f}" for k, v in self.by_engine.items())
         return (f"job {self.job_seconds:.1f} s (stages: {stages}); floor {self.seconds:.1f} s "
                 f"= imports {self.imports:.2f} + {self.calls} engine calls {self.engines:.2f} "
-                f"({engines}) + linear references {self.references:.2f}; peak RSS "
-                f"{self.peak_rss_mb:.0f} MB (target < {PEAK_RSS_TARGET_MB:.0f})")
+                f"({engines}) + linear references {self.references:.2f}; peak memory "
+                f"{self.memory.describe()} (target < {PEAK_RSS_TARGET_MB:.0f} MB PSS)")
 
 
-def _run_job(folder: Path, calls: Path, extra: tuple[str, ...]) -> tuple[float, float, dict]:
-    """The recording job in a fresh interpreter: (wall time less recording [s], peak RSS [MB],
-    its timings)."""
+def _run_job(folder: Path, calls: Path, extra: tuple[str, ...]
+             ) -> tuple[float, Footprint, dict, list[Call]]:
+    """The recording job in a fresh interpreter: (wall time less recording [s], its
+    processes' peak memory, its timings, its calls)."""
     env = {**os.environ, _CALLS: str(calls)}
     command = [sys.executable, "-c", "import sys; from harness.nightly.floor import _child; "
                "sys.exit(_child(sys.argv[1:]))", "run", "--out", str(folder / "run"),
                "--history", str(folder / "history.jsonl"), *extra]
     start = time.perf_counter()
-    done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
-    wall = time.perf_counter() - start
-    if done.returncode not in (0, 1):
-        raise RuntimeError(f"the nightly job exited {done.returncode}: "
-                           f"{done.stderr.strip().splitlines()[-1:]}")
-    own = json.loads(Path(str(calls) + ".json").read_text())
-    # the job's own peak (and its workers'), as the job's RUSAGE_SELF and RUSAGE_CHILDREN see
-    # it: this process's RUSAGE_CHILDREN would also hold any earlier, larger child
-    peak = own["peak_rss_kb"] / 1024.0  # ru_maxrss is in KB on Linux
+    with tempfile.TemporaryFile("w+") as stderr:
+        job = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=stderr)
+        with Sampler(job.pid) as sampler:
+            code = job.wait()
+        wall = time.perf_counter() - start
+        if code not in (0, 1):
+            stderr.seek(0)
+            raise RuntimeError(f"the nightly job exited {code}: "
+                               f"{stderr.read().strip().splitlines()[-1:]}")
+    recorded, overhead = _read_calls(calls)
     summary = json.loads((folder / "run" / "summary.json").read_text())
-    return wall - own["overhead_s"], peak, summary.get("timings_s", {})
+    return wall - overhead, sampler.footprint, summary.get("timings_s", {}), recorded
 
 
-def _read_calls(path: Path) -> list[Call]:
-    out = []
+def _read_calls(path: Path) -> tuple[list[Call], float]:
+    """The calls in the stream and the time spent recording them [s]."""
+    calls, overhead = [], 0.0
     with path.open("rb") as stream:
         while True:
             try:
-                out.append(pickle.load(stream))  # noqa: S301 - our own file, written just now
+                item = pickle.load(stream)  # noqa: S301 - our own file, written just now
             except EOFError:
-                return out
+                return calls, overhead
+            if isinstance(item, Call):
+                calls.append(item)
+            else:
+                overhead += item
 
 
 def _imports() -> float:
@@ -348,8 +358,7 @@ def measure(extra: tuple[str, ...] = ()) -> Floor:
     with tempfile.TemporaryDirectory(prefix="crosscheck-floor-") as tmp:
         folder = Path(tmp)
         calls_path = folder / "calls.pickle"
-        job, peak, stages = _run_job(folder, calls_path, extra)
-        calls = _read_calls(calls_path)
+        job, peak, stages, calls = _run_job(folder, calls_path, extra)
     imports = _imports()
     by_engine: dict[str, float] = {}
     engine_calls = [c for c in calls if c.engine is not None]

@@ -25,6 +25,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from harness.errors import BadInput
+from harness.nightly.computation import ComputationLost, compute
 from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
@@ -144,6 +145,18 @@ def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt
     return status
 
 
+def _lost(folder: Path, run_id: str, exc: ComputationLost) -> int:
+    """The computation's process died: say so in the summary and on stderr; exit status 1."""
+    message = str(exc).splitlines()[0]
+    write_atomic(folder / SUMMARY, json.dumps(
+        {"run_id": run_id, "status": "failed", "passed": False,
+         "verdict": f"FAILED: {message}", "failures": [
+             {"source": "computation", "stage": "computation", "message": message}]},
+        indent=1))
+    print(f"crosscheck: {message}; {folder} holds a summary marked failed", file=sys.stderr)
+    return 1
+
+
 def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
     return {**result.provenance, "scenario": scenario.definition,
             "seed": scenario.definition.get("seed")}
@@ -237,17 +250,21 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
     history_path = Path(history) if history else folder.parent / "history.jsonl"
     progress = _Progress()
     stage = "start"
-    if record and config.jobs > 1:
-        _load_recorder()
     try:
         with _signals(), Workers(config.jobs) as workers:
             write_atomic(folder / SUMMARY, json.dumps({"run_id": run_id, "status": "running",
                                                        "passed": False}, indent=1))
             stage = "computation"
-            result = run(config, run_id=run_id, progress=progress, workers=workers)
+            try:
+                result = compute(config, run_id=run_id, progress=progress).result
+            except ComputationLost as exc:
+                progress.done()
+                return _lost(folder, run_id, exc)
             write_summary(result, folder, status="computed")
             recordings: list[dict] = []
             if record:
+                if config.jobs > 1:
+                    _load_recorder()
                 stage = "recordings"
                 progress(stage)
                 start = time.perf_counter()
