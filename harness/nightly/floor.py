@@ -316,12 +316,12 @@ def _exudyn(call: Call) -> Callable[[], None]:
 
 def _drake(call: Call) -> Callable[[], None]:
     """Drake's own Simulator on the plant, the road a TrajectorySource (timed: AdvanceTo)."""
-    from harness.engines.drake.bench import _baseline
+    from harness.engines.drake.bench import native_run
     from harness.engines.drake.build import build
     from harness.engines.drake.integrate import Integrator
 
     integrator = Integrator(call.integrator or Integrator.RK3_FIXED.value)
-    return _baseline(build(call.model), _table(call), round(call.t_end / call.dt), call.dt,
+    return native_run(build(call.model), _table(call), round(call.t_end / call.dt), call.dt,
                      integrator)
 
 

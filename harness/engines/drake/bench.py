@@ -40,7 +40,7 @@ from .integrate import (
     start,
 )
 
-__all__ = ["TARGET_RATIO", "drake_step"]
+__all__ = ["TARGET_RATIO", "drake_step", "native_run"]
 
 #: The road: the smooth convergence cleat (a cheap closed form, so that the road generator's
 #: own cost does not hide the adapter's; an ISO road costs 0.13 ms per sample by itself).
@@ -49,9 +49,10 @@ SCENARIO = CONVERGENCE_SCENARIO
 TARGET_RATIO = 2.0
 
 
-def _baseline(vehicle: DrakeVehicle, excitation: Excitation, steps: int, dt: float,
-              integrator: Integrator) -> Callable[[], None]:
-    """Drake's own run of the plant with a TrajectorySource road."""
+def native_run(vehicle: DrakeVehicle, excitation: Excitation, steps: int, dt: float,
+               integrator: Integrator) -> Callable[[], None]:
+    """Drake's own run of the plant with a TrajectorySource road (the floor of
+    ``simulate``; also the nightly floor's replay of a Drake call)."""
     table, _ = road_table(vehicle, excitation, steps, dt)
     run = diagram(vehicle, table, dt, accelerations=False)
     configure(run, integrator, dt, ACCURACY)
@@ -103,7 +104,7 @@ def drake_step(model: Model | None = None, *, t_end: float = 10.0, dt: float = 1
     def ours():
         return simulate(model, excitation, t_end=t_end, dt=dt, integrator=integrator)
 
-    run = _baseline(build(model), excitation, steps, dt, integrator)
+    run = native_run(build(model), excitation, steps, dt, integrator)
     ours()
     run()
     seconds = _best(ours, repeats) / steps
