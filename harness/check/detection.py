@@ -14,12 +14,9 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-import hashlib
 import math
 import time
 from collections.abc import Callable
-
-import numpy as np
 
 from harness.analysis.linear import modes
 from harness.check import tolerances
@@ -28,14 +25,15 @@ from harness.check.convergence import check_order, study
 from harness.check.dissipation import check_scheme, declared_scheme
 from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.check.judgement import scenario_reference
+from harness.check.memo import memoised
 from harness.check.substeps import simulate
 from harness.equations.deformation import assemble
-from harness.inputs.excitation import Excitation, InputSample
+from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
 
-__all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Study", "Threshold", "bisect",
-           "Road", "control", "evaluate", "prepare", "threshold"]
+__all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Road", "Study", "Threshold", "bisect",
+           "control", "evaluate", "memoised", "prepare", "threshold"]
 
 #: Halvings of log(size) after the bracket: 8 decades / 2^4 leaves a bracket of a factor 3.2.
 BISECTION_STEPS = 4
@@ -144,33 +142,13 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=())
     responses = tuple(scenario_reference(model, reference, e, smoothness=s.smoothness,
                                          t_end=s.duration, dt=s.dt, bounds=bounds)
                       for s, e in zip(scenarios, roads, strict=True))
-    excitations = tuple(memoised(e) for e in roads)
+    excitations = tuple(memoised(e, s, model) for s, e in zip(scenarios, roads,
+                                                              strict=True))
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
-                 responses, convergence, memoised(convergence.excitation(model)),
+                 responses, convergence,
+                 memoised(convergence.excitation(model), convergence, model),
                  (engine, *(e for e in serves if e is not engine)))
-
-
-def memoised(excitation: Excitation, *, size: int = 8) -> Excitation:
-    """The same excitation, remembering its last ``size`` samples by their time grid.
-
-    Every faulty engine evaluates the road on the same few grids (steps, half steps); an ISO
-    road of 256 spectral lines costs 0.7 s per evaluation of 10^4 times. A grid is known by
-    its length and a 128-bit BLAKE2 digest of its bytes (not the bytes: a grid of 10 s at
-    1/16 ms is 1.3 MB).
-    """
-    cache: dict[tuple[int, bytes], InputSample] = {}
-
-    def function(t: np.ndarray) -> InputSample:
-        grid = np.ascontiguousarray(t, dtype=float)
-        key = (grid.size, hashlib.blake2b(grid.tobytes(), digest_size=16).digest())
-        if key not in cache:
-            if len(cache) >= size:
-                cache.pop(next(iter(cache)))
-            cache[key] = excitation.function(t)
-        return cache[key]
-
-    return dataclasses.replace(excitation, function=function)
 
 
 def _matrices(study_: Study, engine) -> CheckResult:
@@ -328,7 +306,7 @@ class Road:
         scenario = scenario.with_seed(seed)
         excitation = scenario.excitation(study_.model)
         bounds = study_.bounds()
-        return cls(scenario, memoised(excitation), scenario_reference(
+        return cls(scenario, memoised(excitation, scenario, study_.model), scenario_reference(
             study_.model, study_.reference, excitation, smoothness=scenario.smoothness,
             t_end=scenario.duration, dt=scenario.dt, bounds=bounds))
 

@@ -15,30 +15,21 @@ The targets of issue 11 are measured, not assumed: ``Targets`` says which hold.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 from harness.check import detection
-from harness.check.detection import CheckResult, Study, Threshold
-from harness.check.faults import (
-    BLIND_SPOTS,
-    UNSUPPORTED,
-    Fault,
-    FaultKind,
-    FaultyEngine,
-    catalogue,
-    find_fault,
-)
+from harness.check.detection import CheckResult
+from harness.check.faults import BLIND_SPOTS, UNSUPPORTED, Fault, FaultKind, catalogue, find_fault
 from harness.check.substeps import RESPONSE_TARGET
+from harness.check.trials import BISECTION_SCENARIOS, ControlTrial, FaultOutcome, FaultTrial
 from harness.engines import engine as engine_named
 from harness.errors import BadInput
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 
-__all__ = ["BISECTION_SCENARIOS", "NIGHTLY_SEEDS", "FaultOutcome", "SensitivityConfig",
-           "SensitivityReport", "Targets", "nightly", "run"]
+__all__ = ["BISECTION_SCENARIOS", "NIGHTLY_SEEDS", "FaultOutcome", "Plan", "SensitivityConfig",
+           "SensitivityReport", "Targets", "nightly", "nightly_plan", "plan", "run"]
 
-#: Scenarios whose response checks are bisected: short and deterministic.
-BISECTION_SCENARIOS = ("bump-10", "smooth-bump-10", "convergence-10", "pothole-15", "cleat-10")
 #: The issue's targets: every parameter caught at this size by the matrices [-] ...
 MATRIX_TARGET = 1e-6
 #: Seeds of the false-alarm control (the default ISO roads use 8608).
@@ -85,50 +76,6 @@ class SensitivityConfig:
     def to_json(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v
                 for k, v in dataclasses.asdict(self).items()}
-
-
-@dataclasses.dataclass(frozen=True)
-class FaultOutcome:
-    """Every check of one engine carrying one fault.
-
-    Parameters
-    ----------
-    engine : str
-    fault : Fault
-        At its nominal size.
-    results : tuple of CheckResult
-        Each check at the nominal size.
-    thresholds : mapping of str to Threshold
-        Per bisected check (continuous faults only).
-    seconds : float
-        Wall time [s].
-    """
-
-    engine: str
-    fault: Fault
-    results: tuple[CheckResult, ...]
-    thresholds: Mapping[str, Threshold]
-    seconds: float
-
-    @property
-    def caught_by(self) -> tuple[str, ...]:
-        return tuple(r.check for r in self.results if r.detected)
-
-    def smallest(self, kind: detection.CheckKind) -> float | None:
-        """The smallest size found detected by a check of ``kind``: over the bisected
-        thresholds, and the nominal size if a check of ``kind`` detects it (None: none)."""
-        sizes = [t.detected for check, t in self.thresholds.items()
-                 if check.split()[0] == kind.value and t.detected is not None]
-        if self.fault.continuous and any(r.detected and r.kind is kind for r in self.results):
-            sizes.append(self.fault.size)
-        return min(sizes, default=None)
-
-    def to_json(self) -> dict:
-        return {"engine": self.engine, "fault": self.fault.to_json(),
-                "detected": bool(self.caught_by), "caught_by": list(self.caught_by),
-                "results": [r.to_json() for r in self.results],
-                "thresholds": {k: t.to_json() for k, t in self.thresholds.items()},
-                "seconds": self.seconds}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -297,80 +244,52 @@ def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
     return tuple(find_fault(every, name) for name in config.faults)
 
 
-def _likeliest_first(study: Study) -> tuple[str, ...]:
-    """The checks, cheapest and most sensitive first: matrices, modes, the responses by the
-    engine's bound on them (tightest first), the order study."""
-    integrator = study.engine.default_integrator.value
-    bound = {f"response {s.name}": r.bound(study.engine.name, integrator, study.omega_max).value
-             for s, r in zip(study.scenarios, study.responses, strict=True)}
-    return tuple(sorted(study.checks, key=lambda c: (
-        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, bound.get(c, 0.0))))
 
 
-def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ...]:
-    """The checks likeliest first, until one detects the fault (a parameter fault: until a
-    response check detects it, which the response target asks)."""
-    wanted = (detection.CheckKind.RESPONSE if faulty.fault.kind is FaultKind.PARAMETER
-              else None)
-    out = []
-    for check in _likeliest_first(study):
-        result = detection.evaluate(study, faulty, check)
-        out.append(result)
-        if result.detected and wanted in (None, result.kind):
-            break
-    return tuple(out)
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """A study prepared: the true references computed once, every unit ready to run.
+
+    Parameters
+    ----------
+    config : SensitivityConfig
+    checks : mapping of str to tuple of str
+        Each engine's checks, in table order.
+    controls : tuple of ControlTrial
+        One per engine.
+    trials : tuple of FaultTrial
+        One per engine and fault, engine by engine, each engine's in catalogue order.
+    """
+
+    config: SensitivityConfig
+    checks: Mapping[str, tuple[str, ...]]
+    controls: tuple[ControlTrial, ...]
+    trials: tuple[FaultTrial, ...]
+
+    @property
+    def units(self) -> tuple[ControlTrial | FaultTrial, ...]:
+        """Every unit, independent of the others: the controls, then the trials."""
+        return (*self.controls, *self.trials)
+
+    def report(self, results: Sequence, seconds: float) -> SensitivityReport:
+        """The report of each unit's result, in the order of ``units`` (None: a unit that
+        delivered nothing, left out of the report: its failure is the caller's) and the
+        study's wall time [s]."""
+        if len(results) != len(self.units):
+            raise ValueError(f"{len(results)} results for {len(self.units)} units")
+        done = len(self.controls)
+        controls = {c.study.engine.name: r or ()
+                    for c, r in zip(self.controls, results[:done], strict=True)}
+        outcomes = tuple(r for r in results[done:] if r is not None)
+        return SensitivityReport(self.config, self.checks, outcomes, controls,
+                                 _targets(outcomes, controls, self.config.bisection),
+                                 dict(UNSUPPORTED), seconds)
 
 
-def _outcome(study: Study, fault: Fault, config: SensitivityConfig) -> FaultOutcome:
-    faulty = FaultyEngine(study.engine, fault)
-    if config.stop_at_detection:
-        results, seconds = detection.timed(lambda: _until_detected(study, faulty))
-        return FaultOutcome(study.engine.name, fault, results, {}, seconds)
-    (results, thresholds), seconds = detection.timed(lambda: (
-        tuple(detection.evaluate(study, faulty, c) for c in study.checks),
-        {c: detection.threshold(study, fault, c) for c in study.checks
-         if config.bisection and fault.continuous and _bisected(c)}))
-    return FaultOutcome(study.engine.name, fault, results, thresholds, seconds)
-
-
-def _bisected(check: str) -> bool:
-    kind, _, scenario = check.partition(" ")
-    return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS
-
-
-def _controls(study: Study, config: SensitivityConfig, roads: dict) -> tuple[CheckResult, ...]:
-    """Every check of the unmutated engine (if ``config.own_controls``), then one random road
-    per seed (the random scenarios in turn); ``roads`` keeps each road's exact response for the
-    next engine."""
-    seeds = config.seeds
-    own = tuple(detection.evaluate(study, study.engine, c) for c in study.checks
-                if config.own_controls)
-    random = [s for s in study.scenarios if s.seed is not None]
-    out = []
-    for k, seed in enumerate(seeds if random else ()):
-        scenario = random[k % len(random)]
-        key = (scenario.name, seed)
-        if key not in roads:
-            roads[key] = detection.Road.of(study, scenario, seed)
-        out.append(detection.control(study, roads[key]))
-    return own + tuple(out)
-
-
-def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
-            progress=lambda _msg: None) -> SensitivityReport:
-    """The nightly job's study of ``model``, only what its verdict needs: every fault at its
-    nominal size, its checks tightest first until one detects it (a parameter: until a
-    response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
-    (the job's own verdicts are the control of the unmutated engines)."""
-    config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
-                               bisection=False, vehicle=model.name, stop_at_detection=True,
-                               own_controls=False)
-    return run(config, model=model, progress=progress)
-
-
-def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
-        progress=lambda _msg: None) -> SensitivityReport:
-    """The whole study. Bad input (an unknown engine, fault or scenario) raises BadInput first.
+def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None,
+         progress: Callable[[str], None] = lambda _msg: None) -> Plan:
+    """The study's units, its references computed (one set shared by every engine, and the
+    control roads'). Bad input (an unknown engine, fault or scenario) raises BadInput first.
 
     ``model`` (a ``Model``) replaces ``config.vehicle`` when given (the nightly job's model).
     """
@@ -380,21 +299,53 @@ def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
     engines = tuple(engine_named(name) for name in config.engines)
     if not engines:
         raise BadInput("--engines: give at least one engine")
+    progress("sensitivity references")
+    shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
+    random = [s for s in scenarios if s.seed is not None]
+    roads = tuple(detection.Road.of(shared, random[k % len(random)], seed)
+                  for k, seed in enumerate(config.seeds if random else ()))
+    studies = [shared.for_engine(engine) for engine in engines]
+    return Plan(config, {s.engine.name: s.checks for s in studies},
+                tuple(ControlTrial(s, roads, config.own_controls) for s in studies),
+                tuple(FaultTrial(s, fault, config.stop_at_detection, config.bisection)
+                      for s in studies for fault in faults))
 
+
+def nightly_plan(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
+                 progress: Callable[[str], None] = lambda _msg: None) -> Plan:
+    """The nightly job's study of ``model``, only what its verdict needs: every fault at its
+    nominal size, its checks tightest first until one detects it (a parameter: until a
+    response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
+    (the job's own verdicts are the control of the unmutated engines)."""
+    config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
+                               bisection=False, vehicle=model.name, stop_at_detection=True,
+                               own_controls=False)
+    return plan(config, model=model, progress=progress)
+
+
+def _run_plan(prepare: Callable[[], Plan], progress: Callable[[str], None]
+              ) -> SensitivityReport:
+    """Prepare a plan and run its units here, one after the other."""
     def body():
-        outcomes, controls, checks, roads = [], {}, {}, {}
-        progress("references")
-        shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
-        for engine in engines:
-            study = shared.for_engine(engine)
-            checks[engine.name] = study.checks
-            controls[engine.name] = _controls(study, config, roads)
-            for fault in faults:
-                progress(f"{engine.name}: {fault.name}")
-                outcomes.append(_outcome(study, fault, config))
-        return tuple(outcomes), controls, checks
+        ready = prepare()
+        results = []
+        for unit in ready.units:
+            progress(unit.label)
+            results.append(unit.run())
+        return ready, results
 
-    (outcomes, controls, checks), seconds = detection.timed(body)
-    return SensitivityReport(config, checks, outcomes, controls,
-                             _targets(outcomes, controls, config.bisection), dict(UNSUPPORTED),
-                             seconds)
+    (ready, results), seconds = detection.timed(body)
+    return ready.report(results, seconds)
+
+
+def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
+            progress: Callable[[str], None] = lambda _msg: None) -> SensitivityReport:
+    """``nightly_plan`` run in this process."""
+    return _run_plan(lambda: nightly_plan(model, engines=engines, scenarios=scenarios,
+                                          progress=progress), progress)
+
+
+def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
+        progress: Callable[[str], None] = lambda _msg: None) -> SensitivityReport:
+    """The whole study in this process (``plan``'s units one after the other)."""
+    return _run_plan(lambda: plan(config, model=model, progress=progress), progress)

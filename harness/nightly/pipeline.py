@@ -29,8 +29,7 @@ from harness.check.convergence import (
     check_order,
     ladder_reference,
 )
-from harness.check.sensitivity import SensitivityReport
-from harness.check.sensitivity import nightly as nightly_sensitivity
+from harness.check.sensitivity import SensitivityReport, nightly_plan
 from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.check.vote import Vote, matrix_vote
 from harness.equations.deformation import assemble
@@ -48,6 +47,7 @@ from harness.nightly.tasks import (
     JudgeTask,
     ResponseTask,
     ScenarioResult,
+    SensitivityTask,
     StudyTask,
     guard,
     ladder,
@@ -229,6 +229,30 @@ def _judgement_stage(model: Model, reference: Matrices, config: RunConfig, names
             for task, result in zip(judges, workers.map(judges, progress), strict=True)]
 
 
+def _sensitivity_stage(model: Model, engines: tuple[str, ...], scenarios: tuple[str, ...],
+                       failures: list, workers: Workers, progress: Progress
+                       ) -> SensitivityReport | None:
+    """The detection study: its references here, once; its units (each engine's control,
+    each engine carrying each fault) in the pool. A unit that failed or whose worker died is
+    a failure of its own; the report keeps the others."""
+    def study():
+        plan = nightly_plan(model, engines=engines, scenarios=scenarios, progress=progress)
+        units = [SensitivityTask(unit) for unit in plan.units]
+        results = []
+        for task, result in zip(units, workers.map(units, progress), strict=True):
+            if isinstance(result, Lost):
+                result = Failure(task.trial.study.engine.name, task.label, result.message)
+            if isinstance(result, Failure):
+                failures.append(result)
+                result = None
+            results.append(result)
+        return plan, results
+
+    start = time.perf_counter()
+    done = guard("sensitivity", "sensitivity", failures, study)
+    return None if done is None else done[0].report(done[1], time.perf_counter() - start)
+
+
 def _run_of(task: ResponseTask, result) -> EngineRun:
     """An engine run whose worker died: a failure of that engine on that scenario only."""
     if isinstance(result, Lost):
@@ -286,10 +310,9 @@ def run(config: RunConfig, *, run_id: str | None = None,
     studies, conv_checks = _studied(study_tasks, study_results, study_failures)
     failures.extend(study_failures)
     engines = [e.value for e in config.engines if e.value in mats]
-    detection = stage("sensitivity", lambda: guard("sensitivity", "sensitivity", failures,
-                      lambda: nightly_sensitivity(model, engines=tuple(engines),
-                                                  scenarios=tuple(scenarios), progress=progress))
-                      ) if config.sensitivity and engines else None
+    detection = stage("sensitivity", lambda: _sensitivity_stage(
+        model, tuple(engines), tuple(scenarios), failures, workers, progress)) \
+        if config.sensitivity and engines else None
     votes = (matrix_vote(reference, mats, checks, engines),
              *(r.vote for r in results if r.vote is not None))
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,

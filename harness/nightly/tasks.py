@@ -3,8 +3,10 @@
 Each unit is a frozen, picklable task (``harness.nightly.workers.Task``) that one worker
 process (or the job's own, with one job) runs: one engine over one scenario
 (``ResponseTask``), the judgement of one scenario's responses against the exact reference
-(``JudgeTask``), one convergence study of one engine and integrator (``StudyTask``). Tasks
-carry the model and the names they need, never a closure; the road of a scenario is rebuilt
+(``JudgeTask``), one convergence study of one engine and integrator (``StudyTask``), one unit
+of the detection study (``SensitivityTask``: one engine carrying one fault, or one engine's
+control, with the references prepared once in the job's process). Tasks carry the model and
+the names they need, never a closure; the road of a scenario is rebuilt
 from its name and seed where the task runs (a cheap closure over the road's parameters).
 An engine that raises, is missing or returns non-finite numbers is a ``Failure`` the task
 returns; nothing a unit does stops the others.
@@ -24,14 +26,15 @@ from harness.check.convergence import DEFAULT_LADDER, ConvergenceStudy, study
 from harness.check.judgement import judge_responses
 from harness.check.substeps import simulate
 from harness.check.tolerances import CONVERGENCE_LADDERS
+from harness.check.trials import ControlTrial, FaultTrial
 from harness.check.vote import Vote, response_vote
 from harness.equations.matrices import Matrices
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
 from harness.sources import Source
 
-__all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult", "StudyTask",
-           "guard", "ladder", "scenario_of"]
+__all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult",
+           "SensitivityTask", "StudyTask", "guard", "ladder", "scenario_of"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -194,4 +197,22 @@ class StudyTask:
                                      scenario=scenario.name, source=self.engine,
                                      integrator=self.integrator, t_end=scenario.duration,
                                      ladder=ladder(self.engine), reference=self.reference))
+        return result if result is not None else failures[0]
+
+
+@dataclasses.dataclass(frozen=True)
+class SensitivityTask:
+    """One unit of the detection study (``harness.check.sensitivity.Plan.units``): its
+    result, or the ``Failure`` of its engine if it raised outside the checks (a check's own
+    error is that check's ERROR, a detection)."""
+
+    trial: ControlTrial | FaultTrial
+
+    @property
+    def label(self) -> str:
+        return self.trial.label
+
+    def run(self):
+        failures: list[Failure] = []
+        result = guard(self.trial.study.engine.name, self.label, failures, self.trial.run)
         return result if result is not None else failures[0]
