@@ -273,10 +273,12 @@ def _running(marker: str) -> list[int]:
 STOP_WAIT = 20.0
 
 
-def _start_job(out: Path, stage: str, scenarios: list[str], *options: str) -> subprocess.Popen:
+def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
+               sensitivity: bool = False) -> subprocess.Popen:
     """``crosscheck run --jobs 2`` on ``scenarios``, returned once ``stage`` has begun."""
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", *scenarios, "--no-convergence", "--no-sensitivity", *options]
+           "--scenarios", *scenarios, "--no-convergence",
+           *(() if sensitivity else ("--no-sensitivity",)), *options]
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
@@ -301,6 +303,27 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     summary = _summary(out)
     assert summary["status"] == "interrupted" and summary["passed"] is False
     assert summary["interrupted"]["signal"] == signal.Signals(signum).name
+    assert "Traceback" not in proc.stderr.read()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_signal_stops_the_job_while_workers_run_the_sensitivity_units(tmp_path, signum, status):
+    out = tmp_path / f"run-{signum}"
+    proc = _start_job(out, "sensitivity mujoco control done", ["convergence-10", "iso-b-20"],
+                      "--no-record", sensitivity=True)
+    time.sleep(0.5)  # the workers are busy with the faults
+    assert len(_running(str(out))) >= 2  # the job and its workers
+    sent = time.perf_counter()
+    proc.send_signal(signum)
+    assert proc.wait(timeout=STOP_WAIT) == status
+    print(f"stopped {time.perf_counter() - sent:.2f} s after {signal.Signals(signum).name}")
+    time.sleep(0.5)
+    assert _running(str(out)) == []  # no worker left behind
+    summary = _summary(out)
+    assert summary["status"] == "interrupted" and summary["passed"] is False
+    assert summary["interrupted"] == {"signal": signal.Signals(signum).name,
+                                      "stage": "computation"}  # the job's name for run()
     assert "Traceback" not in proc.stderr.read()
 
 

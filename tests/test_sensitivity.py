@@ -304,3 +304,113 @@ def test_blind_spots_are_shown_not_counted(half_car, monkeypatch):
     targets = _targets((outcome,), {}, bisected=False)
     assert targets.met and targets.blind_spots == ("exudyn integrator",)
     assert not _targets((dataclasses.replace(outcome, engine="mujoco"),), {}, False).met
+
+
+# -- the study's units in the job's worker processes ---------------------------------------------
+def test_a_memoised_road_pickles_and_gives_the_same_samples(half_car):
+    """A worker rebuilds the road from its scenario: the same samples to the bit; copies
+    unpickled in one process share one memory. Negative control: the road itself (a closure
+    over its profile) does not pickle, which is why the memo pickles as its scenario."""
+    import pickle
+
+    from harness.check.memo import memoised
+
+    scenario = get_scenario("iso-b-20").with_seed(3)
+    raw = scenario.excitation(half_car)
+    road = memoised(raw, scenario, half_car)
+    t = np.linspace(0.0, scenario.duration, 777)
+    want = raw(t)
+    first, second = (pickle.loads(pickle.dumps(road)) for _ in range(2))
+    assert first.function.state is second.function.state is not road.function.state
+    got = first(t)
+    for name in ("u", "ud", "udd"):
+        assert np.array_equal(getattr(got, name), getattr(want, name)), name
+    assert second(t) is got  # remembered across the copies
+    with pytest.raises((pickle.PicklingError, AttributeError, TypeError)):
+        pickle.dumps(raw)
+
+
+#: A few faults of every kind the nightly units run: the units' tests stay short.
+UNIT_FAULTS = ("c3", "k1", "point-body_front", "sign-q1", "road-delay", "integrator")
+
+
+def _few_faults(monkeypatch):
+    import harness.check.sensitivity as sensitivity
+
+    every = sensitivity.catalogue
+    monkeypatch.setattr(sensitivity, "catalogue", lambda model: tuple(
+        f for f in every(model) if f.name in UNIT_FAULTS))
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_the_pool_gives_the_detection_table_of_one_process(tmp_path, monkeypatch, capsys):
+    """``--jobs 2`` runs the units in the workers (their lines say ``done``) and its
+    sensitivity report equals ``--jobs 1``'s in every number; one ulp would show."""
+    from harness.nightly import jobsbench
+
+    _few_faults(monkeypatch)
+    args = ["--scenarios", "convergence-10", "iso-b-20", "--engines", "mujoco",
+            "--no-convergence", "--no-record"]
+    for jobs in ("1", "2"):
+        main(["run", "--out", str(tmp_path / jobs), "--jobs", jobs, *args])
+    log = capsys.readouterr().err
+    assert "sensitivity mujoco c3 done" in log and "sensitivity mujoco control done" in log
+    a, b = _summary(tmp_path / "1"), _summary(tmp_path / "2")
+    table = a["sensitivity"]
+    assert {o["fault"]["name"] for o in table["outcomes"]} == set(UNIT_FAULTS)
+    assert [r["check"] for r in table["controls"]["mujoco"]] == ["response iso-b-20 seed 1"]
+    assert jobsbench.differences(a, b) == []
+    b["sensitivity"]["outcomes"][0]["results"][0]["value"] *= 1 + 2 ** -52
+    assert jobsbench.differences(a, b) == ["sensitivity"]  # negative control
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_a_dead_worker_costs_only_its_sensitivity_unit(monkeypatch):
+    """The unit of MuJoCo carrying c3 kills its worker (twice): that unit's failure, the
+    other faults' outcomes are kept, the job fails."""
+    import os
+    import signal
+
+    from harness.check import trials
+    from harness.nightly.pipeline import RunConfig, run
+    from harness.sources import Source
+
+    _few_faults(monkeypatch)
+    parent, real = os.getpid(), trials._until_detected
+
+    def dying(study, faulty):
+        if faulty.fault.name == "c3" and os.getpid() != parent:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(study, faulty)
+
+    monkeypatch.setattr(trials, "_until_detected", dying)  # the workers fork after this
+    result = run(RunConfig(engines=(Source.MUJOCO,), scenarios=("convergence-10",), jobs=2,
+                           convergence=False))
+    assert [(f.source, f.stage) for f in result.failures] == [("mujoco", "sensitivity mujoco c3")]
+    assert "BrokenProcessPool" in result.failures[0].message and not result.passed
+    names = [o.fault.name for o in result.sensitivity.outcomes]
+    assert names == [f for f in UNIT_FAULTS if f != "c3"]
+    assert all(o.caught_by for o in result.sensitivity.outcomes)
+
+
+def test_a_unit_that_raises_is_a_failure_of_its_engine(half_car):
+    """Outside its checks (whose errors are ERROR results) a unit's exception is a Failure."""
+    from harness.check.trials import FaultTrial
+    from harness.nightly.tasks import Failure, SensitivityTask
+
+    class Broken:
+        name = "mujoco"
+
+        def __getattr__(self, attribute):
+            raise RuntimeError(f"no {attribute}")
+
+    fault = find_fault(catalogue(half_car), "c3")
+    study = prepare(engine("mujoco"), half_car, (get_scenario("bump-10"),))
+    task = SensitivityTask(FaultTrial(dataclasses.replace(study, engine=Broken()), fault,
+                                      True, False))
+    got = task.run()
+    assert isinstance(got, Failure) and got.source == "mujoco"
+    assert got.stage == "sensitivity mujoco c3"
+    assert got.message == "RuntimeError: no Integrator"

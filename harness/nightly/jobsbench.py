@@ -40,7 +40,7 @@ __all__ = ["JOBS_TARGET_SPEEDUP", "PARALLEL_STAGES", "JobRun", "jobs_benchmark",
 #: (issue 16 item 2), on a 2-core machine.
 JOBS_TARGET_SPEEDUP = 1.6
 #: The stages whose units run in the workers (summary.json ``timings_s`` keys).
-PARALLEL_STAGES = ("simulations", "judgement", "recordings", "plots")
+PARALLEL_STAGES = ("simulations", "judgement", "sensitivity", "recordings", "plots")
 #: Iterations of the control's pure-Python unit (about 0.3 s on one idle core).
 SPIN_COUNT = 3_000_000
 #: summary.json sections that may differ between two runs of the same job.
@@ -123,7 +123,7 @@ def _makespan(durations: list[float], workers: int) -> float:
 def predicted(log: str, workers: int = 2) -> tuple[float, float]:
     """The pool stages' time in a ``--jobs 1`` run and as predicted on ``workers`` idle cores
     from its units' times [s] (stages with a line per unit: simulations, judgement,
-    recordings; each stage's work before its first unit stays serial)."""
+    sensitivity, recordings; each stage's work before its first unit stays serial)."""
     lines = [(float(t), m) for t, m in re.findall(r"^\[\s*([\d.]+) s\] (.+)$", log, re.M)]
     serial = parallel = 0.0
     for k, (start, stage) in enumerate(lines):
@@ -203,7 +203,7 @@ def describe(serial: JobRun, parallel: JobRun, control: tuple[float, float]) -> 
             f"{serial.load:.2f}/{parallel.load:.2f} on {os.cpu_count()} cores; control: two "
             f"CPU-bound processes {control[0]:.2f}x / {control[1]:.2f}x faster than one "
             f"(before / after the runs); predicted on two idle cores from the --jobs 1 "
-            f"run's unit times (simulations, judgement, recordings: {now:.1f} s -> "
+            f"run's unit times (simulations, judgement, sensitivity, recordings: {now:.1f} s -> "
             f"{then:.1f} s) {now / then:.2f}x; results "
             + ("identical" if not diff else f"DIFFER in {', '.join(diff)}"))
 

@@ -236,7 +236,7 @@ def _sensitivity_stage(model: Model, engines: tuple[str, ...], scenarios: tuple[
     each engine carrying each fault) in the pool. A unit that failed or whose worker died is
     a failure of its own; the report keeps the others."""
     def study():
-        plan = nightly_plan(model, engines=engines, scenarios=scenarios, progress=progress)
+        plan = nightly_plan(model, engines=engines, scenarios=scenarios)
         units = [SensitivityTask(unit) for unit in plan.units]
         results = []
         for task, result in zip(units, workers.map(units, progress), strict=True):
