@@ -9,6 +9,12 @@ threshold of each check between ``SMALLEST_SIZE`` and the kind's largest size. B
 the nominal size. A control runs the unmutated engine on every check and on the random roads
 with other seeds: any FAIL there is a false alarm.
 
+``plan`` computes the true references once for every engine and returns the study's
+independent units (``harness.check.trials``: each engine's control, each engine carrying each
+fault), picklable, so that the nightly job runs them in its worker processes;
+``Plan.report`` gathers their results in the units' order. ``run`` and ``nightly`` run the
+units here, one after the other.
+
 The targets of issue 11 are measured, not assumed: ``Targets`` says which hold.
 """
 

@@ -78,7 +78,8 @@ class RunConfig:
         Seed for random roads (None: each scenario's own).
     jobs : int
         Processes for the job's units: every engine over every scenario, the judgements, the
-        convergence studies, the recordings and the plots (1: all in this process).
+        convergence studies, the detection study's faults and controls, the recordings and
+        the plots (1: all in this process).
     convergence : bool
         Whether to run the convergence study.
     sensitivity : bool
