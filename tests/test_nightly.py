@@ -287,32 +287,21 @@ def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
     return proc
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
-    out = tmp_path / f"run-{signum}"
-    proc = _start_job(out, "simulations", ["iso-b-20", "iso-d-10"], "--no-record")
-    time.sleep(1.0)  # the workers are busy
-    assert len(_running(str(out))) >= 2  # the job and its workers
-    sent = time.perf_counter()
-    proc.send_signal(signum)
-    assert proc.wait(timeout=STOP_WAIT) == status
-    print(f"stopped {time.perf_counter() - sent:.2f} s after {signal.Signals(signum).name}")
-    time.sleep(0.5)
-    assert _running(str(out)) == []  # no worker left behind
-    summary = _summary(out)
-    assert summary["status"] == "interrupted" and summary["passed"] is False
-    assert summary["interrupted"]["signal"] == signal.Signals(signum).name
-    assert "Traceback" not in proc.stderr.read()
+#: What the workers are busy with when the signal comes: (the progress line to wait for, the
+#: scenarios, whether the detection study runs, how long to wait after the line [s]).
+BUSY = {"simulations": ("simulations", ["iso-b-20", "iso-d-10"], False, 1.0),
+        "sensitivity": ("sensitivity mujoco control done", ["convergence-10", "iso-b-20"], True,
+                        0.5)}
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("busy", list(BUSY))
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_signal_stops_the_job_while_workers_run_the_sensitivity_units(tmp_path, signum, status):
+def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status, busy):
+    line, scenarios, sensitivity, wait = BUSY[busy]
     out = tmp_path / f"run-{signum}"
-    proc = _start_job(out, "sensitivity mujoco control done", ["convergence-10", "iso-b-20"],
-                      "--no-record", sensitivity=True)
-    time.sleep(0.5)  # the workers are busy with the faults
+    proc = _start_job(out, line, scenarios, "--no-record", sensitivity=sensitivity)
+    time.sleep(wait)  # the workers are busy
     assert len(_running(str(out))) >= 2  # the job and its workers
     sent = time.perf_counter()
     proc.send_signal(signum)
