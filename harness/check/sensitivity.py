@@ -34,7 +34,8 @@ from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
 
 __all__ = ["BISECTION_SCENARIOS", "NIGHTLY_SEEDS", "FaultOutcome", "Plan", "SensitivityConfig",
-           "SensitivityReport", "Targets", "nightly", "nightly_plan", "plan", "run"]
+           "SensitivityReport", "Targets", "nightly", "nightly_config", "nightly_plan", "plan",
+           "run"]
 
 #: The issue's targets: every parameter caught at this size by the matrices [-] ...
 MATRIX_TARGET = 1e-6
@@ -292,7 +293,8 @@ class Plan:
                                  dict(UNSUPPORTED), seconds)
 
 
-def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None) -> Plan:
+def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None,
+         progress: Callable[[str], None] = lambda _msg: None) -> Plan:
     """The study's units, its references computed (one set shared by every engine, and the
     control roads'). Bad input (an unknown engine, fault or scenario) raises BadInput first.
 
@@ -304,6 +306,7 @@ def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None) -> Plan
     engines = tuple(engine_named(name) for name in config.engines)
     if not engines:
         raise BadInput("--engines: give at least one engine")
+    progress("sensitivity references")
     shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
     random = [s for s in scenarios if s.seed is not None]
     roads = tuple(detection.Road.of(shared, random[k % len(random)], seed)
@@ -315,22 +318,26 @@ def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None) -> Plan
                       for s in studies for fault in faults))
 
 
-def nightly_plan(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...]) -> Plan:
+def nightly_config(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...]
+                   ) -> SensitivityConfig:
     """The nightly job's study of ``model``, only what its verdict needs: every fault at its
     nominal size, its checks tightest first until one detects it (a parameter: until a
     response check does), no bisection, the false-alarm control on ``NIGHTLY_SEEDS`` only
     (the job's own verdicts are the control of the unmutated engines)."""
-    config = SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
-                               bisection=False, vehicle=model.name, stop_at_detection=True,
-                               own_controls=False)
-    return plan(config, model=model)
+    return SensitivityConfig(engines=engines, scenarios=scenarios, seeds=NIGHTLY_SEEDS,
+                             bisection=False, vehicle=model.name, stop_at_detection=True,
+                             own_controls=False)
+
+
+def nightly_plan(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...]) -> Plan:
+    """``nightly_config``'s plan (the references computed)."""
+    return plan(nightly_config(model, engines=engines, scenarios=scenarios), model=model)
 
 
 def _run_plan(prepare: Callable[[], Plan], progress: Callable[[str], None]
               ) -> SensitivityReport:
     """Prepare a plan and run its units here, one after the other."""
     def body():
-        progress("sensitivity references")
         ready = prepare()
         results = []
         for unit in ready.units:
@@ -345,11 +352,11 @@ def _run_plan(prepare: Callable[[], Plan], progress: Callable[[str], None]
 def nightly(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...],
             progress: Callable[[str], None] = lambda _msg: None) -> SensitivityReport:
     """``nightly_plan`` run in this process."""
-    return _run_plan(lambda: nightly_plan(model, engines=engines, scenarios=scenarios),
-                     progress)
+    return _run_plan(lambda: plan(nightly_config(model, engines=engines, scenarios=scenarios),
+                                  model=model, progress=progress), progress)
 
 
 def run(config: SensitivityConfig = SensitivityConfig(), *, model=None,
         progress: Callable[[str], None] = lambda _msg: None) -> SensitivityReport:
     """The whole study in this process (``plan``'s units one after the other)."""
-    return _run_plan(lambda: plan(config, model=model), progress)
+    return _run_plan(lambda: plan(config, model=model, progress=progress), progress)
