@@ -251,21 +251,13 @@ def _faults(config: SensitivityConfig, model) -> tuple[Fault, ...]:
     return tuple(find_fault(every, name) for name in config.faults)
 
 
-
-
 @dataclasses.dataclass(frozen=True)
 class Plan:
     """A study prepared: the true references computed once, every unit ready to run.
 
-    Parameters
-    ----------
-    config : SensitivityConfig
-    checks : mapping of str to tuple of str
-        Each engine's checks, in table order.
-    controls : tuple of ControlTrial
-        One per engine.
-    trials : tuple of FaultTrial
-        One per engine and fault, engine by engine, each engine's in catalogue order.
+    ``config`` and ``checks`` are the report's (``SensitivityReport``); ``controls`` holds one
+    ``ControlTrial`` per engine, ``trials`` one ``FaultTrial`` per engine and fault, engine by
+    engine, each engine's faults in catalogue order.
     """
 
     config: SensitivityConfig
