@@ -273,10 +273,12 @@ def _running(marker: str) -> list[int]:
 STOP_WAIT = 20.0
 
 
-def _start_job(out: Path, stage: str, scenarios: list[str], *options: str) -> subprocess.Popen:
+def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
+               sensitivity: bool = False) -> subprocess.Popen:
     """``crosscheck run --jobs 2`` on ``scenarios``, returned once ``stage`` has begun."""
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
-           "--scenarios", *scenarios, "--no-convergence", "--no-sensitivity", *options]
+           "--scenarios", *scenarios, "--no-convergence",
+           *(() if sensitivity else ("--no-sensitivity",)), *options]
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
@@ -285,12 +287,21 @@ def _start_job(out: Path, stage: str, scenarios: list[str], *options: str) -> su
     return proc
 
 
+#: What the workers are busy with when the signal comes: (the progress line to wait for, the
+#: scenarios, whether the detection study runs, how long to wait after the line [s]).
+BUSY = {"simulations": ("simulations", ["iso-b-20", "iso-d-10"], False, 1.0),
+        "sensitivity": ("sensitivity mujoco control done", ["convergence-10", "iso-b-20"], True,
+                        0.5)}
+
+
 @pytest.mark.slow
+@pytest.mark.parametrize("busy", list(BUSY))
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
+def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status, busy):
+    line, scenarios, sensitivity, wait = BUSY[busy]
     out = tmp_path / f"run-{signum}"
-    proc = _start_job(out, "simulations", ["iso-b-20", "iso-d-10"], "--no-record")
-    time.sleep(1.0)  # the workers are busy
+    proc = _start_job(out, line, scenarios, "--no-record", sensitivity=sensitivity)
+    time.sleep(wait)  # the workers are busy
     assert len(_running(str(out))) >= 2  # the job and its workers
     sent = time.perf_counter()
     proc.send_signal(signum)
@@ -300,7 +311,8 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status):
     assert _running(str(out)) == []  # no worker left behind
     summary = _summary(out)
     assert summary["status"] == "interrupted" and summary["passed"] is False
-    assert summary["interrupted"]["signal"] == signal.Signals(signum).name
+    assert summary["interrupted"] == {"signal": signal.Signals(signum).name,
+                                      "stage": "computation"}  # the job's name for run()
     assert "Traceback" not in proc.stderr.read()
 
 
