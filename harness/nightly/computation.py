@@ -23,6 +23,7 @@ child ended by SIGINT or SIGTERM alone is an interruption of the job too.
 from __future__ import annotations
 
 import dataclasses
+import gc
 import multiprocessing
 import signal
 import traceback
@@ -98,7 +99,11 @@ def compute(config, *, run_id: str | None = None,
     # not a daemon: with --jobs N it starts the workers itself
     process = context.Process(target=_child, args=(theirs, config, run_id),
                               name="crosscheck-computation")
-    process.start()
+    gc.freeze()  # the child's collections then never write to the pages it shares with us
+    try:
+        process.start()
+    finally:
+        gc.unfreeze()
     theirs.close()
     try:
         return _receive(ours, process, progress)
