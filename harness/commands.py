@@ -266,7 +266,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 # -- the nightly job ----------------------------------------------------------------------
 def _config(args: argparse.Namespace, **extra):
-    from harness.nightly.pipeline import RunConfig
+    from harness.nightly.config import RunConfig
     from harness.sources import ENGINES, Source
 
     engines = ENGINES if args.engines is None else tuple(Source.parse(e) for e in args.engines)

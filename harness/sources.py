@@ -3,24 +3,30 @@
 A source answers ``matrices(model) -> Matrices`` and, where it simulates,
 ``respond(model, excitation, ...) -> Response``. The comparison, the report and the recorder
 hold sources by this enum only; adding an engine means one adapter and one line here.
+
+The enum is imported by the nightly job's own process before it forks its computation, so
+this module imports the assembler, the derivations and the linear analysis (scipy) only where
+a function needs them: the job's process never loads them (``harness.nightly.computation``).
 """
 
 from __future__ import annotations
 
 import enum
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy
 
-from harness.analysis.linear import exact_response
 from harness.analysis.response import Response
 from harness.engines import Engine, EngineUnavailable, engine
-from harness.equations.classical import Method, derive
-from harness.equations.deformation import assemble, check_rest_position
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.errors import BadInput, positive_number
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
+
+if TYPE_CHECKING:
+    import sympy
+
+    from harness.equations.classical import Method
 
 __all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_of", "matrices_of", "respond"]
 
@@ -57,6 +63,9 @@ def engine_of(source: Source) -> Engine:
 
 
 def _from_method(model: Model, method: Method) -> Matrices:
+    from harness.equations.classical import derive
+    from harness.equations.deformation import check_rest_position
+
     closed = derive(model, method)
     subs = {model.symbols[k]: v for k, v in model.values.items()}
     arrays = {name: np.array(closed.matrix(name).xreplace(subs).evalf(), dtype=float)
@@ -69,6 +78,9 @@ def _from_method(model: Model, method: Method) -> Matrices:
 
 def matrices_of(source: Source, model: Model) -> Matrices:
     """M, K, S, G, H of a model from one source, in the paper's coordinates."""
+    from harness.equations.classical import Method
+    from harness.equations.deformation import assemble
+
     if source in (Source.DEFORMATION, Source.LINEAR):
         return assemble(model)
     if source is Source.NEWTON:
@@ -97,6 +109,9 @@ def respond(source: Source, model: Model, excitation: Excitation, *, t_end: floa
     if source is Source.LINEAR:
         if integrator not in (None, "foh-exact"):
             raise BadInput(f"--integrator {integrator}: the linear source is exact (foh-exact)")
+        from harness.analysis.linear import exact_response
+        from harness.equations.deformation import assemble
+
         return exact_response(assemble(model), excitation, t_end=t_end, dt=dt)
     if source not in ENGINES:
         raise BadInput(f"--source {source.value}: gives matrices only, no time response")
@@ -106,5 +121,7 @@ def respond(source: Source, model: Model, excitation: Excitation, *, t_end: floa
 
 def symbolic_text(model: Model, method: Method) -> dict[str, sympy.Matrix]:
     """The closed-form matrices by one method, as sympy matrices by letter."""
+    from harness.equations.classical import derive
+
     closed = derive(model, method)
     return {name: closed.matrix(name) for name in MATRIX_NAMES}

@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import gc
 import multiprocessing
+import pickle
 import signal
 import traceback
 from collections.abc import Callable
@@ -77,13 +78,13 @@ def _child(connection, config, run_id: str | None) -> None:
         return
     peaks = [resource.getrusage(who).ru_maxrss / 1024.0
              for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
-    connection.send(("result", Computed(result, *peaks)))
+    # pickled here, unpickled by the job only once this process has gone: unpickling imports
+    # the computation's modules into the job's process, which must not hold them beside ours
+    connection.send(("result", pickle.dumps(Computed(result, *peaks))))
 
 
 def _portable(exc: BaseException) -> BaseException:
     """``exc`` if it pickles (and unpickles), else a RuntimeError with its text."""
-    import pickle
-
     try:
         pickle.loads(pickle.dumps(exc))  # noqa: S301 - our own bytes, just made
         return exc
@@ -126,7 +127,8 @@ def _receive(connection, process, progress: Callable[[str], None]) -> Computed:
             exc, text = body
             raise exc from ComputationLost(f"in the computation process:\n{text}")
         else:
-            return body[0]
+            process.join()
+            return pickle.loads(body[0])  # noqa: S301 - from our own fork
 
 
 def _ended(code: int | None) -> BaseException:

@@ -23,15 +23,17 @@ import sys
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from harness.errors import BadInput
 from harness.nightly.computation import ComputationLost, compute
 from harness.nightly.files import json_safe, write_atomic
-from harness.nightly.pipeline import Failure, RunConfig, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
-from harness.nightly.report import write_report, write_summary
-from harness.nightly.verdicts import scenario_report
 from harness.nightly.workers import Lost, Workers
+
+if TYPE_CHECKING:  # imported where used: the computation is forked before they are loaded
+    from harness.nightly.config import RunConfig
+    from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
 
 __all__ = ["DEFAULT_REPORTS", "Interrupted", "job", "record_one"]
 
@@ -178,6 +180,8 @@ class RecordingTask:
         return f"recording {self.scenario.name}"
 
     def run(self) -> dict | Failure:
+        from harness.nightly.tasks import Failure
+
         s = self.scenario
         partial = self.path.with_name(f".{self.path.name}{PARTIAL}")
         try:  # lazily: rerun is the one optional sink; a broken install must not stop the job
@@ -205,6 +209,9 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), each a unit
     for ``workers`` (default: in this process); a recorder error becomes a failure, not a lost
     report."""
+    from harness.nightly.tasks import Failure
+    from harness.nightly.verdicts import scenario_report
+
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
         from harness.nightly import record  # noqa: F401 - fail here once, not per scenario
     except Exception as exc:  # noqa: BLE001 - a broken rerun install raises more than ImportError
@@ -260,6 +267,8 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
             except ComputationLost as exc:
                 progress.done()
                 return _lost(folder, run_id, exc)
+            from harness.nightly.report import write_report, write_summary
+
             write_summary(result, folder, status="computed")
             recordings: list[dict] = []
             if record:
@@ -293,6 +302,8 @@ def record_one(config: RunConfig, *, out: str | None = None) -> int:
     path = Path(out) if out else Path(f"{name}.rrd")
     if path.suffix != ".rrd":
         raise BadInput(f"--out {path}: a recording's name ends in .rrd")
+    from harness.nightly.pipeline import run
+
     result = run(dataclasses.replace(config, convergence=False), progress=_Progress())
     infos, failures = write_recordings(result, path.parent, {name: path})
     for f in (*result.failures, *failures):

@@ -38,8 +38,7 @@ from harness.equations.paper import Finding, audit
 from harness.errors import BadInput
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario, scenario_names
 from harness.model.description import Model
-from harness.model.toml import load_model
-from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
+from harness.nightly.config import RunConfig
 from harness.nightly.provenance import new_run_id, provenance
 from harness.nightly.tasks import (
     EngineRun,
@@ -53,59 +52,9 @@ from harness.nightly.tasks import (
     ladder,
 )
 from harness.nightly.workers import Lost, Workers
-from harness.sources import ENGINES, Source, engine_of, matrices_of
+from harness.sources import Source, engine_of, matrices_of
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
-
-
-@dataclasses.dataclass(frozen=True)
-class RunConfig:
-    """What one run checks.
-
-    Parameters
-    ----------
-    engines : tuple of Source
-        The engines to cross-check (default: all).
-    scenarios : tuple of str
-        Scenario names (default: all registered).
-    vehicle : str
-        A shipped vehicle, unless ``model_file`` is given.
-    model_file : str or None
-        A TOML parameter file.
-    overrides : mapping of str to float
-        ``--set`` values [SI].
-    seed : int or None
-        Seed for random roads (None: each scenario's own).
-    jobs : int
-        Processes for the job's units: every engine over every scenario, the judgements, the
-        convergence studies, the detection study's faults and controls, the recordings and
-        the plots (1: all in this process).
-    convergence : bool
-        Whether to run the convergence study.
-    sensitivity : bool
-        Whether to run the detection study (``harness.check.sensitivity.nightly``).
-    """
-
-    engines: tuple[Source, ...] = ENGINES
-    scenarios: tuple[str, ...] = ()
-    vehicle: str = DEFAULT_VEHICLE
-    model_file: str | None = None
-    overrides: Mapping[str, float] = dataclasses.field(default_factory=dict)
-    seed: int | None = None
-    jobs: int = 1
-    convergence: bool = True
-    sensitivity: bool = True
-
-    def model(self) -> Model:
-        if self.model_file:
-            return load_model(self.model_file, self.overrides)
-        return load_vehicle(self.vehicle, self.overrides)
-
-    def to_json(self) -> dict:
-        out = dataclasses.asdict(self)
-        out["engines"] = [e.value for e in self.engines]
-        out["overrides"] = dict(self.overrides)
-        return out
 
 
 @dataclasses.dataclass(frozen=True)

@@ -31,9 +31,9 @@ from pathlib import Path
 
 from harness.errors import BadInput
 from harness.model.zoo import vehicle_names
+from harness.nightly.config import RunConfig
 from harness.nightly.files import json_safe, write_atomic
 from harness.nightly.job import SUMMARY, Interrupted, _claim, _interrupted, _signals, job
-from harness.nightly.pipeline import RunConfig
 from harness.nightly.provenance import new_run_id
 
 __all__ = ["ALL", "VehicleOutcome", "history_for", "is_zoo", "zoo_configs", "zoo_job"]
