@@ -311,8 +311,12 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status, busy):
     assert _running(str(out)) == []  # no worker left behind
     summary = _summary(out)
     assert summary["status"] == "interrupted" and summary["passed"] is False
-    assert summary["interrupted"] == {"signal": signal.Signals(signum).name,
-                                      "stage": "computation"}  # the job's name for run()
+    interrupted = summary["interrupted"]
+    assert {k: interrupted[k] for k in ("signal", "stage")} == {
+        "signal": signal.Signals(signum).name, "stage": "computation"}  # the job's run()
+    # and the unit it was at: a progress line of the stage the workers were busy with
+    assert interrupted["last"].startswith({"simulations": ("scenario ", "simulations"),
+                                           "sensitivity": ("sensitivity ",)}[busy])
     assert "Traceback" not in proc.stderr.read()
 
 
@@ -327,7 +331,9 @@ def test_sigterm_while_workers_write_recordings_leaves_only_complete_files(tmp_p
     assert _running(str(out)) == []
     summary = _summary(out)
     assert summary["status"] == "interrupted"
-    assert summary["interrupted"] == {"signal": "SIGTERM", "stage": "recordings"}
+    assert {k: summary["interrupted"][k] for k in ("signal", "stage")} == {
+        "signal": "SIGTERM", "stage": "recordings"}
+    assert summary["interrupted"]["last"].startswith("recording")
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no partial file
     for rrd in out.glob("*.rrd"):  # a finished recording has rerun's footer: it reads back
         from harness.nightly.record import read_back

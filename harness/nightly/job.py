@@ -89,8 +89,10 @@ class _Progress:
     def __init__(self) -> None:
         self.tty = sys.stderr.isatty()
         self.start = time.perf_counter()
+        self.last = ""  # the latest line: the unit an interrupted job was at
 
     def __call__(self, message: str) -> None:
+        self.last = message
         text = f"[{time.perf_counter() - self.start:6.1f} s] {message}"
         if self.tty:
             sys.stderr.write("\r\033[K" + text)
@@ -126,8 +128,12 @@ def _claim(out: str | None, run_id: str) -> Path:
 
 
 def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt,
-                 stage: str) -> int:
-    """Mark the summary interrupted (keeping what it already holds); return the exit status."""
+                 stage: str, last: str = "") -> int:
+    """Mark the summary interrupted (keeping what it already holds); return the exit status.
+
+    ``last`` is the latest progress line (the unit the job was at, e.g. ``scenario iso-b-20
+    drake``), kept as ``interrupted.last``.
+    """
     status = exc.status if isinstance(exc, Interrupted) else 130
     name = signal.Signals(status - 128).name
     with _no_signals():
@@ -139,7 +145,7 @@ def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt
             with contextlib.suppress(OSError):
                 partial.unlink()
         summary.update(status="interrupted", passed=False, verdict=f"INTERRUPTED ({name})",
-                       interrupted={"signal": name, "stage": stage})
+                       interrupted={"signal": name, "stage": stage, "last": last})
         with contextlib.suppress(OSError):
             write_atomic(folder / SUMMARY, json.dumps(json_safe(summary), indent=1))
     print(f"crosscheck: interrupted by {name} during {stage}; {folder} holds only complete "
@@ -287,7 +293,7 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
             report = write_report(result, folder, history_path, recordings, workers=workers)
     except KeyboardInterrupt as exc:
         progress.done()
-        return _interrupted(folder, run_id, exc, stage)
+        return _interrupted(folder, run_id, exc, stage, progress.last)
     progress.done()
     for warning in report.warnings:
         print(f"crosscheck: warning: {warning}", file=sys.stderr)
