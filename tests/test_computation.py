@@ -10,7 +10,7 @@ import pytest
 
 from harness.errors import BadInput
 from harness.nightly import pipeline
-from harness.nightly.computation import ComputationLost, compute
+from harness.nightly.computation import TERMINATE_GRACE_S, ComputationLost, compute
 from harness.nightly.job import Interrupted, job
 from harness.nightly.pipeline import RunConfig
 from harness.sources import Source
@@ -86,3 +86,18 @@ def test_the_job_reports_a_lost_computation_and_exits_1(monkeypatch, tmp_path, c
     assert status == 1
     assert summary["status"] == "failed" and "SIGKILL" in summary["verdict"]
     assert "killed by SIGKILL" in capsys.readouterr().err
+
+
+def test_a_computation_stuck_in_its_exit_is_stopped(monkeypatch):
+    import threading
+    import time
+
+    def stuck():
+        # a non-daemon thread keeps the process from exiting after it has sent its result
+        threading.Thread(target=time.sleep, args=(60,), daemon=False).start()
+        return "the result"
+
+    _replace_run(monkeypatch, stuck)
+    start = time.perf_counter()
+    assert compute(SMALL).result == "the result"
+    assert time.perf_counter() - start < 4 * TERMINATE_GRACE_S

@@ -32,7 +32,8 @@ from collections.abc import Callable
 
 __all__ = ["ComputationLost", "Computed", "compute"]
 
-#: How long a terminated child may take to exit before it is killed [s].
+#: How long a child may take to exit, once terminated or once its result is sent, before it
+#: is stopped [s].
 TERMINATE_GRACE_S = 2.0
 
 
@@ -127,7 +128,9 @@ def _receive(connection, process, progress: Callable[[str], None]) -> Computed:
             exc, text = body
             raise exc from ComputationLost(f"in the computation process:\n{text}")
         else:
-            process.join()
+            # it exits once its result is sent; one stuck in its exit is stopped, not waited for
+            process.join(TERMINATE_GRACE_S)
+            _stop(process)
             return pickle.loads(body[0])  # noqa: S301 - from our own fork
 
 
