@@ -31,7 +31,7 @@ from harness.model.zoo import load_vehicle
 __all__ = ["BENCHMARKS", "Benchmark", "engine_build_benchmark", "exudyn_step_benchmark",
            "linear_response_benchmark", "mujoco_step_benchmark", "run_benchmarks"]
 
-#: simulate's loop against mujoco.rollout on the same model, per step (issue 16 item 5).
+#: simulate against mujoco.rollout of the model it steps, per step (issue 16 item 5).
 MUJOCO_TARGET_RATIO = 1.5
 #: simulate against Exudyn solving the same model over the same road through its own symbolic
 #: user functions, without the harness's sensors and mapping (issue 16 item 5).
@@ -121,15 +121,15 @@ def linear_response_benchmark() -> Benchmark:
 
 def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int = 5,
                           integrator: str = "rk4") -> Benchmark:
-    """Cost per step of MuJoCo's ``simulate`` loop against ``mujoco.rollout`` on one model.
+    """Cost per step of MuJoCo's ``simulate`` against ``mujoco.rollout`` of the same steps.
 
     Both run the default half car for ``round(t_end / dt)`` steps with the same integrator.
     The harness's way is ``simulate`` without the model compilation: evaluating the road,
-    writing the road joints and drives each step, the forward pass, recording, integrating
-    and mapping to paper coordinates. The baseline is ``rollout.rollout`` on the same compiled
-    model, the roads driven by their actuators only (rollout cannot write qpos): controls =
-    the same drive rates and the static road load, prepared beforehand. Each is the best of
-    ``repeats`` runs after a warm-up, the two alternating, in the same process.
+    stepping (the replay's rollout for Euler, implicit and implicitfast, the step loop with
+    its road writes for RK4 and discrete), recording and mapping to paper coordinates. The
+    baseline is ``mujoco.rollout`` of the model ``simulate`` steps, prepared beforehand
+    (``harness.engines.mujoco.native``). Each is the best of ``repeats`` runs after a warm-up,
+    the two alternating, in the same process.
 
     Parameters
     ----------
@@ -142,48 +142,34 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
     integrator : str
         The MuJoCo integrator of both.
     """
-    import mujoco
-    from mujoco import rollout
-
     from harness.engines.mujoco import compiled
-    from harness.engines.mujoco.integrate import Drives, Integrator, grid, integrate, road_plan
+    from harness.engines.mujoco.integrate import REPLAYED, Integrator, grid, integrate
+    from harness.engines.mujoco.native import native_rollout
+    from harness.engines.mujoco.replay import replay_of
 
     integrator = Integrator.parse(integrator)
     model = load_vehicle("half_car")
     engine = compiled(model)
     steps = grid(t_end, dt)
     road_input = _bump_road(model)
-    m = engine.m
-    m.opt.timestep, m.opt.integrator = dt, integrator.mjt
 
     def ours():
         integrate(engine, model, road_input, steps, dt, integrator)
 
-    road = road_plan(engine, road_input, steps, dt)
-    drives = Drives.of(engine)
-    spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
-    control = np.zeros((1, steps, m.nu + m.nv))
-    control[0][:, drives.ctrl] = road.ctrl[:-1]
-    control[0][:, m.nu + engine.cmap.road_dof] = road.static
-    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    native_data = mujoco.MjData(m)
-    native_data.act[drives.act] = road.act[0]
-    state0 = np.zeros((1, mujoco.mj_stateSize(m, full)))
-    mujoco.mj_getState(m, native_data, state0[0], full)
-
-    def native():
-        rollout.rollout(m, native_data, state0, control, control_spec=spec, nstep=steps)
-
+    native = native_rollout(engine, road_input, steps, dt, integrator)
     ours()
     native()
     seconds, baseline = (best / steps for best in _interleaved(ours, native, repeats))
+    way = ("the replay (mocap roads) by mujoco.batch vs mujoco.rollout of the replay's model"
+           if integrator in REPLAYED and replay_of(engine) is not None else
+           "the step loop (road written each step) vs mujoco.rollout of the same model, "
+           "roads driven by their actuators")
     return Benchmark(
         name="mujoco-step" if integrator is Integrator.RK4 else f"mujoco-step-{integrator.value}",
         seconds=seconds, baseline_seconds=baseline,
         target_ratio=MUJOCO_TARGET_RATIO,
         note=(f"half_car, {steps} steps of {dt:g} s, {integrator.value}, best of {repeats}: "
-              "simulate's loop (road written each step, recorded, mapped) vs mujoco.rollout "
-              "on the same model, roads driven by their actuators; interleaved"))
+              f"simulate ({way}; recorded, mapped); interleaved"))
 
 
 def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,

@@ -267,29 +267,14 @@ def _table(call: Call):
 
 
 def _mujoco(call: Call) -> Callable[[], None]:
-    """``mujoco.rollout`` of the compiled model, the roads driven by their actuators only."""
-    import mujoco
-    from mujoco import rollout
-
+    """``mujoco.rollout`` of the model ``simulate`` steps (``harness.engines.mujoco.native``)."""
     from harness.engines.mujoco import compiled
-    from harness.engines.mujoco.integrate import Drives, Integrator, road_plan
+    from harness.engines.mujoco.integrate import Integrator
+    from harness.engines.mujoco.native import native_rollout
 
     integrator = Integrator.parse(call.integrator or Integrator.RK4.value)
-    engine = compiled(call.model)
-    m, steps = engine.m, round(call.t_end / call.dt)
-    m.opt.timestep, m.opt.integrator = call.dt, integrator.mjt
-    road = road_plan(engine, _table(call), steps, call.dt)
-    drives = Drives.of(engine)
-    control = np.zeros((1, steps, m.nu + m.nv))
-    control[0][:, drives.ctrl] = road.ctrl[:-1]
-    control[0][:, m.nu + engine.cmap.road_dof] = road.static
-    data = mujoco.MjData(m)
-    data.act[drives.act] = road.act[0]
-    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    state = np.zeros((1, mujoco.mj_stateSize(m, full)))
-    mujoco.mj_getState(m, data, state[0], full)
-    spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
-    return lambda: rollout.rollout(m, data, state, control, control_spec=spec, nstep=steps)
+    return native_rollout(compiled(call.model), _table(call), round(call.t_end / call.dt),
+                          call.dt, integrator)
 
 
 def _exudyn(call: Call) -> Callable[[], None]:

@@ -34,12 +34,17 @@ STATICS_ATOL = 1e-9
 
 @dataclasses.dataclass(frozen=True)
 class Compiled:
-    """A compiled model, its data, its coordinate map and its road drives."""
+    """A compiled model, its data, its coordinate map and the preloaded spec it came from."""
 
     m: mujoco.MjModel
     d: mujoco.MjData
     cmap: CoordinateMap
-    drives: tuple[str, ...]
+    blueprint: Blueprint
+
+    @property
+    def drives(self) -> tuple[str, ...]:
+        """The integrator actuator of each road joint, in the order of the inputs."""
+        return self.blueprint.drives
 
 
 def _compile(spec: mujoco.MjSpec, origin: str) -> mujoco.MjModel:
@@ -122,8 +127,7 @@ def compiled(model: Model, gravity: Gravity = Gravity.ON, *,
     """``build`` the model and resolve its coordinate map and road drives."""
     plan = _prepared(model, gravity, mjcf)
     m = _compile(plan.spec, plan.origin)
-    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, plan.coordinates, plan.inputs),
-                    plan.drives)
+    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, plan.coordinates, plan.inputs), plan)
 
 
 def export_xml(model: Model) -> str:

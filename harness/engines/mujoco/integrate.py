@@ -47,12 +47,13 @@ from numpy.lib.stride_tricks import as_strided
 from harness.analysis.response import Response, step_count
 from harness.engines import refuse_load_histories
 from harness.engines.mujoco.compiler import Compiled, compiled
+from harness.engines.mujoco.replay import Motion, replay_of
 from harness.errors import BadInput, parse_enum
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["Drives", "Integrator", "RoadPlan", "grid", "integrate", "road_plan",
-           "simulate"]
+__all__ = ["REPLAYED", "STAGED", "Drives", "Integrator", "RoadPlan", "grid", "integrate",
+           "road_plan", "simulate"]
 
 SOURCE = "mujoco"
 
@@ -126,19 +127,25 @@ def grid(t_end: float, dt: float) -> int:
     return step_count("mujoco", t_end, dt)
 
 
-def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -> RoadPlan:
+def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float, *,
+              stages: bool = True) -> RoadPlan:
     """Evaluate the excitation once, on the grid and at the RK4 stage times, and plan the road.
 
     The drive's act is the road acceleration at the start of the step and its ctrl the rate
     that makes it the acceleration at mid-step when RK4 evaluates its stages 2 and 3 (act grows
     by ctrl * dt / 2 by then): RK4 then integrates the road as the non-autonomous system it is.
+    With ``stages=False`` (the integrators that leave the drives idle) the excitation is
+    evaluated on the grid only and ctrl is zero.
     """
     cmap, m, d = engine.cmap, engine.m, engine.d
     drives = Drives.of(engine)
-    half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
+    times = np.arange(2 * steps + 1) * (0.5 * dt) if stages else np.arange(steps + 1) * dt
+    half = excitation(times)
     refuse_load_histories("mujoco", excitation, half.w)
-    u, ud, udd = half.u[::2], half.ud[::2], half.udd
-    start, mid = udd[::2], np.vstack([udd[1::2], udd[-1:]])
+    every = 2 if stages else 1
+    u, ud, udd = half.u[::every], half.ud[::every], half.udd
+    start = udd[::every]
+    mid = np.vstack([udd[1::2], udd[-1:]]) if stages else start
     d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
     mujoco.mj_forward(m, d)
     full = np.zeros((m.nv, m.nv))
@@ -192,7 +199,10 @@ class Trajectory:
 #: implicitfast) update each tree on its own (their implicit part keeps M's sparsity), so
 #: the road drives, whose position and velocity are written at every step anyway, act on the
 #: road's own acceleration only and are left idle.
-_STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
+STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
+#: The integrators stepped by ``replay`` (mocap roads, ``mujoco.batch``) where the geometry
+#: makes it exact: those that update each tree on its own (see ``STAGED``).
+REPLAYED = frozenset(Integrator) - STAGED
 
 
 #: The warnings of mj_step's checks of qpos, qvel and qacc (non-finite or huge values).
@@ -226,7 +236,7 @@ def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
         Write the road drives' act and ctrl (default: for RK4 and discrete only).
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
-    drives = integrator in _STAGED if drives is None else drives
+    drives = integrator in STAGED if drives is None else drives
     addresses = Drives.of(engine)
     nt, nq, nv = len(road.qpos), m.nq, m.nv
     mujoco.mj_resetData(m, d)
@@ -329,14 +339,19 @@ def _step_then_record(m, d, window, into, plan, read, record) -> None:
 
 def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int, dt: float,
                integrator: Integrator) -> Response:
+    """``simulate`` on a compiled engine: MuJoCo's own rollout where ``replay`` makes it the
+    same step (``REPLAYED`` integrators, geometry permitting), else the step loop."""
     engine.m.opt.timestep = dt
     engine.m.opt.integrator = integrator.mjt
-    road = road_plan(engine, excitation, steps, dt)
-    raw = step_loop(engine, road, integrator)
-    cmap = engine.cmap
+    road = road_plan(engine, excitation, steps, dt, stages=integrator in STAGED)
+    replay = replay_of(engine) if integrator in REPLAYED else None
+    moved = replay.run(road.qpos, road.qvel, dt, integrator.mjt) if replay else None
+    if moved is None:
+        raw, cmap = step_loop(engine, road, integrator), engine.cmap
+        moved = Motion(cmap.q(raw.qpos), cmap.v(raw.qvel), cmap.v(raw.qacc))
     return Response(source=SOURCE, coordinates=model.coordinate_names,
                     inputs=model.input_names, t=np.arange(steps + 1) * dt,
-                    q=cmap.q(raw.qpos), qd=cmap.v(raw.qvel), qdd=cmap.v(raw.qacc),
+                    q=moved.q, qd=moved.qd, qdd=moved.qdd,
                     u=road.u, ud=road.ud, integrator=integrator.value, dt=dt)
 
 

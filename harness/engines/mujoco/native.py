@@ -1,0 +1,60 @@
+"""MuJoCo's own rollout of the steps ``simulate`` takes: the floor its benchmarks measure.
+
+Where ``simulate`` steps the replay (``integrate.REPLAYED`` integrators, geometry
+permitting), the floor is ``mujoco.rollout`` of the replay's mocap model over the same
+control rows. Otherwise it is ``mujoco.rollout`` of the joint model with the roads driven by
+their actuators only, as rollout cannot write ``qpos``: the same model and step as the step
+loop's, without the road writes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from harness.engines.mujoco.compiler import Compiled
+from harness.engines.mujoco.integrate import REPLAYED, STAGED, Drives, Integrator, road_plan
+from harness.engines.mujoco.replay import CONTROLS, replay_of
+from harness.inputs.excitation import Excitation
+
+__all__ = ["native_rollout"]
+
+
+def _initial(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros((1, mujoco.mj_stateSize(m, full)))
+    mujoco.mj_getState(m, d, state[0], full)
+    return state
+
+
+def native_rollout(engine: Compiled, excitation: Excitation, steps: int, dt: float,
+                   integrator: Integrator) -> Callable[[], object]:
+    """A call that runs ``mujoco.rollout`` over ``steps`` steps of ``dt`` [s], prepared.
+
+    Everything but the rollout (the road plan, the controls, the initial state) is done here,
+    once; the call is what the benchmarks time.
+    """
+    m = engine.m
+    m.opt.timestep, m.opt.integrator = dt, integrator.mjt
+    road = road_plan(engine, excitation, steps, dt, stages=integrator in STAGED)
+    replay = replay_of(engine) if integrator in REPLAYED else None
+    if replay is not None:
+        rm = replay.m
+        rm.opt.timestep, rm.opt.integrator = dt, integrator.mjt
+        control = replay.controls(road.qpos, road.qvel)[None, :-1]
+        data = mujoco.MjData(rm)
+        state = _initial(rm, data)
+        return lambda: rollout.rollout(rm, data, state, control, control_spec=CONTROLS,
+                                       nstep=steps)
+    drives = Drives.of(engine)
+    control = np.zeros((1, steps, m.nu + m.nv))
+    control[0][:, drives.ctrl] = road.ctrl[:-1]
+    control[0][:, m.nu + engine.cmap.road_dof] = road.static
+    data = mujoco.MjData(m)
+    data.act[drives.act] = road.act[0]
+    state = _initial(m, data)
+    spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
+    return lambda: rollout.rollout(m, data, state, control, control_spec=spec, nstep=steps)
