@@ -1,5 +1,11 @@
 """Time integration of the MuJoCo vehicle over a prescribed road.
 
+Two ways take the same steps. The step loop writes the road joints' position and velocity
+(and, for RK4 and discrete, their drives) before every step from Python. For Euler, implicit
+and implicitfast, where the vehicle's geometry makes it the same step, ``replay`` has MuJoCo
+take every step in one call instead, the roads as mocap bodies (tested against the loop to
+2.4e-14; 1.14x ``mujoco.rollout`` against 1.5x for the loop).
+
 Integrators and the tendon damping
 ----------------------------------
 Every spring-damper is a tendon whose two ends lie on different kinematic trees (road <->
@@ -44,10 +50,10 @@ import mujoco
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
-from harness.analysis.response import Response, step_count
-from harness.engines import refuse_load_histories
+from harness.analysis.response import Response
 from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.engines.mujoco.replay import Motion, replay_of
+from harness.engines.mujoco.road import Drives, RoadPlan, grid, road_plan
 from harness.errors import BadInput, parse_enum
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
@@ -78,87 +84,6 @@ class Integrator(enum.Enum):
         if not isinstance(value, cls):
             value = str(value).strip().lower()
         return parse_enum(cls, value, "--integrator: not a MuJoCo integrator")
-
-
-@dataclasses.dataclass(frozen=True)
-class Drives:
-    """Addresses of the road drives: ``act`` in ``d.act``, ``ctrl`` in ``d.ctrl``; gains [N]."""
-
-    act: np.ndarray
-    ctrl: np.ndarray
-    gain: np.ndarray
-
-    @classmethod
-    def of(cls, engine: Compiled) -> Drives:
-        """The drives of ``engine``'s road joints, in the order of its inputs."""
-        m, cmap = engine.m, engine.cmap
-        act, ctrl, gain = [], [], []
-        for name, dof in zip(engine.drives, cmap.road_dof, strict=True):
-            aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-            if aid < 0 or m.actuator_actnum[aid] != 1 or m.actuator_gainprm[aid, 0] == 0.0:
-                raise BadInput(f"mujoco: no integrator actuator {name!r} with a gain")
-            if m.jnt_dofadr[m.actuator_trnid[aid, 0]] != dof:
-                raise BadInput(f"mujoco: actuator {name!r} must drive its road joint")
-            act.append(m.actuator_actadr[aid])
-            ctrl.append(aid)
-            gain.append(m.actuator_gainprm[aid, 0])
-        return cls(np.array(act), np.array(ctrl), np.array(gain))
-
-
-@dataclasses.dataclass(frozen=True)
-class RoadPlan:
-    """The road prescription on the grid, in MuJoCo's units of the road joints and drives.
-
-    ``qpos``, ``qvel``, ``act`` and ``ctrl`` (nt, m) are written before each step; ``static``
-    (m,) is the applied force that carries the tyres' static load, set once.
-    """
-
-    u: np.ndarray
-    ud: np.ndarray
-    qpos: np.ndarray
-    qvel: np.ndarray
-    act: np.ndarray
-    ctrl: np.ndarray
-    static: np.ndarray
-
-
-def grid(t_end: float, dt: float) -> int:
-    """The number of steps of ``dt`` [s] to ``t_end`` [s]; BadInput unless both are > 0."""
-    return step_count("mujoco", t_end, dt)
-
-
-def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float, *,
-              stages: bool = True) -> RoadPlan:
-    """Evaluate the excitation once, on the grid and at the RK4 stage times, and plan the road.
-
-    The drive's act is the road acceleration at the start of the step and its ctrl the rate
-    that makes it the acceleration at mid-step when RK4 evaluates its stages 2 and 3 (act grows
-    by ctrl * dt / 2 by then): RK4 then integrates the road as the non-autonomous system it is.
-    With ``stages=False`` (the integrators that leave the drives idle) the excitation is
-    evaluated on the grid only and ctrl is zero.
-    """
-    cmap, m, d = engine.cmap, engine.m, engine.d
-    drives = Drives.of(engine)
-    times = np.arange(2 * steps + 1) * (0.5 * dt) if stages else np.arange(steps + 1) * dt
-    half = excitation(times)
-    refuse_load_histories("mujoco", excitation, half.w)
-    every = 2 if stages else 1
-    u, ud, udd = half.u[::every], half.ud[::every], half.udd
-    start = udd[::every]
-    mid = np.vstack([udd[1::2], udd[-1:]]) if stages else start
-    d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
-    mujoco.mj_forward(m, d)
-    full = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, full)
-    per_accel = cmap.road_sign * full[cmap.road_dof, cmap.road_dof] / drives.gain
-    # The static load on the road joints (tyre preloads; the road's weight is compensated).
-    static = d.qfrc_bias[cmap.road_dof] - d.qfrc_passive[cmap.road_dof]
-    return RoadPlan(u=u, ud=ud,
-                 qpos=np.ascontiguousarray(cmap.qpos0[cmap.road_qpos] + cmap.road_sign * u),
-                 qvel=np.ascontiguousarray(cmap.road_sign * ud),
-                 act=np.ascontiguousarray(per_accel * start),
-                 ctrl=np.ascontiguousarray(per_accel * 2.0 * (mid - start) / dt),
-                 static=static)
 
 
 def _window(d: mujoco.MjData, *fields: np.ndarray) -> np.ndarray:

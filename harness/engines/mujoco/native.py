@@ -16,8 +16,9 @@ import numpy as np
 from mujoco import rollout
 
 from harness.engines.mujoco.compiler import Compiled
-from harness.engines.mujoco.integrate import REPLAYED, STAGED, Drives, Integrator, road_plan
+from harness.engines.mujoco.integrate import REPLAYED, STAGED, Integrator
 from harness.engines.mujoco.replay import CONTROLS, replay_of
+from harness.engines.mujoco.road import Drives, road_plan
 from harness.inputs.excitation import Excitation
 
 __all__ = ["native_rollout"]
