@@ -140,3 +140,28 @@ def test_a_diverging_replay_gives_way_quietly(tmp_path, monkeypatch):
     plan = road_plan(engine, smooth_road(0.01), 600, 0.05, stages=False)
     assert replay_of(engine).run(plan.qpos, plan.qvel, 0.05, Integrator.EULER.mjt) is None
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_compiled_model_changed_afterwards_runs_the_step_loop():
+    """The replay's model comes from the engine's spec: a value changed in ``engine.m`` since
+    (here the front tyre's damping doubled) makes it decline, and ``integrate`` steps the
+    changed model."""
+    model = load_vehicle("half_car")
+    engine = mj.compiled(model)
+    engine.m.tendon_damping[0] *= 2.0
+    assert replay_of(engine) is None
+    replayed = integrate(engine, model, smooth_road(0.01), STEPS, DT, Integrator.EULER)
+    raw = step_loop(engine, road_plan(engine, smooth_road(0.01), STEPS, DT), Integrator.EULER)
+    assert_close("changed model, q", replayed.q, engine.cmap.q(raw.qpos), EXACT)
+
+
+def test_model_check_catches_a_changed_damping(monkeypatch):
+    """Negative control: without the check the replay would step the spec's vehicle, not the
+    changed one, and differ from the step loop."""
+    monkeypatch.setattr(replay_module, "_same_vehicle", lambda *args: True)
+    model = load_vehicle("half_car")
+    engine = mj.compiled(model)
+    engine.m.tendon_damping[0] *= 2.0
+    replayed = integrate(engine, model, smooth_road(0.01), STEPS, DT, Integrator.EULER)
+    raw = step_loop(engine, road_plan(engine, smooth_road(0.01), STEPS, DT), Integrator.EULER)
+    assert relative_error(replayed.q, engine.cmap.q(raw.qpos)) > 1e3 * REPLAY.value

@@ -123,18 +123,24 @@ class Replay:
         m.opt.timestep, m.opt.integrator = dt, integrator
         # A reset would zero the counts and restart from qpos0, hiding the divergence.
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-        rows = self.controls(qpos, qvel)
+        rows = self.controls(qpos, qvel)[None]
+        nt = rows.shape[1]
+        # Recorded in place: the rollout writes rows 1.. of q, q' and rows ..-1 of q''.
+        moved = {name: np.empty((1, nt, size)) for name, size in
+                 (("qpos", m.nq), ("qvel", m.nv), ("qacc", m.nv))}
+        moved["qpos"][0, 0], moved["qvel"][0, 0] = m.qpos0, 0.0
         batch = Batch(m, 1, nthread=1)
         batch.reset()
         # A warning prints (and writes MUJOCO_LOG.TXT) only when its count is 0.
         batch.warning[0, _CHECKED, _NUMBER] = 1
-        out = batch.rollout(len(rows) - 1, rows[None, :-1], control_spec=int(CONTROLS),
-                            record=("qpos", "qvel", "qacc"))
+        batch.rollout(nt - 1, rows[:, :-1], control_spec=int(CONTROLS),
+                      record=("qpos", "qvel", "qacc"),
+                      out={"qpos": moved["qpos"][:, 1:], "qvel": moved["qvel"][:, 1:],
+                           "qacc": moved["qacc"][:, :-1]})
         if (batch.warning[0, _CHECKED, _NUMBER] > 1).any():
             return None
-        qpos_v = np.vstack([m.qpos0, out["qpos"][0]])
-        qvel_v = np.vstack([np.zeros(m.nv), out["qvel"][0]])
-        qacc_v = np.vstack([out["qacc"][0], self._last_qacc(qpos_v[-1], qvel_v[-1], rows[-1])])
+        qpos_v, qvel_v, qacc_v = (moved[name][0] for name in ("qpos", "qvel", "qacc"))
+        qacc_v[-1] = self._last_qacc(qpos_v[-1], qvel_v[-1], rows[0, -1])
         cmap = self.cmap
         return Motion(cmap.q(qpos_v), cmap.v(qvel_v), cmap.v(qacc_v))
 
@@ -190,12 +196,37 @@ def _mocap_model(engine: Compiled) -> mujoco.MjModel:
     return spec.compile()
 
 
+#: The compiled arrays the replay's model must share with the engine's, by tendon and by
+#: vehicle body and dof: what a change made to ``engine.m`` after compiling would touch.
+_TENDON_FIELDS = ("tendon_stiffness", "tendon_damping", "tendon_lengthspring",
+                  "tendon_armature", "tendon_frictionloss")
+_BODY_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat", "body_pos",
+                "body_quat", "body_gravcomp")
+_DOF_FIELDS = ("dof_damping", "dof_armature", "dof_frictionloss")
+
+
+def _same_vehicle(m: mujoco.MjModel, rm: mujoco.MjModel, vehicle: np.ndarray,
+                  into: np.ndarray) -> bool:
+    """Whether ``rm`` (from the engine's spec) still has ``m``'s values (``m`` is mutable)."""
+    bodies = [b for b in range(1, m.nbody) if m.body_mocapid[b] < 0 and m.body_jntnum[b]
+              and m.jnt_dofadr[m.body_jntadr[b]] in set(vehicle)]
+    theirs = [rm.body(m.body(b).name).id for b in bodies]
+    return (all(np.array_equal(getattr(m, f), getattr(rm, f)) for f in _TENDON_FIELDS)
+            and all(np.array_equal(getattr(m, f)[bodies], getattr(rm, f)[theirs])
+                    for f in _BODY_FIELDS)
+            and all(np.array_equal(getattr(m, f)[vehicle], getattr(rm, f)[into])
+                    for f in _DOF_FIELDS)
+            and np.array_equal(m.opt.gravity, rm.opt.gravity))
+
+
 def replay_of(engine: Compiled) -> Replay | None:
     """The mocap replay of ``engine``, or None if its geometry does not make it exact.
 
     Judged on the compiled joint model at its reference pose: each road joint must be the
     only joint of a body on the world, and each damped tendon with a road in its Jacobian
-    must keep that Jacobian constant (``_constant_jacobian``).
+    must keep that Jacobian constant (``_constant_jacobian``). The replay's model is compiled
+    from the engine's spec; if ``engine.m`` has been changed since (its tendons, its vehicle
+    bodies or dofs, gravity), the replay declines too.
     """
     m, cmap = engine.m, engine.cmap
     d = mujoco.MjData(m)
@@ -216,6 +247,8 @@ def replay_of(engine: Compiled) -> Replay | None:
     names = [m.joint(j).name for j in m.dof_jntid]
     vehicle = np.setdiff1d(np.arange(m.nv), cmap.road_dof)
     into = np.array([rm.jnt_dofadr[rm.joint(names[v]).id] for v in vehicle], dtype=int)
+    if not _same_vehicle(m, rm, vehicle, into):
+        return None
     mocap = np.array([rm.body_mocapid[rm.body(m.body(b).name).id] for b in bodies], dtype=int)
     feed = np.zeros((rm.nv, len(joints)))
     feed[into] = -(jac[damped][:, vehicle] * m.tendon_damping[damped, None]).T @ road[damped]
