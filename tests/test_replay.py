@@ -155,6 +155,16 @@ def test_a_compiled_model_changed_afterwards_runs_the_step_loop():
     assert_close("changed model, q", replayed.q, engine.cmap.q(raw.qpos), EXACT)
 
 
+def test_a_changed_option_runs_the_step_loop():
+    """Options count too: springs switched off in ``engine.m`` after compiling."""
+    import mujoco
+
+    engine = mj.compiled(load_vehicle("half_car"))
+    assert replay_of(engine) is not None
+    engine.m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SPRING
+    assert replay_of(engine) is None
+
+
 def test_model_check_catches_a_changed_damping(monkeypatch):
     """Negative control: without the check the replay would step the spec's vehicle, not the
     changed one, and differ from the step loop."""

@@ -216,7 +216,25 @@ def _same_vehicle(m: mujoco.MjModel, rm: mujoco.MjModel, vehicle: np.ndarray,
                     for f in _BODY_FIELDS)
             and all(np.array_equal(getattr(m, f)[vehicle], getattr(rm, f)[into])
                     for f in _DOF_FIELDS)
-            and np.array_equal(m.opt.gravity, rm.opt.gravity))
+            and _same_options(m.opt, rm.opt))
+
+
+#: Options ``run`` sets itself: the step, the integrator, and (in the flags) auto-reset off.
+_SET_BY_RUN = frozenset({"timestep", "integrator"})
+
+
+def _same_options(ours: mujoco.MjOption, theirs: mujoco.MjOption) -> bool:
+    """Whether two models' options agree in everything ``Replay.run`` does not set."""
+    autoreset = int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    for name in dir(ours):
+        if name.startswith("_") or name in _SET_BY_RUN or callable(getattr(ours, name)):
+            continue
+        a, b = getattr(ours, name), getattr(theirs, name)
+        if name == "disableflags":
+            a, b = a & ~autoreset, b & ~autoreset
+        if not np.array_equal(a, b):
+            return False
+    return True
 
 
 def replay_of(engine: Compiled) -> Replay | None:
@@ -226,7 +244,7 @@ def replay_of(engine: Compiled) -> Replay | None:
     only joint of a body on the world, and each damped tendon with a road in its Jacobian
     must keep that Jacobian constant (``_constant_jacobian``). The replay's model is compiled
     from the engine's spec; if ``engine.m`` has been changed since (its tendons, its vehicle
-    bodies or dofs, gravity), the replay declines too.
+    bodies or dofs, its options), the replay declines too.
     """
     m, cmap = engine.m, engine.cmap
     d = mujoco.MjData(m)
