@@ -40,10 +40,14 @@ def assert_matrices(ours, reference, label: str) -> None:
         assert_close(f"{label} {name}", ours.matrix(name), reference.matrix(name), MATRIX)
 
 
+#: The frequency of ``smooth_road``'s (1 - cos)^2 [rad/s]: 2 Hz.
+SMOOTH_ROAD_OMEGA = 2.0 * np.pi * 2.0
+
+
 def smooth_road(amplitude: float, inputs=("u1", "u2"), delay: float = 0.25) -> Excitation:
     """A C-infinity-at-start road: amplitude (1 - cos)^2 / 4 at 2 Hz, each wheel ``delay`` [s]
     after the one before it [m]."""
-    omega = 2.0 * np.pi * 2.0
+    omega = SMOOTH_ROAD_OMEGA
 
     def function(t: np.ndarray) -> InputSample:
         phase = omega * (t[:, None] - delay * np.arange(len(inputs)))

@@ -31,7 +31,8 @@ class Blueprint:
     Parameters
     ----------
     spec : mujoco.MjSpec
-        The model, parameter values set, springs not yet preloaded.
+        The model, parameter values set; its springs are preloaded by ``compiler`` before
+        the model is compiled (``Compiled.blueprint`` holds the preloaded spec).
     coordinates : tuple of Axis
         The joint of each paper coordinate, in the description's order.
     inputs : tuple of Axis

@@ -33,10 +33,23 @@ def _initial(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
 
 def native_rollout(engine: Compiled, excitation: Excitation, steps: int, dt: float,
                    integrator: Integrator) -> Callable[[], object]:
-    """A call that runs ``mujoco.rollout`` over ``steps`` steps of ``dt`` [s], prepared.
+    """A call that runs ``mujoco.rollout`` over the steps ``simulate`` would take, prepared.
 
     Everything but the rollout (the road plan, the controls, the initial state) is done here,
     once; the call is what the benchmarks time.
+
+    Parameters
+    ----------
+    engine : Compiled
+        The compiled vehicle.
+    excitation : Excitation
+        The road [m, m/s, m/s^2].
+    steps : int
+        Steps to take [-].
+    dt : float
+        The time step [s].
+    integrator : Integrator
+        MuJoCo's integrator.
     """
     m = engine.m
     m.opt.timestep, m.opt.integrator = dt, integrator.mjt
