@@ -3,8 +3,10 @@
 Two ways take the same steps. The step loop writes the road joints' position and velocity
 (and, for RK4 and discrete, their drives) before every step from Python. For Euler, implicit
 and implicitfast, where the vehicle's geometry makes it the same step, ``replay`` has MuJoCo
-take every step in one call instead, the roads as mocap bodies (tested against the loop to
-2.4e-14; 1.14x ``mujoco.rollout`` against 1.5x for the loop).
+take every step in one call instead, the roads as mocap bodies (tested against the loop: bit
+for bit with undamped tyres, 2.4e-14 with damped ones). Per Euler step on the half car, in one
+run: simulate 6.0 us by the replay, 8.5 by the loop; ``mujoco.rollout`` 5.0 of the mocap model,
+5.6 of the joint model.
 
 Integrators and the tendon damping
 ----------------------------------
