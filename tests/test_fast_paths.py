@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from harness.analysis.linear import exact_response, state_space
-from harness.analysis.transition import Transition, _scan
+from harness.analysis.transition import Transition, _scan, output_step
 from harness.check.compare import Tolerance
 from harness.equations.deformation import assemble
 from harness.inputs import iso8608
 from harness.inputs.iso8608 import GRID_DEVIATION, IsoRandomRoad
 from harness.inputs.scenarios import get_scenario
-from harness.model.zoo import load_vehicle
+from harness.model.zoo import chain_model, load_vehicle
 from harness.testing import assert_close
 
 #: The angle-addition road against one cosine per line and point: phases of up to k s = 1.3e4
@@ -112,3 +112,49 @@ def test_exact_response_in_chunks_equals_one_piece(monkeypatch):
     assert_close("chunked u", pieces.u, whole.u, GRID_ROAD)
     assert_close("chunked q", pieces.q, whole.q, GRID_ROAD)
     assert_close("chunked qdd", pieces.qdd, whole.qdd, GRID_ROAD)
+
+
+def _states_of(step, w, nx):
+    return step.states(np.zeros(nx), step.drive(w))
+
+
+@pytest.mark.parametrize("name", ["half_car", "chain64"])
+@pytest.mark.parametrize("substeps", [1, 8])
+def test_output_step_from_the_modes_of_a_equals_the_hold_transition(name, substeps):
+    """The hold's input matrices from A's modes (phi functions) give the states of the
+    augmented matrix exponential's Gamma0, Gamma1."""
+    model = load_vehicle() if name == "half_car" else chain_model(64)
+    mat = assemble(model)
+    system = state_space(mat)
+    h = 1e-3 / substeps
+    sample = get_scenario("pothole-15").excitation(model)(np.arange(300 * substeps + 1) * h)
+    w = np.hstack([sample.u, sample.ud])
+    nx = len(system.A)
+    want = _states_of(Transition.first_order_hold(system, h).output_step(substeps), w, nx)
+    assert_close(f"{name} states /{substeps}", _states_of(output_step(system, h, substeps), w,
+                                                          nx), want, _modal_tolerance(system,
+                                                                                      substeps))
+
+
+def _modal_tolerance(system, substeps: int) -> Tolerance:
+    """Two modal recursions in one eigenvector basis V, their hold matrices computed two ways:
+    each carries V's round-off, cond(V) eps per term, summed over the substeps' terms (16:
+    a few such operations each). Measured 8e-14 to 2.5e-11 (half car to chain256)."""
+    lam, vec = np.linalg.eig(system.A)
+    cond = float(np.linalg.norm(vec, 1) * np.linalg.norm(np.linalg.inv(vec), 1))
+    return Tolerance("MODAL_HOLD_RTOL", 16 * cond * np.finfo(float).eps * substeps,
+                     f"16 cond(V) eps per substep, cond(V) = {cond:.1e}")
+
+
+def test_output_step_check_catches_the_hold_matrices_swapped():
+    """Negative control: the same comparison with Gamma0 and Gamma1 exchanged (the input's
+    start and end of each interval mixed up) fails."""
+    mat = assemble(load_vehicle())
+    system = state_space(mat)
+    sample = get_scenario("pothole-15").excitation(load_vehicle())(np.arange(301) * 1e-3)
+    w = np.hstack([sample.u, sample.ud])
+    hold = Transition.first_order_hold(system, 1e-3)
+    swapped = Transition(hold.dt, hold.Phi, hold.Gamma1, hold.Gamma0)
+    with pytest.raises(AssertionError):
+        assert_close("states, hold swapped", _states_of(output_step(system, 1e-3, 1), w, 8),
+                     _states_of(swapped.output_step(1), w, 8), _modal_tolerance(system, 1))

@@ -136,9 +136,10 @@ def _response_cost(model, *, repeat: int, with_ivp: bool) -> ResponseCost:
 
 
 def response_costs() -> tuple[ResponseCost, ResponseCost]:
-    """The half car (n = 4, all three ways) and a 256-mass chain (exact and lsim)."""
+    """The half car (n = 4, all three ways) and a 256-mass chain (exact and lsim), the exact
+    response's time the best of 3 runs for both."""
     return (response_cost(load_vehicle()),
-            response_cost(chain_model(256), repeat=1, with_ivp=False))
+            response_cost(chain_model(256), with_ivp=False))
 
 
 def describe(half: ResponseCost, chain: ResponseCost) -> str:

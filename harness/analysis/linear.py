@@ -13,7 +13,7 @@ import numpy as np
 import scipy.linalg
 
 from harness.analysis.response import Response, step_count
-from harness.analysis.transition import MODAL_RECURSION_MAX_COND, Transition
+from harness.analysis.transition import MODAL_RECURSION_MAX_COND, Transition, output_step
 from harness.equations.matrices import Matrices, singular_inertia
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
@@ -35,6 +35,10 @@ __all__ = [
 #: Input samples evaluated at once by ``exact_response`` (about 8 MB of road and drive for the
 #: half car): a fine reference never holds its whole input grid.
 _CHUNK_SAMPLES = 1 << 16
+#: Nonzero fraction of ``A``'s lower rows (``-M^-1 S``, ``-M^-1 K``) below which ``q''`` is
+#: computed as a sparse (CSR) product: 0.066 s against 0.127 s dense at 0.012 (chain256,
+#: 10,001 samples, one thread); the two even at 0.046 (chain64: 0.0091 against 0.0095 s).
+_SPARSE_DENSITY = 0.02
 
 
 @dataclasses.dataclass(frozen=True)
@@ -213,6 +217,15 @@ def _joined(parts: list[np.ndarray]) -> np.ndarray:
     return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b``, as a sparse product where ``a`` is mostly zeros (a long chain's couplings)."""
+    if np.count_nonzero(a) < _SPARSE_DENSITY * a.size:
+        import scipy.sparse
+
+        return scipy.sparse.csr_array(a) @ b
+    return a @ b
+
+
 def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, dt: float,
                    substeps: int = 1) -> Response:
     """The response from rest, exact for inputs linear between samples (first-order hold).
@@ -244,7 +257,7 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
     if with_loads:  # the loads drive it as further inputs, B_f = [0; M^-1 F]
         b_loads = np.vstack([np.zeros_like(matrices.F), np.linalg.solve(matrices.M, matrices.F)])
         system = StateSpace(system.A, np.hstack([system.B, b_loads]))
-    step = Transition.first_order_hold(system, h).output_step(substeps)
+    step = output_step(system, h, substeps)
     chunk = max(1, _CHUNK_SAMPLES // substeps)  # output steps whose input is sampled at once
     drives, kept = [], ([], [], [])  # the drives; w, u and u' at the output steps
     for k0 in range(0, steps, chunk):
@@ -258,7 +271,7 @@ def exact_response(matrices: Matrices, excitation: Excitation, *, t_end: float, 
             part.append(full[:last:substeps])
     x = step.states(np.zeros(2 * n), _joined(drives))
     w, u, ud = (_joined(part) for part in kept)
-    qdd = (system.A[n:] @ x.T + system.B[n:] @ w.T).T  # x' = A x + B w, its lower half
+    qdd = (_product(system.A[n:], x.T) + system.B[n:] @ w.T).T  # x' = A x + B w, lower half
     q, qd = x[:, :n], x[:, n:]
     t = (np.arange(steps + 1) * substeps) * h
     return Response("linear", matrices.coordinates, matrices.inputs, t, q, qd, qdd,

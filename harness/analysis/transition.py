@@ -21,7 +21,7 @@ import dataclasses
 import numpy as np
 import scipy.linalg
 
-__all__ = ["MODAL_RECURSION_MAX_COND", "OutputStep", "Transition"]
+__all__ = ["MODAL_RECURSION_MAX_COND", "OutputStep", "Transition", "output_step"]
 
 #: Largest (1-norm) condition number of Phi's eigenvector basis for the modal recursion: its
 #: round-off is cond * eps (1e-8 at most), far below any integrator error it is compared with.
@@ -106,6 +106,41 @@ class Transition:
     def _run_loop(self, x0, drive) -> np.ndarray:
         """The plain state loop ``x[k+1] = Phi x[k] + drive[k]`` (a reference for tests)."""
         return _loop(self.Phi, x0, drive)
+
+
+def output_step(system, dt: float, substeps: int) -> OutputStep:
+    """The recursion over ``substeps`` samples of ``dt`` [s] per output step, from ``A``'s own
+    eigendecomposition where its eigenvectors are well conditioned.
+
+    ``Phi = V e^(lam dt) V^-1`` shares ``A``'s eigenvectors, and in modal coordinates the
+    hold's input matrices are diagonal scalings of ``V^-1 B``: ``Gamma0 = dt (phi1 - phi2)``,
+    ``Gamma1 = dt phi2`` with ``phi1(mu) = (e^mu - 1) / mu`` and ``phi2(mu) = (e^mu - 1 -
+    mu) / mu^2`` at ``mu = lam dt``, read from ``expm([[mu, 1, 0], [0, 0, 1], [0, 0, 0]])``
+    (no cancellation at small mu). That saves the augmented ``expm`` of
+    ``Transition.first_order_hold`` (0.13 s of 1.6 for a 256-mass chain). Otherwise the
+    states' recursion of ``Transition.output_step``.
+
+    ``system`` has the arrays ``A`` (nx, nx) and ``B`` (nx, nw).
+    """
+    lam, vec = np.linalg.eig(system.A)
+    try:
+        inverse = np.linalg.inv(vec)
+    except np.linalg.LinAlgError:
+        inverse = None
+    if inverse is None or _cond_1(vec, inverse) >= MODAL_RECURSION_MAX_COND:
+        return Transition.first_order_hold(system, dt).output_step(substeps)
+    keep = lam.imag >= 0.0  # LAPACK gives real eigenvalues an exact zero imaginary part
+    lam, inverse = lam[keep], inverse[keep]
+    back = vec[:, keep] * np.where(lam.imag > 0.0, 2.0, 1.0)
+    mu = lam * dt
+    nilpotent = np.zeros((len(mu), 3, 3), complex)
+    nilpotent[:, 0, 0], nilpotent[:, 0, 1], nilpotent[:, 1, 2] = mu, 1.0, 1.0
+    e = scipy.linalg.expm(nilpotent)
+    factor, phi1, phi2 = e[:, 0, 0], e[:, 0, 1], e[:, 0, 2]
+    modal_b = inverse @ system.B
+    kernel = _kernel(factor, dt * (phi1 - phi2)[:, None] * modal_b,
+                     dt * phi2[:, None] * modal_b, substeps)
+    return OutputStep(substeps, factor**substeps, kernel, back, inverse)
 
 
 @dataclasses.dataclass(frozen=True)
