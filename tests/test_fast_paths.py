@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from harness.analysis.linear import exact_response, state_space
-from harness.analysis.transition import Transition, _scan, output_step
+from harness.analysis.transition import Transition, _scan, output_step, phi_functions
 from harness.check.compare import Tolerance
 from harness.equations.deformation import assemble
 from harness.inputs import iso8608
@@ -158,3 +158,45 @@ def test_output_step_check_catches_the_hold_matrices_swapped():
     with pytest.raises(AssertionError):
         assert_close("states, hold swapped", _states_of(output_step(system, 1e-3, 1), w, 8),
                      _states_of(swapped.output_step(1), w, 8), _modal_tolerance(system, 1))
+
+
+#: phi1, phi2 against 60-digit references: a few roundings of exp and one division, relative
+#: (the closed forms above |mu| = 0.5 lose at most eps / |mu|^2 <= 4 eps to cancellation);
+#: measured at most 4.4e-16.
+PHI = Tolerance("PHI_RTOL", 32 * np.finfo(float).eps, "a few roundings and one division; "
+                "cancellation above |mu| = 0.5 at most 4 eps (measured 4.4e-16)")
+
+
+def _phi_reference(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    import mpmath
+
+    with mpmath.workdps(60):
+        zs = [mpmath.mpc(z.real, z.imag) for z in mu]
+        return (np.array([complex(mpmath.expm1(z) / z) for z in zs]),
+                np.array([complex((mpmath.expm1(z) - z) / z**2) for z in zs]))
+
+
+def _relative(got, want):
+    return float(np.max(np.abs(got - want) / np.abs(want)))
+
+
+def test_phi_functions_against_sixty_digits():
+    rng = np.random.default_rng(3)
+    size = 10.0 ** rng.uniform(-10, 2.7, 300)
+    angle = rng.uniform(0, 2 * np.pi, 300)
+    mu = np.r_[size * np.exp(1j * angle), 0.5, -0.5, 0.4999999, -700 + 3j]
+    _e, phi1, phi2 = phi_functions(mu)
+    want1, want2 = _phi_reference(mu)
+    for name, got, want in (("phi1", phi1, want1), ("phi2", phi2, want2)):
+        error = _relative(got, want)
+        assert error <= PHI.value, f"{name}: {error:.2e} > {PHI.name} {PHI.value:.1e}"
+    _e, phi1, phi2 = phi_functions(np.zeros(1))
+    assert phi1[0] == 1.0 and phi2[0] == 0.5
+
+
+def test_phi_check_catches_the_closed_form_at_small_mu():
+    """Negative control: phi2's closed form at |mu| = 1e-6 (what the series avoids) loses
+    its digits to cancellation, and the comparison sees it."""
+    mu = np.array([1e-6 + 1e-6j])
+    naive = (np.exp(mu) - 1.0 - mu) / mu**2
+    assert _relative(naive, _phi_reference(mu)[1]) > PHI.value

@@ -21,7 +21,8 @@ import dataclasses
 import numpy as np
 import scipy.linalg
 
-__all__ = ["MODAL_RECURSION_MAX_COND", "OutputStep", "Transition", "output_step"]
+__all__ = ["MODAL_RECURSION_MAX_COND", "OutputStep", "Transition", "output_step",
+           "phi_functions"]
 
 #: Largest (1-norm) condition number of Phi's eigenvector basis for the modal recursion: its
 #: round-off is cond * eps (1e-8 at most), far below any integrator error it is compared with.
@@ -115,8 +116,7 @@ def output_step(system, dt: float, substeps: int) -> OutputStep:
     ``Phi = V e^(lam dt) V^-1`` shares ``A``'s eigenvectors, and in modal coordinates the
     hold's input matrices are diagonal scalings of ``V^-1 B``: ``Gamma0 = dt (phi1 - phi2)``,
     ``Gamma1 = dt phi2`` with ``phi1(mu) = (e^mu - 1) / mu`` and ``phi2(mu) = (e^mu - 1 -
-    mu) / mu^2`` at ``mu = lam dt``, read from ``expm([[mu, 1, 0], [0, 0, 1], [0, 0, 0]])``
-    (no cancellation at small mu). That saves the augmented ``expm`` of
+    mu) / mu^2`` at ``mu = lam dt`` (``phi_functions``). That saves the augmented ``expm`` of
     ``Transition.first_order_hold`` (0.13 s of 1.6 for a 256-mass chain). Otherwise the
     states' recursion of ``Transition.output_step``.
 
@@ -132,15 +132,38 @@ def output_step(system, dt: float, substeps: int) -> OutputStep:
     keep = lam.imag >= 0.0  # LAPACK gives real eigenvalues an exact zero imaginary part
     lam, inverse = lam[keep], inverse[keep]
     back = vec[:, keep] * np.where(lam.imag > 0.0, 2.0, 1.0)
-    mu = lam * dt
-    nilpotent = np.zeros((len(mu), 3, 3), complex)
-    nilpotent[:, 0, 0], nilpotent[:, 0, 1], nilpotent[:, 1, 2] = mu, 1.0, 1.0
-    e = scipy.linalg.expm(nilpotent)
-    factor, phi1, phi2 = e[:, 0, 0], e[:, 0, 1], e[:, 0, 2]
+    factor, phi1, phi2 = phi_functions(lam * dt)
     modal_b = inverse @ system.B
     kernel = _kernel(factor, dt * (phi1 - phi2)[:, None] * modal_b,
                      dt * phi2[:, None] * modal_b, substeps)
     return OutputStep(substeps, factor**substeps, kernel, back, inverse)
+
+
+#: Below this ``|mu|`` the phi functions are summed as their Taylor series, whose terms after
+#: ``_PHI_TERMS`` are below 0.5^20 / 20! = 4e-25 of the first; above it the closed forms lose
+#: at most a few eps / |mu|^2 <= 4 x a few eps to cancellation.
+_PHI_SERIES_BELOW = 0.5
+_PHI_TERMS = 20
+
+
+def phi_functions(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``e^mu``, ``phi1 = (e^mu - 1) / mu`` and ``phi2 = (e^mu - 1 - mu) / mu^2`` per entry
+    (complex), without the cancellation of the closed forms at small ``mu``."""
+    mu = np.asarray(mu, dtype=complex)
+    e = np.exp(mu)
+    small = np.abs(mu) < _PHI_SERIES_BELOW
+    safe = np.where(small, 1.0, mu)
+    phi1 = np.where(small, 0.0, (e - 1.0) / safe)
+    phi2 = np.where(small, 0.0, (e - 1.0 - mu) / safe**2)
+    if small.any():
+        z = mu[small]
+        term1, term2 = np.ones_like(z), np.full_like(z, 0.5)  # mu^k / (k + 1)!, / (k + 2)!
+        sum1, sum2 = term1.copy(), term2.copy()
+        for k in range(1, _PHI_TERMS):
+            term1, term2 = term1 * z / (k + 1), term2 * z / (k + 2)
+            sum1, sum2 = sum1 + term1, sum2 + term2
+        phi1[small], phi2[small] = sum1, sum2
+    return e, phi1, phi2
 
 
 @dataclasses.dataclass(frozen=True)
