@@ -17,6 +17,7 @@ and the start are real, so the partner's coordinate is the conjugate):
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import scipy.linalg
@@ -144,6 +145,9 @@ def output_step(system, dt: float, substeps: int) -> OutputStep:
 #: at most a few eps / |mu|^2 <= 4 x a few eps to cancellation.
 _PHI_SERIES_BELOW = 0.5
 _PHI_TERMS = 20
+#: The series' coefficients: columns 1 / (k + 1)! (phi1) and 1 / (k + 2)! (phi2).
+_PHI_SERIES = 1.0 / np.array([[math.factorial(k + 1), math.factorial(k + 2)]
+                              for k in range(_PHI_TERMS)], dtype=float)
 
 
 def phi_functions(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -155,14 +159,9 @@ def phi_functions(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     safe = np.where(small, 1.0, mu)
     phi1 = np.where(small, 0.0, (e - 1.0) / safe)
     phi2 = np.where(small, 0.0, (e - 1.0 - mu) / safe**2)
-    if small.any():
-        z = mu[small]
-        term1, term2 = np.ones_like(z), np.full_like(z, 0.5)  # mu^k / (k + 1)!, / (k + 2)!
-        sum1, sum2 = term1.copy(), term2.copy()
-        for k in range(1, _PHI_TERMS):
-            term1, term2 = term1 * z / (k + 1), term2 * z / (k + 2)
-            sum1, sum2 = sum1 + term1, sum2 + term2
-        phi1[small], phi2[small] = sum1, sum2
+    if small.any():  # sum_k mu^k / (k + 1)! and / (k + 2)!, the largest term first
+        powers = np.vander(mu[small], _PHI_TERMS, increasing=True)
+        phi1[small], phi2[small] = (powers @ _PHI_SERIES).T
     return e, phi1, phi2
 
 
