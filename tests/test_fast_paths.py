@@ -200,3 +200,19 @@ def test_phi_check_catches_the_closed_form_at_small_mu():
     mu = np.array([1e-6 + 1e-6j])
     naive = (np.exp(mu) - 1.0 - mu) / mu**2
     assert _relative(naive, _phi_reference(mu)[1]) > PHI.value
+
+
+def test_output_step_keeps_the_states_recursion_where_v_is_ill_conditioned(monkeypatch):
+    """Above the condition limit ``output_step`` gives the augmented exponential's states
+    recursion (no modal basis), and its states are the modal ones."""
+    from harness.analysis import transition
+
+    system = state_space(assemble(load_vehicle()))
+    sample = get_scenario("pothole-15").excitation(load_vehicle())(np.arange(301) * 1e-3)
+    w = np.hstack([sample.u, sample.ud])
+    modal = output_step(system, 1e-3, 4)
+    monkeypatch.setattr(transition, "MODAL_RECURSION_MAX_COND", 1.0)
+    states = output_step(system, 1e-3, 4)
+    assert modal.back is not None and states.back is None
+    assert_close("states recursion", _states_of(states, w[:301], 8),
+                 _states_of(modal, w[:301], 8), _modal_tolerance(system, 4))

@@ -217,7 +217,7 @@ def test_a_model_changed_after_compiling_runs_the_step_loop(field, change):
     assert_close(f"{field} changed, q", replayed.q, loop[0], EXACT)
 
 
-@pytest.mark.parametrize(("field", "change"), CHANGES[:2], ids=[c[0] for c in CHANGES[:2]])
+@pytest.mark.parametrize(("field", "change"), CHANGES, ids=[c[0] for c in CHANGES])
 def test_model_check_catches_a_changed_value(field, change, monkeypatch):
     """Negative control: without the check the replay steps the spec's vehicle, not the
     changed one."""

@@ -37,7 +37,7 @@ from mujoco.batch import Batch
 
 from harness.arrays import frozen
 from harness.engines.mujoco.compiler import Compiled
-from harness.engines.mujoco.coordinates import Axis, CoordinateMap
+from harness.engines.mujoco.coordinates import CoordinateMap
 from harness.engines.mujoco.equivalence import refusal, road_tendons, tendon_jacobian
 
 __all__ = ["CONTROLS", "Motion", "Replay", "replay_of"]
@@ -205,7 +205,6 @@ def replay_of(engine: Compiled) -> Replay | None:
     feed[into] = -(jac[np.ix_(damped, vehicle)] * m.tendon_damping[damped, None]).T \
         @ jac[np.ix_(damped, cmap.road_dof)]
     mocap = np.array([rm.body_mocapid[rm.body(m.body(b).name).id] for b in bodies], dtype=int)
-    axes = tuple(Axis(f"q{i}", names[v], s) for i, (v, s) in
-                 enumerate(zip(cmap.dof, cmap.sign, strict=True)))
-    return Replay(rm, CoordinateMap.of(rm, axes, ()), mocap, m.body_pos[bodies],
+    return Replay(rm, CoordinateMap.of(rm, engine.blueprint.coordinates, ()), mocap,
+                  m.body_pos[bodies],
                   d.xaxis[joints], m.qpos0[cmap.road_qpos], feed)
