@@ -141,3 +141,18 @@ def test_the_prediction_hands_units_to_the_first_free_worker():
            "[   4.5 s] scenario c mujoco\n[   5.5 s] judgement\n[   5.5 s] report\n")
     assert_close("serial and predicted [s]", predicted(log), (5.5, 3.5), EXACT_TOLERANCE)
     assert_close("one worker [s]", predicted(log, workers=1), (5.5, 5.5), EXACT_TOLERANCE)
+
+
+def test_terminate_leaves_no_pool_thread_tearing_down_behind_it():
+    """An interrupt terminates the workers mid-unit. The executor's manager thread then tears
+    the pool down (closing its pipes); terminate waits for it, so that teardown never races
+    the job's own exit (seen once in CI: a 'Bad file descriptor' traceback on Ctrl-C)."""
+    for _ in range(5):
+        workers = Workers(2)
+        pool = workers._executor()
+        pool.submit(time.sleep, 5.0)
+        pool.submit(time.sleep, 5.0)
+        time.sleep(0.3)  # both units running
+        manager = pool._executor_manager_thread
+        workers.terminate()
+        assert manager is not None and not manager.is_alive()

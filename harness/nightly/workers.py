@@ -33,6 +33,10 @@ __all__ = ["BLAS_THREADS", "Lost", "Task", "Workers"]
 
 #: BLAS (and OpenMP) threads per worker: the workers share the cores, so one each.
 BLAS_THREADS = 1
+#: How long ``terminate`` waits for the executor's manager thread to tear the pool down once
+#: the workers are gone [s]: it takes milliseconds; the bound only keeps a stuck thread from
+#: holding up an interrupted job.
+_TEARDOWN_SECONDS = 2.0
 #: The variables libraries read when they load to size their thread pools.
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                      "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
@@ -168,11 +172,16 @@ class Workers:
         try:
             # Python 3.11's executor has no public terminate for its processes
             processes = list((getattr(self._pool, "_processes", None) or {}).values())
+            manager = getattr(self._pool, "_executor_manager_thread", None)
             for process in processes:
                 process.terminate()
             self._pool.shutdown(wait=False, cancel_futures=True)
             for process in processes:
                 process.join(timeout=1.0)
+            # the manager thread now tears the pool down (its pipes too): wait for it, or its
+            # teardown races the job's exit ("Bad file descriptor" printed on Ctrl-C)
+            if manager is not None:
+                manager.join(timeout=_TEARDOWN_SECONDS)
             self._pool = None
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, held)
