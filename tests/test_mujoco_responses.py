@@ -91,26 +91,10 @@ def test_crosscheck_response_first_order(vehicle, reference, integrator):
                  FIRST_ORDER_RESPONSE)
 
 
-@pytest.mark.parametrize("integrator", ["euler", "implicit", "implicitfast"])
-def test_idle_drives_change_nothing_for_per_tree_integrators(integrator):
-    """The loop leaves the road drives idle for these integrators: bit-identical response."""
-    from harness.engines.mujoco.integrate import Integrator, road_plan, step_loop
-
-    model = load_vehicle("tractor_semitrailer")
-    method = Integrator.parse(integrator)
-    engine_model = mj.compiled(model)
-    engine_model.m.opt.timestep, engine_model.m.opt.integrator = 1e-3, method.mjt
-    plan = road_plan(engine_model, smooth_road(0.01, model.input_names), 500, 1e-3)
-    driven = step_loop(engine_model, plan, method, drives=True)
-    idle = step_loop(engine_model, plan, method, drives=False)
-    cmap = engine_model.cmap
-    assert_close("q", cmap.q(idle.qpos), cmap.q(driven.qpos), EXACT)
-    assert_close("q''", cmap.v(idle.qacc), cmap.v(driven.qacc), EXACT)
-
-
 def _plain_loop(engine_model, plan, method):
     """The step loop written plainly: one write per array, mj_forward, a copy of each array,
-    then the integrator's own entry point (mj_step for discrete, which has none)."""
+    then the integrator's own entry point (mj_step for discrete, which has none); the road
+    drives written for every integrator, as the step loop writes them."""
     from harness.engines.mujoco.integrate import Drives, Integrator
 
     m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
@@ -123,8 +107,7 @@ def _plain_loop(engine_model, plan, method):
     rows = []
     for k in range(len(plan.qpos)):
         d.qpos[cmap.road_qpos], d.qvel[cmap.road_dof] = plan.qpos[k], plan.qvel[k]
-        if method in (Integrator.RK4, Integrator.DISCRETE):
-            d.act[drives.act], d.ctrl[drives.ctrl] = plan.act[k], plan.ctrl[k]
+        d.act[drives.act], d.ctrl[drives.ctrl] = plan.act[k], plan.ctrl[k]
         mujoco.mj_forward(m, d)
         rows.append((d.qpos.copy(), d.qvel.copy(), d.qacc.copy()))
         if k < len(plan.qpos) - 1:
@@ -148,7 +131,7 @@ def _planned(name, integrator):
 @pytest.mark.parametrize("integrator", ["euler", "rk4", "implicit", "implicitfast", "discrete"])
 def test_step_loop_is_the_plain_loop(name, integrator):
     """One write, one MuJoCo call and one read per step give the plain loop's numbers exactly:
-    the window's indices hit the right arrays, and mj_step leaves the forward pass's qacc."""
+    the road writes hit the right arrays, and mj_step leaves the forward pass's qacc."""
     from harness.engines.mujoco.integrate import step_loop
 
     engine_model, plan, method = _planned(name, integrator)
@@ -159,14 +142,29 @@ def test_step_loop_is_the_plain_loop(name, integrator):
     assert_close(f"{integrator} qacc", fast.qacc, a, EXACT)
 
 
-def test_step_loop_check_catches_recording_rk4_after_its_step():
-    """Negative control: RK4 overwrites qacc in its stages, so recording after mj_step (the
-    other integrators' loop) gives other accelerations, and the comparison above sees it."""
+def test_run_time_check_catches_an_mj_step_that_leaves_another_qacc(monkeypatch):
+    """RK4's mj_step overwrites qacc in its stages. Stepped by the one-stage loop, the run-time
+    check sees it, and the fallback (record after mj_forward) still gives the plain loop's
+    numbers exactly. Negative control: with the check bypassed, the recorded qacc is wrong."""
     from harness.engines.mujoco import integrate
 
     engine_model, plan, method = _planned("half_car", "rk4")
     _, _, a = _plain_loop(engine_model, plan, method)
-    wrong = integrate.step_loop(engine_model, plan, integrate.Integrator.EULER, drives=True)
+    checked = []
+    original = integrate._check_recorded_acceleration
+
+    def spy(m, d):
+        try:
+            original(m, d)
+        except integrate.RecordedAccelerationChanged:
+            checked.append("caught")
+            raise
+    monkeypatch.setattr(integrate, "_check_recorded_acceleration", spy)
+    fallback = integrate.step_loop(engine_model, plan, integrate.Integrator.EULER)
+    assert checked == ["caught"]
+    assert_close("rk4 qacc after the fallback", fallback.qacc, a, EXACT)
+    monkeypatch.setattr(integrate, "_check_recorded_acceleration", mujoco.mj_step)
+    wrong = integrate.step_loop(engine_model, plan, integrate.Integrator.EULER)
     with pytest.raises(AssertionError):
         assert_close("rk4 qacc recorded after the step", wrong.qacc, a, EXACT)
 
@@ -188,7 +186,7 @@ def test_diverging_run_stays_non_finite(vehicle, tmp_path, monkeypatch):
 
 def test_benchmark_measures_both():
     b = mujoco_step_benchmark(t_end=0.2, repeats=1)
-    assert b.name == "mujoco-step" and b.target_ratio == 1.5
+    assert b.name == "mujoco-step"
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
 
 

@@ -1,12 +1,13 @@
 """Time integration of the MuJoCo vehicle over a prescribed road.
 
-Two ways take the same steps. The step loop writes the road joints' position and velocity
-(and, for RK4 and discrete, their drives) before every step from Python. For Euler, implicit
-and implicitfast, where the vehicle's geometry makes it the same step, ``replay`` has MuJoCo
-take every step in one call instead, the roads as mocap bodies (tested against the loop: bit
-for bit with undamped tyres, 2.4e-14 with damped ones). Per Euler step on the half car, in one
-run: simulate 6.0 us by the replay, 8.5 by the loop; ``mujoco.rollout`` 5.0 of the mocap model,
-5.6 of the joint model.
+MuJoCo takes every step itself, through its own step loop of the vehicle's model: before
+every step the loop writes the road joints' position and velocity and their drives, then
+calls ``mj_step`` (``mj_forward`` and ``mj_RungeKutta`` for RK4, which is what ``mj_step``
+does for it, so that the forward pass's ``qacc`` can be recorded before RK4's stages
+overwrite it). Nothing rests on MuJoCo's internals: the drives are written for every
+integrator, whether or not its step couples the road to the vehicle, and that ``mj_step``
+leaves the forward pass's ``qacc`` in ``d.qacc`` is checked on every run
+(``_check_recorded_acceleration``).
 
 Integrators and the tendon damping
 ----------------------------------
@@ -50,18 +51,16 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from numpy.lib.stride_tricks import as_strided
 
 from harness.analysis.response import Response
 from harness.engines.mujoco.compiler import Compiled, compiled
-from harness.engines.mujoco.replay import Motion, replay_of
 from harness.engines.mujoco.road import Drives, RoadPlan, grid, road_plan
 from harness.errors import BadInput, parse_enum
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["REPLAYED", "STAGED", "Drives", "Integrator", "RoadPlan", "grid", "integrate",
-           "road_plan", "simulate"]
+__all__ = ["Drives", "Integrator", "RoadPlan", "Trajectory", "grid", "integrate", "road_plan",
+           "simulate", "step_loop"]
 
 SOURCE = "mujoco"
 
@@ -88,30 +87,6 @@ class Integrator(enum.Enum):
         return parse_enum(cls, value, "--integrator: not a MuJoCo integrator")
 
 
-def _window(d: mujoco.MjData, *fields: np.ndarray) -> np.ndarray:
-    """A flat float64 view of ``d``'s memory from the lowest to the highest of ``fields``.
-
-    MjData keeps its fixed-size arrays (qpos, qvel, act, ctrl, qacc, ...) in one buffer, so
-    one view spans them and a single fancy-indexed assignment or read touches several of
-    them: one numpy operation per step instead of one per array (0.3 us against 1.7 us for
-    two slice writes, measured). The view's base chain keeps ``d`` alive.
-    """
-    starts = [a.ctypes.data for a in fields]
-    ends = [a.ctypes.data + a.nbytes for a in fields]
-    base = d.qpos.ctypes.data  # qpos opens MjData's buffer of d.nbuffer bytes
-    if min(starts) < base or max(ends) > base + d.nbuffer:
-        raise RuntimeError("mujoco: the step loop's arrays are not all in MjData's buffer")
-    first = fields[int(np.argmin(starts))]
-    return as_strided(first, shape=((max(ends) - min(starts)) // first.itemsize,),
-                      strides=(first.itemsize,))
-
-
-def _offsets(window: np.ndarray, field: np.ndarray, addresses: np.ndarray) -> np.ndarray:
-    """Indices into ``window`` of ``field[addresses]``."""
-    start = (field.ctypes.data - window.ctypes.data) // window.itemsize
-    return start + np.asarray(addresses, dtype=np.intp)
-
-
 @dataclasses.dataclass(frozen=True)
 class Trajectory:
     """Raw MuJoCo state on the grid: qpos (nt, nq), qvel and qacc (nt, nv)."""
@@ -121,35 +96,25 @@ class Trajectory:
     qacc: np.ndarray
 
 
-#: The integrators whose step sees the road's acceleration: RK4 through its stages, discrete
-#: through its implicit solve, which couples the trees. The others (Euler, implicit,
-#: implicitfast) update each tree on its own (their implicit part keeps M's sparsity), so
-#: the road drives, whose position and velocity are written at every step anyway, act on the
-#: road's own acceleration only and are left idle.
-STAGED = frozenset({Integrator.RK4, Integrator.DISCRETE})
-#: The integrators stepped by ``replay`` (mocap roads, ``mujoco.batch``) where the geometry
-#: makes it exact: those that update each tree on its own (see ``STAGED``).
-REPLAYED = frozenset(Integrator) - STAGED
-
-
 #: The warnings of mj_step's checks of qpos, qvel and qacc (non-finite or huge values).
 _CHECKED = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
             mujoco.mjtWarning.mjWARN_BADQACC)
 
 
-def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
-              drives: bool | None = None) -> Trajectory:
-    """Step through the grid: write the road (and its drives), step, record.
+class RecordedAccelerationChanged(RuntimeError):
+    """``mj_step`` did not leave the forward pass's ``qacc`` in ``d.qacc`` (a MuJoCo release
+    that changed what its integrators leave there): the loop records after ``mj_forward``."""
 
-    Per step there is one write of the road (a fancy-indexed assignment into a view of
-    MjData's buffer), one MuJoCo call and one copy of the buffer's span holding qpos, qvel
-    and qacc into a preallocated block (``BLOCK``). Every integrator but RK4 runs
-    ``mj_step`` (forward pass + integrator in one call), recording after it: their
-    integrators leave the forward pass's ``qacc`` in ``d.qacc`` (tested bit-for-bit against
-    ``mj_forward``), and the recorded road entries of qpos and qvel are restored from the
-    plan afterwards. RK4 overwrites ``d.qacc`` in its stages, so it records between
-    ``mj_forward`` and ``mj_RungeKutta``. Auto-reset is disabled while stepping, so a
-    diverging run shows its non-finite state as it did with separate calls.
+
+def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator) -> Trajectory:
+    """Step through the grid: write the road and its drives, step, record.
+
+    Every integrator but RK4 runs ``mj_step`` and records after it: qpos and qvel of the next
+    row, ``qacc`` of this one (the forward pass's, which ``_check_recorded_acceleration``
+    verifies on this run; where it fails the run is taken again recording after an explicit
+    ``mj_forward``). RK4 records between ``mj_forward`` and ``mj_RungeKutta``. The recorded
+    road entries of qpos and qvel are the plan's. Auto-reset is disabled while stepping, so a
+    diverging run shows its non-finite state.
 
     Parameters
     ----------
@@ -159,126 +124,120 @@ def step_loop(engine: Compiled, road: RoadPlan, integrator: Integrator, *,
         The road on the grid.
     integrator : Integrator
         Which loop to run (``m.opt.integrator`` decides MuJoCo's).
-    drives : bool, optional
-        Write the road drives' act and ctrl (default: for RK4 and discrete only).
     """
     m, d, cmap = engine.m, engine.d, engine.cmap
-    drives = integrator in STAGED if drives is None else drives
-    addresses = Drives.of(engine)
-    nt, nq, nv = len(road.qpos), m.nq, m.nv
-    mujoco.mj_resetData(m, d)
-    d.qfrc_applied[cmap.road_dof] = road.static
-    window = _window(d, d.qpos, d.qvel, d.qacc, d.act, d.ctrl)
-    written = [_offsets(window, d.qpos, cmap.road_qpos), _offsets(window, d.qvel, cmap.road_dof)]
-    rows = [road.qpos, road.qvel]
-    if drives:
-        written += [_offsets(window, d.act, addresses.act),
-                    _offsets(window, d.ctrl, addresses.ctrl)]
-        rows += [road.act, road.ctrl]
-    into = np.concatenate(written)
-    plan = np.ascontiguousarray(np.hstack(rows))
-    read = np.concatenate([_offsets(window, d.qpos, np.arange(nq)),
-                           _offsets(window, d.qvel, np.arange(nv)),
-                           _offsets(window, d.qacc, np.arange(nv))])
-    record = np.empty((nt, nq + 2 * nv))
+    nt = len(road.qpos)
+    qpos, qvel, qacc = np.empty((nt, m.nq)), np.empty((nt, m.nv)), np.empty((nt, m.nv))
     flags = m.opt.disableflags
     m.opt.disableflags = flags | mujoco.mjtDisableBit.mjDSBL_AUTORESET
-    # mj_step's state checks print (and log to MUJOCO_LOG.TXT) a warning whose count is 0;
-    # separate calls never checked, so the counts start at 1 and are given back afterwards.
-    for kind in _CHECKED:
-        d.warning[kind].number += 1
     try:
+        writes = _RoadWrites(engine, road)
         if integrator is Integrator.RK4:
-            _forward_then_step(m, d, window, into, plan, read, record)
+            _forward_then_advance(m, d, writes, qpos, qvel, qacc,
+                                  lambda m, d: mujoco.mj_RungeKutta(m, d, 4))
         else:
-            _step_then_record(m, d, window, into, plan, read, record)
+            try:
+                _step_then_record(m, d, writes, qpos, qvel, qacc)
+            except RecordedAccelerationChanged:
+                _forward_then_advance(m, d, writes, qpos, qvel, qacc, mujoco.mj_step)
     finally:
         m.opt.disableflags = flags
         for kind in _CHECKED:
             d.warning[kind].number -= 1
-    out = Trajectory(record[:, :nq], record[:, nq:nq + nv], record[:, nq + nv:])
-    out.qpos[:, cmap.road_qpos] = road.qpos
-    out.qvel[:, cmap.road_dof] = road.qvel
-    return out
+    qpos[:, cmap.road_qpos] = road.qpos
+    qvel[:, cmap.road_dof] = road.qvel
+    return Trajectory(qpos, qvel, qacc)
 
 
-#: Steps recorded per block: each step copies the contiguous span of MjData's buffer that
-#: holds qpos, qvel and qacc (one plain copy, 0.5 us against 0.9 us for a fancy-indexed
-#: read, measured), and each block is compacted to those entries at once.
-BLOCK = 512
+class _RoadWrites:
+    """Writes row k of the road plan into MjData: the road joints' qpos and qvel and their
+    drives' act and ctrl (four indexed assignments into views of MjData's arrays)."""
+
+    def __init__(self, engine: Compiled, road: RoadPlan) -> None:
+        d, cmap, drives = engine.d, engine.cmap, Drives.of(engine)
+        self.d, self.static, self.road_dof = d, road.static, cmap.road_dof
+        self.qpos, self.qvel, self.act, self.ctrl = d.qpos, d.qvel, d.act, d.ctrl
+        self.at = (cmap.road_qpos, cmap.road_dof, drives.act, drives.ctrl)
+        self.rows = (road.qpos, road.qvel, road.act, road.ctrl)
+
+    def reset(self, m: mujoco.MjModel) -> None:
+        """From rest at the reference pose, the tyres' static load carried.
+
+        mj_step's state checks print (and log to MUJOCO_LOG.TXT) a warning whose count is 0;
+        a diverging run is reported by its non-finite state instead, so the counts start at 1
+        (``step_loop`` gives them back afterwards).
+        """
+        mujoco.mj_resetData(m, self.d)
+        self.d.qfrc_applied[self.road_dof] = self.static
+        for kind in _CHECKED:
+            self.d.warning[kind].number = 1
+
+    def __call__(self, k: int) -> None:
+        (iq, iv, ia, ic), (q, v, a, c) = self.at, self.rows
+        self.qpos[iq], self.qvel[iv], self.act[ia], self.ctrl[ic] = q[k], v[k], a[k], c[k]
 
 
-class _Reader:
-    """Records qpos, qvel and qacc of each step into rows of ``record``, a block at a time."""
-
-    def __init__(self, window: np.ndarray, read: np.ndarray, record: np.ndarray) -> None:
-        lo, hi = int(read.min()), int(read.max()) + 1
-        self.span, self.local, self.record = window[lo:hi], read - lo, record
-        self.block = np.empty((BLOCK, hi - lo))
-
-    def blocks(self, count: int):
-        """(first, stop) of each block of ``count`` rows."""
-        return ((first, min(first + BLOCK, count)) for first in range(0, count, BLOCK))
-
-    def keep(self, first: int, stop: int) -> None:
-        """Move the block's rows into ``record[first:stop]``."""
-        self.record[first:stop] = self.block[: stop - first, self.local]
+def _forward_then_advance(m, d, writes, qpos, qvel, qacc, advance) -> None:
+    """Write, ``mj_forward``, record row k, then ``advance`` (RK4, or the fallback)."""
+    writes.reset(m)
+    last = len(qpos) - 1
+    for k in range(last + 1):
+        writes(k)
+        mujoco.mj_forward(m, d)
+        qpos[k], qvel[k], qacc[k] = d.qpos, d.qvel, d.qacc
+        if k < last:
+            advance(m, d)
 
 
-def _forward_then_step(m, d, window, into, plan, read, record) -> None:
-    """RK4: write, forward, record row k, integrate (RK4 overwrites qacc in its stages)."""
-    forward, runge_kutta = mujoco.mj_forward, mujoco.mj_RungeKutta
-    reader = _Reader(window, read, record)
-    span = reader.span
-    for first, stop in reader.blocks(len(plan) - 1):
-        for row, out in zip(plan[first:stop], reader.block, strict=False):
-            window[into] = row
-            forward(m, d)
-            out[:] = span
-            runge_kutta(m, d, 4)
-        reader.keep(first, stop)
-    window[into] = plan[-1]
-    forward(m, d)
-    record[-1] = window[read]
-
-
-def _step_then_record(m, d, window, into, plan, read, record) -> None:
-    """The others: write, mj_step, read (q, q' of row k + 1 and q'' of row k), then shift."""
-    nq, nv = m.nq, m.nv
-    start = window[read][: nq + nv]
+def _step_then_record(m, d, writes, qpos, qvel, qacc) -> None:
+    """Write, ``mj_step``, record q, q' of row k + 1 and q'' of row k."""
+    writes.reset(m)
+    last = len(qpos) - 1
+    checked = last // 2
+    qpos[0], qvel[0] = d.qpos, d.qvel
     step = mujoco.mj_step
-    reader = _Reader(window, read, record)
-    span = reader.span
-    for first, stop in reader.blocks(len(plan) - 1):
-        for row, out in zip(plan[first:stop], reader.block, strict=False):
-            window[into] = row
+    for k in range(last):
+        writes(k)
+        if k == checked:
+            _check_recorded_acceleration(m, d)
+        else:
             step(m, d)
-            out[:] = span
-        reader.keep(first, stop)
-    window[into] = plan[-1]
+        qpos[k + 1], qvel[k + 1], qacc[k] = d.qpos, d.qvel, d.qacc
+    writes(last)
     mujoco.mj_forward(m, d)
-    last = window[read][nq + nv:]
-    state = record[:, : nq + nv]
-    state[1:] = state[:-1].copy()
-    state[0] = start
-    record[-1, nq + nv:] = last
+    qacc[last] = d.qacc
+
+
+def _check_recorded_acceleration(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+    """One ``mj_step`` from ``d``'s state, checked to leave ``mj_forward``'s ``qacc`` there.
+
+    The loop reads q'' after ``mj_step`` because MuJoCo documents that the quantities of the
+    forward pass stay those of the step's start; this holds it to that on the installed
+    release, once per run, at the run's middle step (where the vehicle is moving).
+
+    Raises
+    ------
+    RecordedAccelerationChanged
+        When ``d.qacc`` after ``mj_step`` differs from ``mj_forward``'s at the same state.
+    """
+    mujoco.mj_forward(m, d)
+    forward = d.qacc.copy()
+    mujoco.mj_step(m, d)
+    if not np.array_equal(d.qacc, forward):
+        raise RecordedAccelerationChanged(
+            "mujoco: mj_step left another qacc than its forward pass's")
 
 
 def integrate(engine: Compiled, model: Model, excitation: Excitation, steps: int, dt: float,
-               integrator: Integrator) -> Response:
-    """``simulate`` on a compiled engine: MuJoCo's own rollout where ``replay`` makes it the
-    same step (``REPLAYED`` integrators, geometry permitting), else the step loop."""
+              integrator: Integrator) -> Response:
+    """``simulate`` on a compiled engine: MuJoCo's step loop over the planned road."""
     engine.m.opt.timestep = dt
     engine.m.opt.integrator = integrator.mjt
-    road = road_plan(engine, excitation, steps, dt, stages=integrator in STAGED)
-    replay = replay_of(engine) if integrator in REPLAYED else None
-    moved = replay.run(road.qpos, road.qvel, dt, integrator.mjt) if replay else None
-    if moved is None:
-        raw, cmap = step_loop(engine, road, integrator), engine.cmap
-        moved = Motion(cmap.q(raw.qpos), cmap.v(raw.qvel), cmap.v(raw.qacc))
+    road = road_plan(engine, excitation, steps, dt)
+    raw, cmap = step_loop(engine, road, integrator), engine.cmap
     return Response(source=SOURCE, coordinates=model.coordinate_names,
                     inputs=model.input_names, t=np.arange(steps + 1) * dt,
-                    q=moved.q, qd=moved.qd, qdd=moved.qdd,
+                    q=cmap.q(raw.qpos), qd=cmap.v(raw.qvel), qdd=cmap.v(raw.qacc),
                     u=road.u, ud=road.ud, integrator=integrator.value, dt=dt)
 
 

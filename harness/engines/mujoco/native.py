@@ -1,10 +1,8 @@
 """MuJoCo's own rollout of the steps ``simulate`` takes: the floor its benchmarks measure.
 
-Where ``simulate`` steps the replay (``integrate.REPLAYED`` integrators, geometry
-permitting), the floor is ``mujoco.rollout`` of the replay's mocap model over the same
-control rows. Otherwise it is ``mujoco.rollout`` of the joint model with the roads driven by
-their actuators only, as rollout cannot write ``qpos``: the same model and step as the step
-loop's, without the road writes.
+``mujoco.rollout`` of the vehicle's model with the roads driven by their actuators only, as
+rollout cannot write ``qpos``: the same model and step as the step loop's, without the road
+writes.
 """
 
 from __future__ import annotations
@@ -16,8 +14,7 @@ import numpy as np
 from mujoco import rollout
 
 from harness.engines.mujoco.compiler import Compiled
-from harness.engines.mujoco.integrate import REPLAYED, STAGED, Integrator
-from harness.engines.mujoco.replay import CONTROLS, replay_of
+from harness.engines.mujoco.integrate import Integrator
 from harness.engines.mujoco.road import Drives, road_plan
 from harness.inputs.excitation import Excitation
 
@@ -53,16 +50,7 @@ def native_rollout(engine: Compiled, excitation: Excitation, steps: int, dt: flo
     """
     m = engine.m
     m.opt.timestep, m.opt.integrator = dt, integrator.mjt
-    road = road_plan(engine, excitation, steps, dt, stages=integrator in STAGED)
-    replay = replay_of(engine) if integrator in REPLAYED else None
-    if replay is not None:
-        rm = replay.m
-        rm.opt.timestep, rm.opt.integrator = dt, integrator.mjt
-        control = replay.controls(road.qpos, road.qvel)[None, :-1]
-        data = mujoco.MjData(rm)
-        state = _initial(rm, data)
-        return lambda: rollout.rollout(rm, data, state, control, control_spec=CONTROLS,
-                                       nstep=steps)
+    road = road_plan(engine, excitation, steps, dt)
     drives = Drives.of(engine)
     control = np.zeros((1, steps, m.nu + m.nv))
     control[0][:, drives.ctrl] = road.ctrl[:-1]

@@ -63,8 +63,7 @@ def grid(t_end: float, dt: float) -> int:
     return step_count("mujoco", t_end, dt)
 
 
-def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float, *,
-              stages: bool = True) -> RoadPlan:
+def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -> RoadPlan:
     """Evaluate the excitation once, on the grid and at the RK4 stage times, and plan the road.
 
     The drive's act is the road acceleration at the start of the step and its ctrl the rate
@@ -75,13 +74,11 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float, *
     """
     cmap, m, d = engine.cmap, engine.m, engine.d
     drives = Drives.of(engine)
-    times = np.arange(2 * steps + 1) * (0.5 * dt) if stages else np.arange(steps + 1) * dt
-    half = excitation(times)
+    half = excitation(np.arange(2 * steps + 1) * (0.5 * dt))
     refuse_load_histories("mujoco", excitation, half.w)
-    every = 2 if stages else 1
-    u, ud, udd = half.u[::every], half.ud[::every], half.udd
-    start = udd[::every]
-    mid = np.vstack([udd[1::2], udd[-1:]]) if stages else start
+    u, ud, udd = half.u[::2], half.ud[::2], half.udd
+    start = udd[::2]
+    mid = np.vstack([udd[1::2], udd[-1:]])
     d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
     mujoco.mj_forward(m, d)
     full = np.zeros((m.nv, m.nv))
