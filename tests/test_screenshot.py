@@ -12,6 +12,7 @@ from __future__ import annotations
 import matplotlib.image
 import numpy as np
 import pytest
+from system_packages import require_packages
 from test_record import record_case
 
 from harness.nightly.record import screenshot, signals
@@ -24,6 +25,10 @@ COLOUR_DISTANCE = 40
 MIN_COLOURED_PIXELS = 2000
 
 
+#: What rerun's native viewer needs to render without a GPU (Mesa's software Vulkan).
+VIEWER_PACKAGES = ("mesa-vulkan-drivers", "libvulkan1")
+
+
 def coloured_pixels(path, rgb) -> int:
     """How many pixels of a PNG are within COLOUR_DISTANCE of ``rgb``."""
     image = matplotlib.image.imread(path)[..., :3] * 255.0
@@ -32,6 +37,7 @@ def coloured_pixels(path, rgb) -> int:
 
 @pytest.mark.slow
 def test_every_requested_tab_is_photographed_with_its_data(tmp_path):
+    require_packages(*VIEWER_PACKAGES)
     case = record_case(tmp_path / "two.rrd", ("mujoco",))
     shots = screenshot.screenshot(case.info.path, tmp_path / "shots", time_s=1.0,
                                   only=["Overview", "Report"])
@@ -47,3 +53,13 @@ def test_negative_control_a_blank_image_has_no_data_pixels(tmp_path):
     blank = tmp_path / "blank.png"
     matplotlib.image.imsave(blank, np.full((100, 160, 3), 0.05))
     assert coloured_pixels(blank, signals.colour("mujoco", ["mujoco"])) == 0
+
+
+def test_an_absent_system_package_skips_outside_ci_and_fails_on_ci():
+    """The guard above, with a package no machine has: a skip naming it, or on CI a failure."""
+    absent = "crosscheck-no-such-package"
+    with pytest.raises(pytest.skip.Exception, match=absent):
+        require_packages(absent, ci="false")
+    with pytest.raises(pytest.fail.Exception, match=f"CI=true.*{absent}"):
+        require_packages(absent, ci="true")
+    require_packages(ci="true")  # nothing needed: nothing happens

@@ -22,7 +22,7 @@ from harness.nightly.history import (
     check_drift,
     read_history,
 )
-from harness.nightly.metrics import key_metrics
+from harness.nightly.metrics import key_metrics, key_tolerances
 from harness.nightly.pipeline import Failure, RunResult
 from harness.nightly.verdicts import (
     failure_count,
@@ -74,6 +74,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "drift": drift.to_json(),
         "history": history.to_json() if history else None,
         "key_metrics": key_metrics(result),
+        "key_tolerances": key_tolerances(result),
         "recordings": recordings,
         "plots": plots,
     })
