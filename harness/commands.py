@@ -284,6 +284,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from harness.nightly import zoo
     from harness.nightly.job import job
 
+    _warn_unlocked()
     names, many = args.vehicle, zoo.is_zoo(args.vehicle)
     args = argparse.Namespace(**{**vars(args), "vehicle": None if many else (names or [None])[0]})
     config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
@@ -294,6 +295,15 @@ def cmd_run(args: argparse.Namespace) -> int:
                            record=not args.no_record, history=args.history)
     config.model()  # bad input stops here, before anything is computed
     return job(config, out=args.out, record=not args.no_record, history=args.history)
+
+
+def _warn_unlocked() -> None:
+    """One line on stderr when the installed engines are not the lock's."""
+    from harness.releases.lock import engine_lock_warning
+
+    warning = engine_lock_warning()
+    if warning:
+        print(warning, file=sys.stderr)
 
 
 def cmd_record(args: argparse.Namespace) -> int:

@@ -21,7 +21,7 @@ jobs:
           key: crosscheck-history-${{ github.run_id }}
           restore-keys: crosscheck-history-
       - name: Nightly cross-check of the zoo (every shipped vehicle in every engine)
-        run: python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && .venv/bin/crosscheck run --vehicle all --history reports/history.jsonl
+        run: python3 -m venv .venv && .venv/bin/pip install -q -c constraints.txt -e '.[test]' && .venv/bin/crosscheck run --vehicle all --history reports/history.jsonl
       - name: Detection power (fault catalogue; exits 1 while a detection target is missed)
         if: always()
         run: .venv/bin/crosscheck sensitivity --no-bisection --format text > reports/sensitivity.md
