@@ -320,6 +320,9 @@ def test_recording_properties_say_what_produced_the_file(case):
     assert run["seeds"] == 8608.0  # a one-element list comes back unwrapped
     assert run["empty"] == "[]" and "nothing" not in run  # None is left out (see flatten)
     assert props["recorder"]["rerun_version"].startswith("0.41")
+    from harness.releases.lock import engine_versions
+    versions = engine_versions()  # the engines the recording was made with, whoever called
+    assert {e: props["recorder"][f"engine_versions.{e}"] for e in versions} == versions
     assert props["recorder"]["response_sources"] == list(case.responses)
     assert props["scenario"]["speed_m_s"] == 10.0
     assert '"run_id": "test-run-0001"' in case.contents.texts["/provenance"]

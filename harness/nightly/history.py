@@ -23,7 +23,7 @@ from harness.nightly.pipeline import RunResult
 
 __all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "Drift", "DriftCheck", "History", "append_history",
            "append_line",
-           "check_drift", "drift", "read_history"]
+           "check_drift", "drift", "read_history", "version_changes"]
 
 #: A key error that grows by more than this factor since the previous run is flagged as drift
 #: even while within tolerance: errors of a deterministic computation on the same machine
@@ -99,12 +99,14 @@ def read_history(path: Path) -> History:
 
 @dataclasses.dataclass(frozen=True)
 class Drift:
-    """One key error that grew by more than ``DRIFT_FACTOR`` since the previous run."""
+    """One key error that grew by more than ``DRIFT_FACTOR`` since the previous run, and the
+    dependency changes between the two runs (``"mujoco 4.0.1 -> 4.2.0"``; "" when none)."""
 
     metric: str
     previous: float
     now: float
     factor: float
+    versions: str = ""
 
     def to_json(self) -> dict:
         return dataclasses.asdict(self)
@@ -123,16 +125,21 @@ class DriftCheck:
     drifted : tuple of Drift
     note : str
         Why drift was not checked ("" when it was).
+    version_changes : tuple of str
+        The dependencies whose versions differ between the two runs (``"mujoco 4.0.1 ->
+        4.2.0"``): the comparison is across versions when there are any.
     """
 
     checked: bool
     previous_run: str | None
     drifted: tuple[Drift, ...]
     note: str = ""
+    version_changes: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
         return {"checked": self.checked, "previous_run": self.previous_run,
-                "drifted": [d.to_json() for d in self.drifted], "note": self.note}
+                "drifted": [d.to_json() for d in self.drifted], "note": self.note,
+                "version_changes": list(self.version_changes)}
 
 
 def check_drift(result: RunResult, previous: Sequence[Mapping]) -> DriftCheck:
@@ -140,8 +147,20 @@ def check_drift(result: RunResult, previous: Sequence[Mapping]) -> DriftCheck:
     last = previous[-1] if previous else None
     if last is None:
         return DriftCheck(False, None, (), "first run: no earlier run in the history")
+    changes = version_changes(last.get("versions"), result.provenance.get("versions", {}))
     found = drift(key_metrics(result), last["metrics"])
-    return DriftCheck(True, last.get("run_id"), tuple(Drift(**d) for d in found))
+    joined = ", ".join(changes)
+    return DriftCheck(True, last.get("run_id"), tuple(Drift(**d, versions=joined) for d in found),
+                      version_changes=tuple(changes))
+
+
+def version_changes(before: Mapping[str, str] | None, now: Mapping[str, str]) -> list[str]:
+    """``"mujoco 4.0.1 -> 4.2.0"`` for every package whose version differs between two runs;
+    a previous run that recorded no versions says so."""
+    if not isinstance(before, Mapping):
+        return ["versions of the previous run unknown (its history line names none)"]
+    return [f"{name} {before.get(name, 'not recorded')} -> {version}"
+            for name, version in now.items() if before.get(name) != version]
 
 
 def drift(now: Mapping[str, float], previous: Mapping[str, float] | None) -> list[dict]:
@@ -164,9 +183,10 @@ def drift(now: Mapping[str, float], previous: Mapping[str, float] | None) -> lis
 
 
 def history_line(result: RunResult, passed: bool) -> dict:
-    """The line one run appends: id, start, commit, verdict and key metrics."""
+    """The line one run appends: id, start, commit, versions, verdict and key metrics."""
     return json_safe({"run_id": result.run_id, "started": result.provenance["started"],
-                      "git_commit": result.provenance["git_commit"], "passed": passed,
+                      "git_commit": result.provenance["git_commit"],
+                      "versions": result.provenance.get("versions", {}), "passed": passed,
                       "metrics": key_metrics(result)})
 
 

@@ -129,12 +129,18 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
 def _drift_lines(drift: DriftCheck, history: Path) -> list[str]:
     if not drift.checked:
         return [f"Drift: **not checked** ({drift.note}; history `{history}`).", ""]
+    across = ([f"Compared across versions: {', '.join(drift.version_changes)}.", ""]
+              if drift.version_changes else [])
     if not drift.drifted:
-        return [f"Drift: none since run `{drift.previous_run}` (factor {DRIFT_FACTOR:g}).", ""]
-    lines = [f"## Drift since run `{drift.previous_run}`", "",
-             "| metric | previous | now | factor |", "|---|---|---|---|"]
+        return [f"Drift: none since run `{drift.previous_run}` (factor {DRIFT_FACTOR:g}).", "",
+                *across]
+    named = any(d.versions for d in drift.drifted)
+    lines = [f"## Drift since run `{drift.previous_run}`", "", *across,
+             "| metric | previous | now | factor |" + (" versions changed |" if named else ""),
+             "|---|---|---|---|" + ("---|" if named else "")]
     lines += [f"| {d.metric} | {number_text(d.previous)} | {number_text(d.now)} | "
-              f"{d.factor:.2f} |" for d in drift.drifted]
+              f"{d.factor:.2f} |" + (f" {d.versions or '-'} |" if named else "")
+              for d in drift.drifted]
     return [*lines, ""]
 
 

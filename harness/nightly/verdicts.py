@@ -149,7 +149,8 @@ def convergence_row(c: ConvergenceCheck) -> VerdictRow:
 def drift_row(d: Drift) -> VerdictRow:
     return VerdictRow(Check.DRIFT, d.metric, measured=d.factor, bound=f"x{DRIFT_FACTOR:g}",
                       bound_name="DRIFT_FACTOR", verdict=Verdict.FAIL,
-                      message=f"{number_text(d.previous)} -> {number_text(d.now)}")
+                      message=f"{number_text(d.previous)} -> {number_text(d.now)}"
+                      + (f" (versions changed: {d.versions})" if d.versions else ""))
 
 
 def failure_row(f: Failure) -> VerdictRow:

@@ -16,8 +16,9 @@ from pathlib import Path
 
 from harness.errors import BadInput
 
-__all__ = ["ENGINE_DISTRIBUTIONS", "LOCK_PATH", "Lock", "engine_family", "engine_lock_warning",
-           "installed_versions", "lock_differences", "read_lock"]
+__all__ = ["ENGINE_DISTRIBUTIONS", "LOCK_PATH", "Lock", "canonical", "engine_family",
+           "engine_lock_warning", "engine_versions", "installed_versions", "lock_differences",
+           "read_lock"]
 
 #: The lock file, at the repository's root beside pyproject.toml.
 LOCK_PATH = Path(__file__).resolve().parents[2] / "constraints.txt"
@@ -89,6 +90,13 @@ def installed_versions(names) -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[canonical(name)] = "not installed"
     return out
+
+
+def engine_versions() -> dict[str, str]:
+    """The installed release of each engine, by engine name (``"not installed"`` where absent):
+    what every recording and report names."""
+    return {engine: installed_versions([dist])[canonical(dist)]
+            for engine, dist in ENGINE_DISTRIBUTIONS.items()}
 
 
 def lock_differences(lock: Lock, installed: Mapping[str, str]) -> list[str]:

@@ -26,6 +26,7 @@ from harness.heap import release
 from harness.model.description import Model
 from harness.nightly.record.layout import TIMELINE, Layout
 from harness.nightly.record.properties import log_properties, provenance_markdown
+from harness.releases.lock import engine_versions
 from harness.nightly.record.signals import Signal, colour, join, signals
 from harness.nightly.record.tables import matrix_values, report_markdown
 from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, log_vehicle
@@ -195,7 +196,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     layout = Layout(model, tuple(responses), tuple(matrices), reference, matrix_reference,
                     sigs, {p: u.label for p, u in error_units.items()},
                     {p: u.label for p, u in units.items()}, vertical_scale)
-    recorder = {"rerun_version": rr.__version__, "timeline": TIMELINE,
+    recorder = {"rerun_version": rr.__version__, "engine_versions": engine_versions(),
+                "timeline": TIMELINE,
                 "vertical_scale": vertical_scale, "animation_rate_hz": ANIMATION_RATE_HZ,
                 "response_sources": list(responses), "matrix_sources": list(matrices),
                 "reference": reference, "matrix_reference": matrix_reference,
