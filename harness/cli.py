@@ -157,6 +157,21 @@ def build_parser() -> argparse.ArgumentParser:
     _model_options(p, many=True)
     p.set_defaults(func=commands.cmd_run)
 
+    p = sub.add_parser("versions", help="the cross-check on several releases of one engine, "
+                       "or the release that moved a metric (exit 1 on a flagged change)")
+    p.add_argument("--engine", required=True, help="mujoco, exudyn or drake")
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--releases", nargs="+", metavar="RELEASE",
+                       help="releases by version, or 'lock' / 'newest'")
+    which.add_argument("--range", dest="span", metavar="OLD:NEW",
+                       help="the oldest, the newest and about five releases between")
+    which.add_argument("--bisect", nargs=2, metavar=("GOOD", "BAD"),
+                       help="the first release after GOOD at which --metric moves")
+    p.add_argument("--metric", default=None, help="a key metric of summary.json (--bisect)")
+    p.add_argument("--vehicle", default=DEFAULT_VEHICLE, help="a shipped vehicle")
+    p.add_argument("--out", required=True, help="the report's folder")
+    p.set_defaults(func=commands.cmd_versions)
+
     p = sub.add_parser("record", help="write one rerun recording of one scenario")
     p.add_argument("--scenario", required=True)
     p.add_argument("--out", default=None, help="the .rrd file (default <scenario>.rrd)")

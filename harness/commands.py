@@ -306,6 +306,13 @@ def _warn_unlocked() -> None:
         print(warning, file=sys.stderr)
 
 
+def cmd_versions(args: argparse.Namespace) -> int:
+    from harness.releases.versions import versions
+
+    return versions(args.engine, args.out, releases=args.releases, span=args.span,
+                    bisect=args.bisect, metric=args.metric, vehicle=args.vehicle)
+
+
 def cmd_record(args: argparse.Namespace) -> int:
     from harness.nightly.job import record_one
 

@@ -26,11 +26,11 @@ from harness.heap import release
 from harness.model.description import Model
 from harness.nightly.record.layout import TIMELINE, Layout
 from harness.nightly.record.properties import log_properties, provenance_markdown
-from harness.releases.lock import engine_versions
 from harness.nightly.record.signals import Signal, colour, join, signals
 from harness.nightly.record.tables import matrix_values, report_markdown
 from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, log_vehicle
 from harness.nightly.units import DisplayUnit, display_unit
+from harness.releases.lock import engine_versions
 
 __all__ = ["APPLICATION_ID", "DEFAULT_VERTICAL_SCALE", "ERROR_LOG_FLOOR", "RecordingInfo",
            "record_scenario"]
