@@ -13,6 +13,11 @@ from harness.model.zoo import chain_model, load_vehicle, vehicle_names
 
 #: The marker and the word that select the cross-checks.
 CROSSCHECK = "crosscheck"
+#: The marker of an engine's own tests (its test files), which CI also runs at the engines'
+#: oldest supported releases (``python -m harness.releases.oldest``).
+ENGINE = "engine"
+#: The test files of the engines' adapters.
+ENGINE_FILES = ("test_mujoco_", "test_exudyn", "test_drake_")
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -23,6 +28,8 @@ def pytest_collection_modifyitems(config, items):
                     if isinstance(node, pytest.Item | pytest.Class | pytest.Module))
         if named and item.get_closest_marker(CROSSCHECK) is None:
             item.add_marker(CROSSCHECK)
+        if item.path.name.startswith(ENGINE_FILES):
+            item.add_marker(ENGINE)
 
 
 def zoo():

@@ -30,7 +30,8 @@ from pathlib import Path
 from harness.releases.lock import Lock, canonical, engine_family
 
 __all__ = ["CACHE_VARIABLE", "ROOT", "Environment", "ReleaseUnavailable", "Stage",
-           "environment", "requirements"]
+           "environment", "environment_of", "project_dependencies", "requirement_name",
+           "requirements"]
 
 #: The environment variable naming the cache of environments.
 CACHE_VARIABLE = "CROSSCHECK_ENV_CACHE"
@@ -103,14 +104,25 @@ def cache_root() -> Path:
     return Path(value) if value else Path.home() / ".cache" / "crosscheck" / "envs"
 
 
-def requirements(engine: str, release: str) -> list[str]:
-    """The project's dependencies (pyproject.toml) with ``engine`` at ``release``, and the
-    test runner."""
+def project_dependencies() -> list[str]:
+    """The project's dependencies as pyproject.toml declares them."""
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    return list(project["dependencies"])
+
+
+def requirement_name(requirement: str) -> str:
+    """The canonical distribution name of a requirement string."""
+    return canonical(re.match(r"[A-Za-z0-9._-]+", requirement)[0])
+
+
+def requirements(releases: Mapping[str, str]) -> list[str]:
+    """The project's dependencies with each engine of ``releases`` at its release, and the
+    test runner."""
+    pinned = {canonical(e): r for e, r in releases.items()}
     out = []
-    for requirement in project["dependencies"]:
-        name = re.match(r"[A-Za-z0-9._-]+", requirement)[0]
-        out.append(f"{name}=={release}" if canonical(name) == canonical(engine) else requirement)
+    for requirement in project_dependencies():
+        name = requirement_name(requirement)
+        out.append(f"{name}=={pinned[name]}" if name in pinned else requirement)
     return out + list(RUNNER)
 
 
@@ -133,11 +145,16 @@ def _last_line(text: str) -> str:
     return (reasons or errors or lines or ["(no output)"])[0 if reasons else -1][:400]
 
 
-def _install(path: Path, engine: str, release: str, lock: Lock) -> tuple[str, ...]:
-    """Install into ``path``; the lock pins relaxed for the release (empty if none)."""
+def _free(releases: Mapping[str, str], lock: Lock) -> Lock:
+    """The lock without the distributions of the engines in ``releases``."""
+    return lock.without([n for e in releases for n in engine_family(e, lock.pins)])
+
+
+def _install(path: Path, releases: Mapping[str, str], lock: Lock) -> tuple[str, ...]:
+    """Install into ``path``; the lock pins relaxed for the releases (empty if none)."""
     python = str(path / "bin" / "python")
-    constraints = lock.without(engine_family(engine, lock.pins))
-    wanted = requirements(engine, release)
+    constraints = _free(releases, lock)
+    wanted = requirements(releases)
     relaxed: tuple[str, ...] = ()
     for attempt in range(2):
         file = path / "constraints.txt"
@@ -147,19 +164,25 @@ def _install(path: Path, engine: str, release: str, lock: Lock) -> tuple[str, ..
         if out.returncode == 0:
             return relaxed
         if attempt == 0:
-            needs = _closure_of(engine, release) - {canonical(engine)}
+            needs = _closure_of(releases) - {canonical(e) for e in releases}
             relaxed = tuple(sorted(needs & set(constraints.pins)))
             if not relaxed:
                 break
             constraints = constraints.without(relaxed)
-    raise ReleaseUnavailable(Stage.INSTALL, f"{engine} {release}: cannot be installed "
+    raise ReleaseUnavailable(Stage.INSTALL, f"{_named(releases)}: cannot be installed "
                              f"({_last_line(out.stderr)})")
 
 
-def _closure_of(engine: str, release: str) -> set[str]:
+def _named(releases: Mapping[str, str]) -> str:
+    return ", ".join(f"{e} {r}" for e, r in releases.items())
+
+
+def _closure_of(releases: Mapping[str, str]) -> set[str]:
+    """The distributions the engine releases require, transitively (canonical names)."""
     out = subprocess.run([_uv(), "pip", "compile", "--quiet", "--no-header", "--python-version",
                           f"{sys.version_info.major}.{sys.version_info.minor}", "-"],
-                         input=f"{engine}=={release}\n", capture_output=True, text=True,
+                         input="".join(f"{e}=={r}\n" for e, r in releases.items()),
+                         capture_output=True, text=True,
                          timeout=600, check=False)
     return set() if out.returncode else {
         canonical(line.split("==")[0]) for line in out.stdout.splitlines() if "==" in line}
@@ -171,15 +194,22 @@ def _freeze(python: Path) -> dict[str, str]:
             (line.partition("==") for line in out.stdout.splitlines()) if version}
 
 
-def _key(engine: str, release: str, lock: Lock) -> str:
-    text = json.dumps([sys.version, requirements(engine, release),
-                       lock.without(engine_family(engine, lock.pins)).text()])
-    return f"{engine}-{release}-{hashlib.sha256(text.encode()).hexdigest()[:12]}"
+def _key(releases: Mapping[str, str], lock: Lock) -> str:
+    text = json.dumps([sys.version, requirements(releases), _free(releases, lock).text()])
+    named = "-".join(f"{e}-{r}" for e, r in sorted(releases.items()))
+    return f"{named}-{hashlib.sha256(text.encode()).hexdigest()[:12]}"
 
 
 def environment(engine: str, release: str, lock: Lock, *, cache: Path | None = None
                 ) -> Environment:
-    """The ready environment of ``engine`` at ``release``, made if it is not cached.
+    """The ready environment of ``engine`` at ``release`` (see ``environment_of``)."""
+    return environment_of({engine: release}, lock, cache=cache)
+
+
+def environment_of(releases: Mapping[str, str], lock: Lock, *, cache: Path | None = None
+                   ) -> Environment:
+    """The ready environment with each engine of ``releases`` at its release, the rest at the
+    lock's versions; made if it is not cached.
 
     Raises
     ------
@@ -189,7 +219,8 @@ def environment(engine: str, release: str, lock: Lock, *, cache: Path | None = N
     """
     root = Path(cache) if cache is not None else cache_root()
     root.mkdir(parents=True, exist_ok=True)
-    path = root / _key(engine, release, lock)
+    path = root / _key(releases, lock)
+    engine, release = ", ".join(releases), ", ".join(releases.values())
     with open(root / f"{path.name}.lock", "w") as guard:
         fcntl.flock(guard, fcntl.LOCK_EX)  # one maker per environment; the others reuse it
         ready = path / READY
@@ -199,19 +230,20 @@ def environment(engine: str, release: str, lock: Lock, *, cache: Path | None = N
         shutil.rmtree(path, ignore_errors=True)  # an incomplete one, from a stopped run
         made = _run([_uv(), "venv", "--quiet", "--python", sys.executable, str(path)], 300)
         if made.returncode:
-            raise ReleaseUnavailable(Stage.INSTALL, f"{engine} {release}: no environment "
+            raise ReleaseUnavailable(Stage.INSTALL, f"{_named(releases)}: no environment "
                                      f"({_last_line(made.stderr)})")
-        relaxed = _install(path, engine, release, lock)
+        relaxed = _install(path, releases, lock)
         python = path / "bin" / "python"
         site = _run([str(python), "-c", _PURELIB], 60).stdout.strip()
         Path(site, "crosscheck-working-copy.pth").write_text(f"{ROOT}\n", encoding="utf-8")
-        probe = _run([str(python), "-c", f"import {IMPORTS.get(engine, engine)}"], 300)
-        if probe.returncode:
-            raise ReleaseUnavailable(Stage.IMPORT, f"{engine} {release}: installs but does not "
-                                     f"import ({_last_line(probe.stderr)})")
+        for name in releases:
+            probe = _run([str(python), "-c", f"import {IMPORTS.get(name, name)}"], 300)
+            if probe.returncode:
+                raise ReleaseUnavailable(Stage.IMPORT, f"{name} {releases[name]}: installs but "
+                                         f"does not import ({_last_line(probe.stderr)})")
         versions = _freeze(python)
         partial = path / f".{READY}"
-        partial.write_text(json.dumps({"engine": engine, "release": release,
+        partial.write_text(json.dumps({"releases": dict(releases),
                                        "versions": versions, "relaxed": list(relaxed)},
                                       indent=1), encoding="utf-8")
         partial.replace(ready)

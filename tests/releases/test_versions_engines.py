@@ -22,15 +22,42 @@ from harness.releases.lock import read_lock
 TEST_CACHE = Path.home() / ".cache" / "crosscheck" / "test-envs"
 #: Three real releases: the lock's and the two before it.
 RELEASES = ("4.0.1", "4.1.0", "4.2.0")
+#: Alters mujoco when (and only when) a process imports it: a meta-path hook, so that the
+#: interpreters other packages start (glfw probes its library in child interpreters) stay
+#: untouched and the hook costs nothing where mujoco is not imported.
 ALTERATION = """\
-import mujoco
-_compile = mujoco.MjSpec.compile
-def compile(self, *args, **kwargs):
-    model = _compile(self, *args, **kwargs)
-    if model.ntendon:
-        model.tendon_stiffness[0] *= 1.0 + 1e-3
-    return model
-mujoco.MjSpec.compile = compile
+import importlib.abc
+import importlib.util
+import sys
+
+
+def _alter(mujoco):
+    compile_ = mujoco.MjSpec.compile
+
+    def compile(self, *args, **kwargs):
+        model = compile_(self, *args, **kwargs)
+        if model.ntendon:
+            model.tendon_stiffness[0] *= 1.0 + 1e-3
+        return model
+    mujoco.MjSpec.compile = compile
+
+
+class _Hook(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name != "mujoco":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        run = spec.loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            _alter(module)
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+sys.meta_path.insert(0, _Hook())
 """
 FILES = ("crosscheck_alteration.py", "crosscheck-alteration.pth")
 
