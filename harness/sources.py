@@ -4,9 +4,9 @@ A source answers ``matrices(model) -> Matrices`` and, where it simulates,
 ``respond(model, excitation, ...) -> Response``. The comparison, the report and the recorder
 hold sources by this enum only; adding an engine means one adapter and one line here.
 
-The enum is imported by the nightly job's own process before it forks its computation, so
-this module imports the assembler, the derivations and the linear analysis (scipy) only where
-a function needs them: the job's process never loads them (``harness.nightly.computation``).
+This module imports the assembler, the derivations and the linear analysis (scipy) only where
+a function needs them, so that a command that only names a source (parsing ``--source``)
+does not load them.
 """
 
 from __future__ import annotations

@@ -18,12 +18,12 @@ from hypothesis import strategies as st
 from exudyn_models import half_car
 from exudyn_models.roads import RoadFunctions, RoadTable, breakpoints
 from harness.analysis.linear import exact_response, state_space
-from harness.benchmarks import exudyn_step_benchmark
 from harness.check.compare import Tolerance
 from harness.engines import Engine, engine
 from harness.engines import exudyn as ex
 from harness.engines.exudyn import diagnostics
 from harness.engines.exudyn import system as exudyn_system
+from harness.engines.exudyn.bench import exudyn_step_benchmark
 from harness.engines.exudyn.integrate import integration_settings
 from harness.engines.exudyn.system import quiet
 from harness.equations.deformation import assemble

@@ -14,9 +14,9 @@ from mujoco_support import reference as reference  # a fixture
 from mujoco_support import vehicle as vehicle  # a fixture
 
 from harness.analysis.linear import exact_response
-from harness.benchmarks import mujoco_step_benchmark
 from harness.check.compare import Tolerance
 from harness.engines import mujoco as mj
+from harness.engines.mujoco.bench import mujoco_step_benchmark
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.model.zoo import load_vehicle

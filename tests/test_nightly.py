@@ -14,7 +14,7 @@ import pytest
 
 from harness.cli import main
 from harness.errors import BadInput
-from harness.nightly import files, history, job, jobsbench
+from harness.nightly import files, folder, history, jobsbench
 from harness.sources import EngineUnavailable
 
 FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record", "--no-sensitivity"]
@@ -244,16 +244,16 @@ def test_history_file_is_chosen_explicitly(tmp_path):
 
 def test_an_output_folder_is_claimed_once(tmp_path):
     target = tmp_path / "run"
-    assert job._claim(str(target), "a") == target
+    assert folder.claim(str(target), "a") == target
     with pytest.raises(BadInput, match="runs never overwrite"):
-        job._claim(str(target), "b")
+        folder.claim(str(target), "b")
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert job._claim(str(empty), "c") == empty  # an empty folder may be given
+    assert folder.claim(str(empty), "c") == empty  # an empty folder may be given
     (tmp_path / "file").write_text("x")
     for bad in (tmp_path / "file", tmp_path / "file" / "under"):
         with pytest.raises(BadInput):
-            job._claim(str(bad), "d")
+            folder.claim(str(bad), "d")
 
 
 def _running(marker: str) -> list[int]:

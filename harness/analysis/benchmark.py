@@ -29,8 +29,10 @@ from harness.equations.scaling import best_time
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import chain_model, load_vehicle
+from harness.timing import Benchmark
 
-__all__ = ["RESPONSE_TARGET_RATIO", "ResponseCost", "describe", "response_cost", "response_costs"]
+__all__ = ["RESPONSE_TARGET_RATIO", "ResponseCost", "describe", "linear_modal_benchmark",
+           "linear_response_benchmark", "response_cost", "response_costs"]
 
 #: The exact response must cost at most this fraction of lsim and of solve_ivp (issue 16).
 RESPONSE_TARGET_RATIO = 0.05
@@ -149,3 +151,25 @@ def describe(half: ResponseCost, chain: ResponseCost) -> str:
             f"(ratio {half.exact / half.ivp:.2g}), FOH error {half.error:.1e}; {chain.model}: "
             f"exact {chain.exact:.3g} s, lsim {chain.lsim:.3g} s; per state {chain.per_state:.3g}"
             f" s vs {half.per_state:.3g} s ({chain.per_state / half.per_state:.2f}x)")
+
+
+def linear_response_benchmark() -> Benchmark:
+    """FOH-exact response vs scipy's solve_ivp (DOP853) at equal accuracy, 10 s at 1e-3 s.
+
+    Fair by construction (``harness.analysis.benchmark.response_cost``): both get the road as
+    one table of samples, solve_ivp looking it up by linear interpolation; its tolerance is
+    tightened by decades until its error against the 16-substep truth is no larger than the
+    exact response's. ``linear-modal`` holds the same response against ``scipy.signal.lsim``.
+    """
+    half = response_cost(load_vehicle())
+    return Benchmark("linear-response", half.exact, half.ivp, RESPONSE_TARGET_RATIO,
+                     f"{half.model}, iso-d-10 road as a table, 10 s at dt 1e-3: exact "
+                     f"{half.exact:.3g} s (FOH error {half.error:.1e}) vs solve_ivp DOP853 rtol "
+                     f"{half.ivp_rtol:.0e} {half.ivp:.3g} s at equal accuracy")
+
+
+def linear_modal_benchmark() -> Benchmark:
+    """The exact modal response against the faster of lsim and solve_ivp, and per state."""
+    half, chain = response_costs()
+    return Benchmark("linear-modal", half.exact, min(half.lsim, half.ivp), RESPONSE_TARGET_RATIO,
+                     f"against the faster of lsim and solve_ivp; {describe(half, chain)}")

@@ -13,7 +13,6 @@ from harness.check.compare import Verdict, compare_responses
 from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS, OrderRange
 from harness.engines import Engine
 from harness.equations.deformation import assemble
-from harness.heap import release
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, respond
@@ -104,7 +103,6 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
     for dt in ladder:
         stride = int(round(dt / finest))
         response = simulate(model, excitation, t_end=t_end, dt=dt, integrator=integrator)
-        release()  # what the engine freed (Drake's logs: 17 MB a study) back to the system
         coarse_ref = dataclasses.replace(
             reference, t=reference.t[::stride], q=reference.q[::stride],
             qd=reference.qd[::stride], qdd=reference.qdd[::stride],

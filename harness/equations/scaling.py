@@ -20,9 +20,11 @@ from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.zoo import chain_model
 from harness.testing import relative_error
+from harness.timing import Benchmark
 
 __all__ = ["ASSEMBLE_TARGET_RATIO", "CHAIN_SIZES", "AssemblyScaling", "ChainCost",
-           "assembly_scaling", "best_time", "chain_cost", "growth_exponent", "incidence_matrices"]
+           "assemble_benchmark", "assembly_scaling", "best_time", "chain_cost",
+           "growth_exponent", "incidence_matrices"]
 
 #: Chain sizes measured (issue 16).
 CHAIN_SIZES = (64, 256, 1024)
@@ -136,3 +138,11 @@ def assembly_scaling(sizes=CHAIN_SIZES) -> AssemblyScaling:
     costs = tuple(chain_cost(n) for n in sizes)
     return AssemblyScaling(costs, growth_exponent(sizes, [c.seconds for c in costs]),
                            growth_exponent(sizes, [c.baseline_seconds for c in costs]))
+
+
+def assemble_benchmark() -> Benchmark:
+    """The assembler against the numpy incidence assembly, at the largest chain."""
+    scaling = assembly_scaling()
+    last = scaling.costs[-1]
+    return Benchmark("assemble", last.seconds, last.baseline_seconds, ASSEMBLE_TARGET_RATIO,
+                     f"ratio at n = {last.n}; {scaling.describe()}")

@@ -1,6 +1,5 @@
-"""What one nightly run checks (``RunConfig``), in a module of its own so that the job's process
-can hold it without importing the computation (``harness.nightly.computation`` forks the
-computation from a process that has loaded neither scipy nor the equations)."""
+"""What one nightly run checks (``RunConfig``): the vehicle, the engines, the scenarios, the
+stages; the job, the zoo and the benchmarks build one and hand it to the pipeline."""
 
 from __future__ import annotations
 

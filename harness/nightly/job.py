@@ -7,9 +7,12 @@ SIGINT and 143 on SIGTERM (the workers terminated, only complete files left, the
 interrupted). The stdout line is the verdict table's headline (``harness.nightly.verdicts``):
 ``FAILED: 3 failures (matrices mujoco K, S; ...)``.
 
-The output folder is claimed atomically: the run that creates its ``summary.json`` exclusively
-owns it, so two runs given one ``--out`` never both write there. summary.json is written at
-once (status ``running``), again when the computation is done, and last with everything.
+The output folder is claimed atomically (``harness.nightly.folder``): the run that creates its
+``summary.json`` exclusively owns it, so two runs given one ``--out`` never both write there.
+summary.json is written at once (status ``running``), again when the computation is done, and
+last with everything. The computation runs in this process; with ``--jobs N`` its units run in
+worker processes (``harness.nightly.workers``), where a unit that kills its worker costs only
+that unit.
 """
 
 from __future__ import annotations
@@ -18,7 +21,6 @@ import contextlib
 import dataclasses
 import json
 import os
-import signal
 import sys
 import time
 from collections.abc import Callable, Mapping
@@ -26,61 +28,17 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from harness.errors import BadInput
-from harness.nightly.computation import ComputationLost, compute
-from harness.nightly.files import json_safe, write_atomic
+from harness.nightly.files import write_atomic
+from harness.nightly.folder import PARTIAL, SUMMARY, claim, mark_interrupted
+from harness.nightly.pipeline import Failure, RunResult, ScenarioResult, run
 from harness.nightly.provenance import new_run_id
+from harness.nightly.signals import handled
 from harness.nightly.workers import Lost, Workers
 
-if TYPE_CHECKING:  # imported where used: the computation is forked before they are loaded
+if TYPE_CHECKING:
     from harness.nightly.config import RunConfig
-    from harness.nightly.pipeline import Failure, RunResult, ScenarioResult
 
-__all__ = ["DEFAULT_REPORTS", "Interrupted", "job", "record_one"]
-
-#: Where runs go unless ``--out`` says otherwise (relative to the working directory).
-DEFAULT_REPORTS = Path("reports")
-#: The file whose exclusive creation claims a run's folder.
-SUMMARY = "summary.json"
-#: The suffix of a recording being written (``.<name>.rrd.partial``): never a finished file.
-PARTIAL = ".partial"
-
-
-class Interrupted(KeyboardInterrupt):
-    """A signal stopped the job (SIGINT or SIGTERM): exit status 128 + its number."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-    @property
-    def status(self) -> int:
-        return 128 + self.signum
-
-
-def _raise_interrupted(signum, _frame) -> None:
-    raise Interrupted(signum)
-
-
-@contextlib.contextmanager
-def _signals():
-    """SIGINT and SIGTERM raise ``Interrupted`` in the main thread while the job runs."""
-    old = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in old.items():
-            signal.signal(s, handler)
-
-
-@contextlib.contextmanager
-def _no_signals():
-    """Writing the interrupted summary: a second signal must not cut it short."""
-    old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in old.items():
-            signal.signal(s, handler)
+__all__ = ["job", "record_one", "write_recordings"]
 
 
 class _Progress:
@@ -105,66 +63,6 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def _claim(out: str | None, run_id: str) -> Path:
-    """Create or adopt the run's folder and claim it by creating its summary.json exclusively."""
-    path = Path(out) if out else DEFAULT_REPORTS / run_id
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        if any(p.name != SUMMARY for p in path.iterdir()):
-            raise BadInput(f"--out {path}: exists and is not empty (runs never overwrite "
-                           "each other)")
-        fd = os.open(path / SUMMARY, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-    except FileExistsError:
-        if not path.is_dir():
-            raise BadInput(f"--out {path}: exists and is not a folder") from None
-        raise BadInput(f"--out {path}: exists and is not empty (runs never overwrite each "
-                       "other)") from None
-    except NotADirectoryError:
-        raise BadInput(f"--out {path}: a parent is not a folder") from None
-    except OSError as exc:
-        raise BadInput(f"--out {path}: cannot be created ({exc.strerror or exc})") from None
-    os.close(fd)
-    return path
-
-
-def _interrupted(folder: Path, run_id: str, exc: Interrupted | KeyboardInterrupt,
-                 stage: str, last: str = "") -> int:
-    """Mark the summary interrupted (keeping what it already holds); return the exit status.
-
-    ``last`` is the latest progress line (the unit the job was at, e.g. ``scenario iso-b-20
-    drake``), kept as ``interrupted.last``.
-    """
-    status = exc.status if isinstance(exc, Interrupted) else 130
-    name = signal.Signals(status - 128).name
-    with _no_signals():
-        try:
-            summary = json.loads((folder / SUMMARY).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            summary = {"run_id": run_id}
-        for partial in folder.glob(f".*{PARTIAL}"):  # a recording its killed worker left
-            with contextlib.suppress(OSError):
-                partial.unlink()
-        summary.update(status="interrupted", passed=False, verdict=f"INTERRUPTED ({name})",
-                       interrupted={"signal": name, "stage": stage, "last": last})
-        with contextlib.suppress(OSError):
-            write_atomic(folder / SUMMARY, json.dumps(json_safe(summary), indent=1))
-    print(f"crosscheck: interrupted by {name} during {stage}; {folder} holds only complete "
-          "files and a summary marked interrupted", file=sys.stderr)
-    return status
-
-
-def _lost(folder: Path, run_id: str, exc: ComputationLost) -> int:
-    """The computation's process died: say so in the summary and on stderr; exit status 1."""
-    message = str(exc).splitlines()[0]
-    write_atomic(folder / SUMMARY, json.dumps(
-        {"run_id": run_id, "status": "failed", "passed": False,
-         "verdict": f"FAILED: {message}", "failures": [
-             {"source": "computation", "stage": "computation", "message": message}]},
-        indent=1))
-    print(f"crosscheck: {message}; {folder} holds a summary marked failed", file=sys.stderr)
-    return 1
-
-
 def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
     return {**result.provenance, "scenario": scenario.definition,
             "seed": scenario.definition.get("seed")}
@@ -186,8 +84,6 @@ class RecordingTask:
         return f"recording {self.scenario.name}"
 
     def run(self) -> dict | Failure:
-        from harness.nightly.tasks import Failure
-
         s = self.scenario
         partial = self.path.with_name(f".{self.path.name}{PARTIAL}")
         try:  # lazily: rerun is the one optional sink; a broken install must not stop the job
@@ -215,7 +111,6 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), each a unit
     for ``workers`` (default: in this process); a recorder error becomes a failure, not a lost
     report."""
-    from harness.nightly.tasks import Failure
     from harness.nightly.verdicts import scenario_report
 
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
@@ -259,20 +154,16 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
         The history file (default ``<out>/../history.jsonl``).
     """
     run_id = new_run_id()
-    folder = _claim(out, run_id)
+    folder = claim(out, run_id)
     history_path = Path(history) if history else folder.parent / "history.jsonl"
     progress = _Progress()
     stage = "start"
     try:
-        with _signals(), Workers(config.jobs) as workers:
+        with handled(), Workers(config.jobs) as workers:
             write_atomic(folder / SUMMARY, json.dumps({"run_id": run_id, "status": "running",
                                                        "passed": False}, indent=1))
             stage = "computation"
-            try:
-                result = compute(config, run_id=run_id, progress=progress).result
-            except ComputationLost as exc:
-                progress.done()
-                return _lost(folder, run_id, exc)
+            result = run(config, run_id=run_id, progress=progress, workers=workers)
             from harness.nightly.report import write_report, write_summary
 
             write_summary(result, folder, status="computed")
@@ -293,7 +184,7 @@ def job(config: RunConfig, *, out: str | None = None, record: bool = True,
             report = write_report(result, folder, history_path, recordings, workers=workers)
     except KeyboardInterrupt as exc:
         progress.done()
-        return _interrupted(folder, run_id, exc, stage, progress.last)
+        return mark_interrupted(folder, run_id, exc, stage, progress.last)
     progress.done()
     for warning in report.warnings:
         print(f"crosscheck: warning: {warning}", file=sys.stderr)
@@ -308,8 +199,6 @@ def record_one(config: RunConfig, *, out: str | None = None) -> int:
     path = Path(out) if out else Path(f"{name}.rrd")
     if path.suffix != ".rrd":
         raise BadInput(f"--out {path}: a recording's name ends in .rrd")
-    from harness.nightly.pipeline import run
-
     result = run(dataclasses.replace(config, convergence=False), progress=_Progress())
     infos, failures = write_recordings(result, path.parent, {name: path})
     for f in (*result.failures, *failures):

@@ -212,7 +212,7 @@ def jobs_benchmark(arguments: tuple[str, ...] = (), *, rounds: int = 2):
     """The default job (plus ``arguments``) with ``--jobs 2`` and ``--jobs 1``, ``rounds``
     runs of each alternated 2 1 1 2 ...; the run of each with the least time in the pool
     stages counts (the one least disturbed by the machine's other processes)."""
-    from harness.benchmarks import Benchmark
+    from harness.timing import Benchmark
 
     before = machine_parallelism()
     order = [jobs for k in range(rounds) for jobs in ((2, 1) if k % 2 == 0 else (1, 2))]

@@ -33,8 +33,10 @@ from harness.errors import BadInput
 from harness.model.zoo import vehicle_names
 from harness.nightly.config import RunConfig
 from harness.nightly.files import json_safe, write_atomic
-from harness.nightly.job import SUMMARY, Interrupted, _claim, _interrupted, _signals, job
+from harness.nightly.folder import SUMMARY, claim, mark_interrupted
+from harness.nightly.job import job
 from harness.nightly.provenance import new_run_id
+from harness.nightly.signals import Interrupted, handled
 
 __all__ = ["ALL", "VehicleOutcome", "history_for", "is_zoo", "zoo_configs", "zoo_job"]
 
@@ -172,12 +174,12 @@ def zoo_job(configs: Sequence[RunConfig], *, out: str | None = None, record: boo
         The stem of the per-vehicle history files (see the module docstring).
     """
     run_id = new_run_id()
-    folder = _claim(out, run_id)
+    folder = claim(out, run_id)
     outcomes: list[VehicleOutcome] = []
     names = [c.vehicle for c in configs]
     stage = "start"
     try:
-        with _signals():
+        with handled():
             _write(folder, _summary_json(run_id, [], names, status="running"))
             for i, config in enumerate(configs, 1):
                 stage = f"vehicle {config.vehicle} ({i} of {len(configs)})"
@@ -192,7 +194,7 @@ def zoo_job(configs: Sequence[RunConfig], *, out: str | None = None, record: boo
                 if status >= 128:  # the vehicle's own run caught a signal: stop the zoo
                     raise Interrupted(status - 128)
     except KeyboardInterrupt as exc:
-        return _interrupted(folder, run_id, exc, stage)
+        return mark_interrupted(folder, run_id, exc, stage)
     print(f"crosscheck zoo run {run_id}: {_headline(outcomes, ())}; report "
           f"{folder / 'summary.md'}")
     return max((o.status for o in outcomes), default=0)

@@ -35,10 +35,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from harness.benchmarks import Benchmark
 from harness.sweep.plan import SweepSpec, plan
 from harness.sweep.population import Population, Range, Scale
 from harness.sweep.runner import connect, run_sweep
+from harness.timing import Benchmark
 
 __all__ = ["SCALING_TARGET", "SweepTiming", "sweep_benchmark", "timed_sweep"]
 

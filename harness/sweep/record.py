@@ -55,9 +55,6 @@ def _log_map(rec: rr.RecordingStream, m: AccuracyMap) -> None:
 
 def record_maps(analysis: Analysis, path: str | Path, summary: str) -> Path:
     """Write the maps and ``summary`` (markdown) to the .rrd file ``path``."""
-    from harness.heap import rerun_allocator
-
-    rerun_allocator()
     import rerun as rr
     import rerun.blueprint as rrb
 

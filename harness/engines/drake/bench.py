@@ -18,16 +18,13 @@ the same road as ``RoadDrive``'s (to round-off) is a test (``tests/test_drake_re
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
-import numpy as np
-
-from harness.benchmarks import Benchmark
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, get_scenario
 from harness.model.description import Model
 from harness.model.zoo import load_vehicle
+from harness.timing import Benchmark, best
 
 from .build import DrakeVehicle, build
 from .integrate import (
@@ -65,15 +62,6 @@ def native_run(vehicle: DrakeVehicle, excitation: Excitation, steps: int, dt: fl
     return once
 
 
-def _best(function: Callable[[], object], repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
 def drake_step(model: Model | None = None, *, t_end: float = 10.0, dt: float = 1e-3,
                repeats: int = 3, integrator: Integrator = Integrator.RK3_FIXED) -> Benchmark:
     """Seconds per step of ``simulate`` against Drake's cheapest run of the same vehicle.
@@ -107,8 +95,8 @@ def drake_step(model: Model | None = None, *, t_end: float = 10.0, dt: float = 1
     run = native_run(build(model), excitation, steps, dt, integrator)
     ours()
     run()
-    seconds = _best(ours, repeats) / steps
-    baseline = _best(run, repeats) / steps
+    seconds = best(ours, repeats) / steps
+    baseline = best(run, repeats) / steps
     return Benchmark(
         name="drake-step", seconds=seconds, baseline_seconds=baseline,
         target_ratio=TARGET_RATIO,

@@ -53,20 +53,16 @@ properties: the caller's ``properties`` under ``crosscheck``, ``scenario_info`` 
 ``scenario``, the recorder's own facts under ``recorder``.
 """
 
-from harness.heap import rerun_allocator
-
-rerun_allocator()  # before rerun is imported: mimalloc reads its options then
-
-from harness.nightly.record.layout import TIMELINE  # noqa: E402
-from harness.nightly.record.reader import (  # noqa: E402
+from harness.nightly.record.layout import TIMELINE
+from harness.nightly.record.reader import (
     RecordingContents,
     Series,
     ViewerOpen,
     open_as_viewer,
     read_back,
 )
-from harness.nightly.record.vehicle import ANIMATION_RATE_HZ  # noqa: E402
-from harness.nightly.record.writer import (  # noqa: E402
+from harness.nightly.record.vehicle import ANIMATION_RATE_HZ
+from harness.nightly.record.writer import (
     APPLICATION_ID,
     DEFAULT_VERTICAL_SCALE,
     RecordingInfo,

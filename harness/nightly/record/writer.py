@@ -22,7 +22,6 @@ from harness.analysis.response import Response
 from harness.check.compare import MatrixComparison, ResponseComparison
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.errors import BadInput
-from harness.heap import release
 from harness.model.description import Model
 from harness.nightly.record.layout import TIMELINE, Layout
 from harness.nightly.record.properties import log_properties, provenance_markdown
@@ -185,7 +184,6 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    release()  # the heap the computation freed, before rerun's buffers grow on top of it
     recording_id = recording_id or str(uuid.uuid4())
     sigs = signals(model)
     against = [c for c in comparisons
