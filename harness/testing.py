@@ -9,19 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from harness.arrays import relative_error
+
 __all__ = ["assert_close", "relative_error"]
-
-
-def relative_error(got, want) -> float:
-    """``max|got - want| / max|want|``; absolute where the reference is all zero."""
-    got, want = np.asarray(got, float), np.asarray(want, float)
-    if got.shape != want.shape:
-        raise AssertionError(f"shapes differ: {got.shape} against {want.shape}")
-    if not want.size:
-        return 0.0
-    scale = float(np.abs(want).max())
-    diff = float(np.abs(got - want).max())
-    return diff / scale if scale > 0 else diff
 
 
 def assert_close(name: str, got, want, tolerance) -> float:
@@ -41,7 +31,10 @@ def assert_close(name: str, got, want, tolerance) -> float:
     float
         The relative error, for tests that also check it is not suspiciously small.
     """
-    error = relative_error(got, want)
+    try:
+        error = relative_error(got, want)
+    except ValueError as exc:  # shapes differ
+        raise AssertionError(f"{name}: {exc}") from None
     if not (np.isfinite(error) and error <= tolerance.value):
         raise AssertionError(f"{name}: relative error {error:.3g} > {tolerance.name} = "
                              f"{tolerance.value:g} ({tolerance.reason})")

@@ -52,12 +52,12 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
 
 @pytest.mark.slow  # a whole (short) nightly run
 def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
-    import harness.engines.mujoco as mj
+    from harness.engines import engine
 
     def broken(*_args, **_kwargs):
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr(mj, "simulate", broken)
+    monkeypatch.setattr(engine("mujoco"), "simulate_fn", broken)
     out = tmp_path / "run"
     assert main(["run", "--out", str(out), *FAST]) == 1
     summary = _summary(out)
@@ -73,9 +73,9 @@ def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
 
 @pytest.mark.slow  # a whole (short) nightly run
 def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
-    import harness.engines.mujoco as mj
     import harness.nightly.pipeline as run_module
     from harness import sources
+    from harness.engines import engine
 
     real = sources.engine_of
 
@@ -86,14 +86,15 @@ def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
 
     monkeypatch.setattr(sources, "engine_of", missing)
     monkeypatch.setattr(run_module, "engine_of", missing)
-    real_matrices = mj.matrices
+    mj = engine("mujoco")
+    real_matrices = mj.matrices_fn
 
     def nan_matrices(model, **kw):
         import dataclasses
         mat = real_matrices(model, **kw)
         return dataclasses.replace(mat, S=np.full_like(mat.S, np.nan))
 
-    monkeypatch.setattr(mj, "matrices", nan_matrices)
+    monkeypatch.setattr(mj, "matrices_fn", nan_matrices)
     out = tmp_path / "run"
     assert main(["run", "--out", str(out), *FAST]) == 1
     summary = _summary(out)
@@ -105,16 +106,17 @@ def test_missing_engine_and_nan_matrices(tmp_path, monkeypatch):
 @pytest.mark.slow  # a whole (short) nightly run
 def test_every_failing_verdict_counts(tmp_path, monkeypatch, capsys):
     """A verdict that fails (not an exception) counts in the headline, stdout and exit code."""
-    import harness.engines.mujoco as mj
+    from harness.engines import engine
 
-    real = mj.matrices
+    mj = engine("mujoco")
+    real = mj.matrices_fn
 
     def stiffer(model, **kw):
         import dataclasses
         mat = real(model, **kw)
         return dataclasses.replace(mat, S=mat.S * (1 + 1e-6))
 
-    monkeypatch.setattr(mj, "matrices", stiffer)
+    monkeypatch.setattr(mj, "matrices_fn", stiffer)
     out = tmp_path / "run"
     assert main(["run", "--out", str(out), *FAST]) == 1
     line = capsys.readouterr().out

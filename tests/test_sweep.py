@@ -21,12 +21,13 @@ from harness.check.tolerances import Tolerance
 from harness.cli import build_parser, main
 from harness.commands import model_from_args
 from harness.errors import BadInput
+from harness.sweep.analysis import analyse
 from harness.sweep.compute import Outcome, run_case
 from harness.sweep.plan import SweepSpec, plan
 from harness.sweep.population import Population, Range, Scale, load_ranges, parse_vary
 from harness.sweep.runner import connect, run_sweep
 from harness.sweep.store import ResultStore
-from harness.sweep.summary import analyse, write_summary
+from harness.sweep.summary import write_summary
 from harness.testing import assert_close
 
 #: Rows of one task computed twice (same machine, libraries and inputs) are the same floats.

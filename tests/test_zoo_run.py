@@ -140,16 +140,17 @@ def test_zoo_end_to_end_two_vehicles(tmp_path, capsys):
 @pytest.mark.slow  # two whole (short) nightly runs in one engine
 def test_a_really_failing_vehicle_fails_the_zoo_and_keeps_the_other(tmp_path, monkeypatch):
     """Negative control on real runs: MuJoCo's response breaks for the quarter car only."""
-    import harness.engines.mujoco as mj
+    from harness.engines import engine
 
-    working = mj.simulate
+    mj = engine("mujoco")
+    working = mj.simulate_fn
 
     def broken_for_quarter_car(model, *args, **kwargs):
         if model.name == "quarter_car":
             raise RuntimeError("solver exploded")
         return working(model, *args, **kwargs)
 
-    monkeypatch.setattr(mj, "simulate", broken_for_quarter_car)
+    monkeypatch.setattr(mj, "simulate_fn", broken_for_quarter_car)
     out = tmp_path / "zoo"
     argv = ["run", "--vehicle", "quarter_car", "half_car", "--engines", "mujoco", "--out",
             str(out), *FAST]

@@ -15,7 +15,7 @@ import numpy as np
 
 from harness.analysis.linear import ModalTable
 from harness.analysis.response import Response
-from harness.arrays import frozen
+from harness.arrays import frozen, relative_error, relative_error_map
 from harness.check.error_model import response_tolerance
 from harness.check.tolerances import (
     EXACT_TOLERANCE,
@@ -27,7 +27,8 @@ from harness.check.tolerances import (
 )
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 
-# The tolerances are defined in harness.check.tolerances; re-exported here for old callers.
+# The tolerances are defined in harness.check.tolerances and the relative errors in
+# harness.arrays; re-exported here for old callers.
 __all__ = [
     "EXACT_TOLERANCE",
     "EXPECTED_ORDERS",
@@ -55,22 +56,6 @@ class Verdict(enum.Enum):
     PASS = "pass"
     FAIL = "fail"
     ERROR = "error"  # the source raised, is missing, or returned non-finite numbers
-
-
-def relative_error_map(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``|a - b| / max|b|`` entry by entry (absolute where ``b`` is all zero)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    scale = float(np.abs(b).max()) if b.size else 0.0
-    return np.abs(a - b) / (scale if scale > 0 else 1.0)
-
-
-def relative_error(a: np.ndarray, b: np.ndarray) -> float:
-    """``max|a - b| / max|b|``: the error relative to the largest entry of the reference.
-
-    A zero reference compares absolutely.
-    """
-    errors = relative_error_map(a, b)
-    return float(errors.max()) if errors.size else 0.0
 
 
 @dataclasses.dataclass(frozen=True)

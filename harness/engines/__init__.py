@@ -7,8 +7,11 @@ integrators (an ``enum.Enum`` per engine). Adapters import the model description
 excitation and the result types only: nothing downstream of them (no comparison, no linear
 analysis, no report), so a wrong reference can never leak into an engine.
 
-The registry maps a name to a factory; an engine whose library cannot be imported is reported as
-``EngineUnavailable`` (bad input for the CLI, a failure of that engine for the nightly job).
+Every engine package's ``ENGINE`` is one ``EngineAdapter`` (``harness.engines.adapter``) of
+its own functions; the protocol is what callers rely on, so a wrapper such as
+``harness.check.faults.FaultyEngine`` is an engine too. The registry maps a name to a
+factory; an engine whose library cannot be imported is reported as ``EngineUnavailable``
+(bad input for the CLI, a failure of that engine for the nightly job).
 """
 
 from __future__ import annotations
@@ -19,13 +22,14 @@ from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 from harness.analysis.response import Response
+from harness.engines.adapter import EngineAdapter
 from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 
-__all__ = ["Engine", "EngineUnavailable", "engine", "engine_names", "refuse_load_histories",
-           "register"]
+__all__ = ["Engine", "EngineAdapter", "EngineUnavailable", "engine", "engine_names",
+           "refuse_load_histories", "register"]
 
 
 class EngineUnavailable(BadInput):

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
+from harness.arrays import relative_error
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.zoo import chain_model
-from harness.testing import relative_error
 from harness.timing import Benchmark
 
 __all__ = ["ASSEMBLE_TARGET_RATIO", "CHAIN_SIZES", "AssemblyScaling", "ChainCost",

@@ -11,15 +11,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from harness.check.compare import Verdict  # noqa: E402
+from harness.sweep.analysis import (  # noqa: E402
+    VERDICT_COLOURS,
+    AccuracyMap,
+    Analysis,
+    tolerance_curve,
+)
 from harness.sweep.compute import DIVERGENCE_ERROR  # noqa: E402
-from harness.sweep.summary import AccuracyMap, Analysis, tolerance_curve  # noqa: E402
 
-__all__ = ["VERDICT_COLOURS", "write_maps"]
-
-#: One colour per verdict, in the PNGs and the recording (RGB, 0-255).
-VERDICT_COLOURS = {Verdict.PASS.value: (44, 160, 44), Verdict.FAIL.value: (255, 127, 14),
-                   Verdict.ERROR.value: (214, 39, 40)}
+__all__ = ["write_maps"]
 #: Diverged rows (non-finite, or an error above DIVERGENCE_ERROR) are drawn as crosses on a
 #: line this factor above DIVERGENCE_ERROR, so that the stable rows keep the scale.
 _OFF_SCALE = 10.0

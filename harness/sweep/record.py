@@ -14,9 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from harness.sweep.analysis import VERDICT_COLOURS, AccuracyMap, Analysis, tolerance_curve
 from harness.sweep.compute import DIVERGENCE_ERROR
-from harness.sweep.plots import VERDICT_COLOURS
-from harness.sweep.summary import AccuracyMap, Analysis, tolerance_curve
 
 if TYPE_CHECKING:
     import rerun as rr

@@ -19,16 +19,11 @@ road prescribed at their stage times (``integrate``), and the ``drake-step`` ben
 
 from __future__ import annotations
 
-import dataclasses
-import enum
-
-from harness.analysis.response import Response
-from harness.equations.matrices import Matrices
-from harness.inputs.excitation import Excitation
-from harness.model.description import Model
+from harness.engines.adapter import EngineAdapter
+from harness.engines.axis import Axis
 
 from .build import DrakeVehicle, Gravity, build
-from .coordinates import Axis, CoordinateMap
+from .coordinates import CoordinateMap
 from .integrate import ACCURACY, Integrator, RoadPrescription, simulate
 from .linearise import Equilibrium, Modes, Route, equilibrium, matrices, modes
 
@@ -37,7 +32,6 @@ __all__ = [
     "ENGINE",
     "Axis",
     "CoordinateMap",
-    "DrakeEngine",
     "DrakeVehicle",
     "Equilibrium",
     "Gravity",
@@ -53,28 +47,4 @@ __all__ = [
 ]
 
 
-@dataclasses.dataclass(frozen=True)
-class DrakeEngine:
-    """Drake behind the ``Engine`` protocol (see ``harness.engines``)."""
-
-    name: str = "drake"
-    Integrator: type[enum.Enum] = Integrator
-    default_integrator: enum.Enum = Integrator.RK3_FIXED
-
-    def build(self, model: Model) -> DrakeVehicle:
-        """The plant of ``model`` at its static equilibrium, gravity on."""
-        return build(model)
-
-    def matrices(self, model: Model) -> Matrices:
-        """M, K, S, G, H by Drake's autodiff linearisation, in the paper's coordinates."""
-        return matrices(model)
-
-    def simulate(self, model: Model, excitation: Excitation, *, t_end: float, dt: float,
-                 integrator: enum.Enum | str | None = None) -> Response:
-        """The response on the grid ``t = k dt`` [s] up to ``t_end`` [s]."""
-        return simulate(model, excitation, t_end=t_end, dt=dt,
-                        integrator=self.default_integrator if integrator is None
-                        else integrator)
-
-
-ENGINE = DrakeEngine()
+ENGINE = EngineAdapter("drake", Integrator, Integrator.RK3_FIXED, build, matrices, simulate)

@@ -21,27 +21,9 @@ import dataclasses
 import numpy as np
 
 from harness.arrays import frozen
+from harness.engines.axis import Axis
 
 __all__ = ["Axis", "CoordinateMap"]
-
-
-@dataclasses.dataclass(frozen=True)
-class Axis:
-    """One paper coordinate as one Drake joint: ``paper = sign * drake``.
-
-    Parameters
-    ----------
-    paper : str
-        The description's name (``q1``, ``u2``, ...).
-    joint : str
-        The Drake joint (a prismatic joint [m] or a revolute joint [rad]).
-    sign : float
-        +1 or -1 [-].
-    """
-
-    paper: str
-    joint: str
-    sign: float
 
 
 @dataclasses.dataclass(frozen=True)

@@ -32,11 +32,10 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import InputPortSelection, OutputPortSelection
 from pydrake.systems.primitives import FirstOrderTaylorApproximation
 
-from harness.arrays import frozen
+from harness.arrays import frozen, relative_error
 from harness.equations.matrices import LOAD_MATRIX, MATRIX_NAMES, Matrices
 from harness.errors import BadInput, parse_enum
 from harness.model.description import Model
-from harness.testing import relative_error
 
 from .build import DrakeVehicle, Gravity, build, point_frame
 

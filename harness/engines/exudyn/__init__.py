@@ -12,39 +12,15 @@
 
 from __future__ import annotations
 
-from harness.analysis.response import Response
+from harness.engines.adapter import EngineAdapter
 from harness.engines.exudyn.coordinates import CoordinateMap
 from harness.engines.exudyn.integrate import Integrator, simulate
 from harness.engines.exudyn.linearise import LinearisationMethod, matrices
 from harness.engines.exudyn.system import STANDARD_GRAVITY, VehicleSystem, build
-from harness.equations.matrices import Matrices
-from harness.inputs.excitation import Excitation
-from harness.model.description import Model
 
-__all__ = ["ENGINE", "STANDARD_GRAVITY", "CoordinateMap", "ExudynEngine", "Integrator",
+__all__ = ["ENGINE", "STANDARD_GRAVITY", "CoordinateMap", "Integrator",
            "LinearisationMethod", "VehicleSystem", "build", "matrices", "simulate"]
 
 
-class ExudynEngine:
-    """Exudyn as an ``Engine``: build, matrices and simulate of this package."""
-
-    name = "exudyn"
-    Integrator = Integrator
-    default_integrator = Integrator.GENERALIZED_ALPHA
-
-    def build(self, model: Model):
-        """The assembled Exudyn system of ``model`` at its static equilibrium."""
-        return build(model)
-
-    def matrices(self, model: Model) -> Matrices:
-        """M, K, S, G, H in the paper's coordinates from Exudyn's own linearisation."""
-        return matrices(model)
-
-    def simulate(self, model: Model, excitation: Excitation, *, t_end: float, dt: float,
-                 integrator: Integrator | str | None = None) -> Response:
-        """The response on the grid ``t = k dt`` [s] up to ``t_end`` [s]."""
-        return simulate(model, excitation, t_end=t_end, dt=dt,
-                        integrator=self.default_integrator if integrator is None else integrator)
-
-
-ENGINE = ExudynEngine()
+ENGINE = EngineAdapter("exudyn", Integrator, Integrator.GENERALIZED_ALPHA, build, matrices,
+                       simulate)

@@ -14,28 +14,10 @@ import mujoco
 import numpy as np
 
 from harness.arrays import frozen
+from harness.engines.axis import Axis
 from harness.errors import BadInput
 
 __all__ = ["Axis", "CoordinateMap"]
-
-
-@dataclasses.dataclass(frozen=True)
-class Axis:
-    """One paper coordinate as one MuJoCo joint: ``paper = sign * (qpos - qpos0)``.
-
-    Parameters
-    ----------
-    paper : str
-        The paper's name (``q1`` .. ``q4``, ``u1``, ``u2``).
-    joint : str
-        The MJCF joint (a slide [m] or a hinge [rad]).
-    sign : float
-        +1 or -1.
-    """
-
-    paper: str
-    joint: str
-    sign: float
 
 
 _SCALAR_JOINTS = (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
