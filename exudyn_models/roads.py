@@ -65,10 +65,9 @@ class RoadTable:
 
 
 # -- road functions -----------------------------------------------------------------------
-#: Measured on the default vehicle (10 s at dt = 1e-3, generalized-alpha): recording a symbolic
-#: table costs about 5 us per breakpoint, evaluating it adds about 1.8 us per step, Python
-#: offset functions add about 3.3 us per step. Symbolic tables therefore pay when the four
-#: tables together have fewer breakpoints than this fraction of the steps.
+#: Symbolic tables pay when the four tables together have fewer breakpoints than this
+#: fraction of the steps: recording a table costs per breakpoint, Python offset functions
+#: cost per step (the README's "Speed thresholds" gives the timings this follows from).
 SYMBOLIC_BREAKPOINTS_PER_STEP = 0.25
 #: A table is thinned to its breakpoints only if linear interpolation between them reproduces
 #: every sample to this fraction of the table's largest magnitude (round-off only).

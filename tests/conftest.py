@@ -7,17 +7,19 @@ select the same tests (a marker's name is one of its test's keywords). A test th
 cross-check must therefore not be named one.
 """
 
+from pathlib import Path
+
 import pytest
 
 from harness.model.zoo import chain_model, load_vehicle, vehicle_names
 
 #: The marker and the word that select the cross-checks.
 CROSSCHECK = "crosscheck"
-#: The marker of an engine's own tests (its test files), which CI also runs at the engines'
-#: oldest supported releases (``python -m harness.releases.oldest``).
+#: The marker of the engines' own tests (the files in ``tests/engines/``), which CI also runs
+#: at the engines' oldest supported releases (``python -m harness.releases.oldest``).
 ENGINE = "engine"
-#: The test files of the engines' adapters.
-ENGINE_FILES = ("test_mujoco_", "test_exudyn", "test_drake_")
+#: The folder of the engines' adapter tests.
+ENGINE_FOLDER = Path(__file__).parent / "engines"
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -28,7 +30,7 @@ def pytest_collection_modifyitems(config, items):
                     if isinstance(node, pytest.Item | pytest.Class | pytest.Module))
         if named and item.get_closest_marker(CROSSCHECK) is None:
             item.add_marker(CROSSCHECK)
-        if item.path.name.startswith(ENGINE_FILES):
+        if item.path.is_relative_to(ENGINE_FOLDER):
             item.add_marker(ENGINE)
 
 

@@ -32,12 +32,12 @@ __all__ = [
 ]
 
 
-#: Input samples evaluated at once by ``exact_response`` (about 8 MB of road and drive for the
-#: half car): a fine reference never holds its whole input grid.
+#: Input samples evaluated at once by ``exact_response``: a fine reference never holds its
+#: whole input grid.
 _CHUNK_SAMPLES = 1 << 16
 #: Nonzero fraction of ``A``'s lower rows (``-M^-1 S``, ``-M^-1 K``) below which ``q''`` is
-#: computed as a sparse (CSR) product: 0.066 s against 0.127 s dense at 0.012 (chain256,
-#: 10,001 samples, one thread); the two even at 0.046 (chain64: 0.0091 against 0.0095 s).
+#: computed as a sparse (CSR) product: below the density where sparse and dense cost the same
+#: on the chain vehicles (the README's "Speed thresholds" gives the timings).
 _SPARSE_DENSITY = 0.02
 
 

@@ -38,9 +38,9 @@ def memoised(excitation: Excitation, scenario: Scenario, model: Model, *,
 class Memo:
     """A scenario's road function, remembering its last ``size`` samples by their time grid.
 
-    Every faulty engine evaluates the road on the same few grids (steps, half steps); an ISO
-    road costs 0.2 s per evaluation of 4 10^4 times. A grid is known by its length and a
-    128-bit BLAKE2 digest of its bytes (not the bytes: a grid of 10 s at 1/16 ms is 1.3 MB).
+    Every faulty engine evaluates the road on the same few grids (steps, half steps), and an
+    ISO road is a sum of hundreds of cosines at every sample. A grid is known by its length
+    and a 128-bit BLAKE2 digest of its bytes (not the bytes, which a fine grid makes large).
     It pickles as its scenario, model, size and token: where it is unpickled (a worker) the
     road is rebuilt from them at the first call (the same samples: a road is a deterministic
     function of its scenario, seed included), and every copy of one memo unpickled in that

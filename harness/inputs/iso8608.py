@@ -20,7 +20,8 @@ __all__ = ["GRID_DEVIATION", "N0", "WAVINESS", "IsoClass", "IsoRandomRoad", "Spa
 N0 = 0.1
 #: ISO 8608 waviness w of the fitted displacement PSD Gd(n) = Gd(n0) (n/n0)^-w [-].
 WAVINESS = 2.0
-#: Largest number of (point, line) pairs evaluated at once by ``IsoRandomRoad`` (8 MB a block).
+#: Largest number of (point, line) pairs evaluated at once by ``IsoRandomRoad``: bounds the
+#: memory of one block of float64 phases to this many entries.
 _BLOCK = 1 << 20
 #: Largest distance [m] of a point from the ideal grid ``s0 + j ds`` for the road to be
 #: evaluated on that grid by the angle-addition theorem (``_on_grid``). At the top line

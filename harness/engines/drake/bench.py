@@ -13,7 +13,7 @@ over the same road for ``round(t_end / dt)`` steps:
   state is logged.
 
 Each is the best of ``repeats`` runs after a warm-up, in one process. That the table road is
-the same road as ``RoadDrive``'s (to round-off) is a test (``tests/test_drake_responses.py``).
+the same road as ``RoadDrive``'s (to round-off) is a test (``tests/engines/test_drake_responses.py``).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from .integrate import (
 __all__ = ["TARGET_RATIO", "drake_step", "native_run"]
 
 #: The road: the smooth convergence cleat (a cheap closed form, so that the road generator's
-#: own cost does not hide the adapter's; an ISO road costs 0.13 ms per sample by itself).
+#: own cost does not hide the adapter's, as an ISO road's would).
 SCENARIO = CONVERGENCE_SCENARIO
 #: The benchmark's target: simulate at most twice as expensive per step as Drake alone.
 TARGET_RATIO = 2.0

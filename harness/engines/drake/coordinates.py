@@ -10,7 +10,7 @@ The vehicle faces Drake's +x (the paper's x, positive rearwards, is Drake's -x),
 along +z and pitch turns about +y: a positive angle about +y moves a point at Drake
 ``(x_d, 0, 0)`` by ``-x_d sin(theta)`` = ``x sin(theta)`` vertically, which raises the rear
 (the paper's positive pitch), so every sign is +1 by construction. The unit-displacement tests
-(``tests/test_drake_matrices.py``) check each of them on the points' positions, not on this
+(``tests/engines/test_drake_matrices.py``) check each of them on the points' positions, not on this
 reasoning.
 """
 

@@ -91,8 +91,7 @@ class VehicleSystem:
         A road's symbolic user functions and the system refer to each other through C++
         (the constraint holds the function, the function its ``mbs``), a cycle Python's
         garbage collector cannot see: without this, every system built with a road stays in
-        memory with its sensors' data (4.4 MB for 10 s at dt = 1e-3 on the half car,
-        measured). The system is empty afterwards.
+        memory with its sensors' data. The system is empty afterwards.
         """
         self.system_container.Reset()
 

@@ -27,7 +27,8 @@ from harness.errors import BadInput
 __all__ = ["Shot", "screenshot", "viewer_binary"]
 
 #: How long the viewer may take to start and load a file, and to render one tab [s]: a
-#: software renderer on a shared 2-core machine needs about 10 s for a 5 MB recording.
+#: software renderer on a shared machine is slow; this is an order of magnitude above what
+#: the README's screenshot figure measured, so only a viewer that hangs reaches it.
 _LOAD_TIMEOUT_S = 120.0
 _TAB_FRAMES = 30
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 import rerun as rr
-from test_record import RUN_PROPERTIES, record_case
+from recording_case import RUN_PROPERTIES, record_case
 
 from harness.nightly import record
 from harness.nightly.record.properties import catalog_clashes, flatten

@@ -281,7 +281,7 @@ def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
     cmd = [sys.executable, "-m", "harness", "run", "--out", str(out), "--jobs", "2",
            "--scenarios", *scenarios, "--no-convergence",
            *(() if sensitivity else ("--no-sensitivity",)), *options]
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[2])}
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, env=env)
     for line in proc.stderr:
         if stage in line:

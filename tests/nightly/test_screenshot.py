@@ -12,8 +12,8 @@ from __future__ import annotations
 import matplotlib.image
 import numpy as np
 import pytest
+from recording_case import record_case
 from system_packages import require_packages
-from test_record import record_case
 
 from harness.nightly.record import screenshot, signals
 

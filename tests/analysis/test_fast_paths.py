@@ -27,7 +27,10 @@ GRID_ROAD = Tolerance("GRID_ROAD_RTOL", 1e-11, "phase round-off 2e-12 rad per li
 SCAN = Tolerance("SCAN_RTOL", 1e-12, "one exact recursion two ways; round-off per step")
 #: The output-step recursion against stepping every sample and keeping every s-th: the same
 #: exact discretisation, round-off of s-fold powers and sums.
-OUTPUT_STEP = Tolerance("OUTPUT_STEP_RTOL", 1e-11, "one exact recursion two ways, powers to 64")
+OUTPUT_STEP = Tolerance("OUTPUT_STEP_RTOL", 4e-10, "one exact recursion two ways: the worst-case "
+                        "round-off of the longest (19,200 steps at 64 substeps) is N eps cond(V) "
+                        "= 19,200 x 2.2e-16 x 92 (the half car's modal basis) = 3.9e-10; "
+                        "measured 1.3e-11 (7e-12 on another machine)")
 
 
 def _direct(road: IsoRandomRoad, s: np.ndarray):
@@ -95,6 +98,11 @@ def test_output_step_equals_every_sample_kept_every_sth(substeps):
     step = transition.output_step(substeps)
     assert_close(f"modal output step /{substeps}", step.states(np.zeros(8), step.drive(w)),
                  plain, OUTPUT_STEP)
+    with pytest.raises(AssertionError):  # negative control: the later input 1e-6 too large
+        wrong = w.copy()
+        wrong[len(w) // 2:] *= 1 + 1e-6
+        assert_close("perturbed", step.states(np.zeros(8), step.drive(wrong)), plain,
+                     OUTPUT_STEP)
 
 
 def test_exact_response_in_chunks_equals_one_piece(monkeypatch):
@@ -137,13 +145,19 @@ def test_output_step_from_the_modes_of_a_equals_the_hold_transition(name, subste
 
 
 def _modal_tolerance(system, substeps: int) -> Tolerance:
-    """Two modal recursions in one eigenvector basis V, their hold matrices computed two ways:
-    each carries V's round-off, cond(V) eps per term, summed over the substeps' terms (16:
-    a few such operations each). Measured 8e-14 to 2.5e-11 (half car to chain256)."""
+    """Two modal recursions in one eigenvector basis V, their hold matrices computed two ways.
+
+    The worst-case rounding of an inner product of length n is n eps (Higham, gamma_n); each
+    substep applies a few (4: the transition, the two hold matrices and the basis change)
+    products of length nx, each carrying V's conditioning, and the errors add over the
+    substeps. A fitted 2 nx was exceeded by a factor 1.6 on another CPU (the BLAS kernels
+    round differently), so the bound is the worst case, not a fit. Measured 8e-14 to 2.5e-11
+    (half car to chain256)."""
     lam, vec = np.linalg.eig(system.A)
     cond = float(np.linalg.norm(vec, 1) * np.linalg.norm(np.linalg.inv(vec), 1))
-    return Tolerance("MODAL_HOLD_RTOL", 16 * cond * np.finfo(float).eps * substeps,
-                     f"16 cond(V) eps per substep, cond(V) = {cond:.1e}")
+    nx = len(system.A)
+    return Tolerance("MODAL_HOLD_RTOL", 4 * nx * cond * np.finfo(float).eps * substeps,
+                     f"4 nx cond(V) eps per substep, nx = {nx}, cond(V) = {cond:.1e}")
 
 
 def test_output_step_check_catches_the_hold_matrices_swapped():

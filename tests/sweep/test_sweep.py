@@ -33,7 +33,7 @@ from harness.testing import assert_close
 #: Rows of one task computed twice (same machine, libraries and inputs) are the same floats.
 SAME_ROWS = Tolerance("SAME_SEED_SAME_ROWS", 0.0,
                       "one task is one deterministic computation: same inputs, same floats")
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 #: The columns that depend on the machine's moment, not on the task.
 _TIMING = {"wall_seconds"}
 
