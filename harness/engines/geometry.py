@@ -1,20 +1,31 @@
 """Where every part of a vehicle description sits, for the engines that build it in space.
 
-A description gives longitudinal positions only (``x``, positive rearwards) and vertical
-elements; an engine needs each body, point and road in the plane. ``layout`` places them once,
-for every engine alike, and refuses what no engine here can represent exactly:
+A description gives longitudinal positions only (``x``, positive rearwards) and elements that
+act vertically; an engine needs each body, point, road and element in the plane. ``layout``
+places them once for MuJoCo and Exudyn, and ``element_lines`` (which ``layout`` uses) gives
+every engine, Drake's included, the one rule for where an element acts:
 
-- a point sits at its body's reference ``x`` plus its own offset (on a point mass and on a
-  road input too: the offset is physical, it moves with the body or the road);
-- every element must be vertical (its two ends at one ``x``): an engine's spring-damper acts
-  along the line between its ends, so a slanted one would have another stiffness;
+- a point sits at its body's reference ``x`` plus its own offset (a point on a point mass or
+  on a road input has none: it sits at its owner's ``x``);
+- an element acts along a vertical line, and its engine spring-damper runs between two sites
+  on that line, one on each end's body: an engine's spring-damper acts along the line between
+  its ends, so they must share an ``x``. A body that only translates (a point mass, a road)
+  moves every point of it by the same vertical displacement wherever the point sits, so the
+  site of such an end can go anywhere along it without changing the element's deformation.
+  Hence the rule: with one end on a pitching (rigid) body, the line is at that end's ``x``;
+  with two translating ends, at end ``a``'s; with two pitching ends they must already share
+  an ``x`` (a slanted spring would have another stiffness), and are refused otherwise. The
+  deformation method moves a translating body's points by its heave alone (and a road's by
+  its input alone), so the engines and the description agree on every element's deformation;
 - an element cannot join two points of one body (its length could not change the way the
   description's deformation says) nor two roads (it acts on no coordinate);
+- sites: each point has one at its own position (named as the point), and an element end
+  whose line is elsewhere has its own (``<element>.a`` or ``<element>.b``), on the same body;
 - heights: roads at z = 0; each body at a level one more than the lowest level it is joined
   to (BFS from the roads), ``FIRST_LEVEL + LEVEL_STEP * (level - 1)``; bodies joined to each
   other on one level are separated by a fraction of a step. All sites of a body are at the
   height of its reference point, so a pitch moves them vertically to first order. Heights do
-  not enter the linear matrices (vertical elements), only the drawing and the engine's
+  not enter the linear matrices (vertical lines), only the drawing and the engine's
   geometric nonlinearity.
 
 The engines never recognise a model by its name: whatever passes ``layout`` they build.
@@ -24,13 +35,13 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 from harness.errors import BadInput
-from harness.model.description import BodyKind, Model, Motion
+from harness.model.description import BodyKind, Element, Model, Motion
 
-__all__ = ["FIRST_LEVEL", "LEVEL_STEP", "BodyPlace", "ElementPlace", "InputPlace", "Layout",
-           "PointPlace", "layout"]
+__all__ = ["FIRST_LEVEL", "LEVEL_STEP", "BodyPlace", "ElementEnd", "ElementLine", "ElementPlace",
+           "InputPlace", "Layout", "PointPlace", "SitePlace", "element_lines", "layout"]
 
 #: Height of the first level of bodies above the road [m] (a tyre radius).
 FIRST_LEVEL = 0.3
@@ -97,11 +108,68 @@ class PointPlace:
 
 
 @dataclasses.dataclass(frozen=True)
-class ElementPlace:
-    """A vertical spring-damper from point ``a`` to point ``b``.
+class SitePlace:
+    """Where an engine attaches something: on ``body`` or road ``input``, at (``x``, ``z``) [m].
+
+    ``offset`` [m] is its x from the body's reference point or from the input's position;
+    ``point`` the description point it stands for (its own name for a point's own site).
+    """
+
+    name: str
+    point: str
+    body: str | None
+    input: str | None
+    x: float
+    z: float
+    offset: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ElementEnd:
+    """One end of an element as an engine attaches it: on the element's line.
 
     Parameters
     ----------
+    point : str
+        The description point of this end.
+    body, input : str or None
+        The body it is on, or the road input (exactly one is not None).
+    pitches : bool
+        Whether its body pitches (a rigid body); a point mass and a road only translate.
+    offset : float
+        The site's x from the body's reference point or from the input's position [m]: the
+        line's x minus that reference. The point's own offset for a pitching end.
+    site : str
+        The site's name: the point's own when the site is at the point, else
+        ``<element>.a`` or ``<element>.b``.
+    """
+
+    point: str
+    body: str | None
+    input: str | None
+    pitches: bool
+    offset: float
+    site: str
+
+
+@dataclasses.dataclass(frozen=True)
+class ElementLine:
+    """The vertical line an element acts on, at ``x`` [m, paper x], with its two ends."""
+
+    name: str
+    x: float
+    a: ElementEnd
+    b: ElementEnd
+
+
+@dataclasses.dataclass(frozen=True)
+class ElementPlace:
+    """A vertical spring-damper from site ``a`` to site ``b`` (both on its line).
+
+    Parameters
+    ----------
+    a, b : str
+        Names of its two sites (``Layout.sites``).
     stiffness : float
         [N/m]; 0 for a pure damper.
     damping : float
@@ -126,6 +194,7 @@ class Layout:
     bodies: tuple[BodyPlace, ...]
     inputs: tuple[InputPlace, ...]
     points: Mapping[str, PointPlace]
+    sites: Mapping[str, SitePlace]
     elements: tuple[ElementPlace, ...]
 
     def points_on(self, *, body: str | None = None, input: str | None = None):
@@ -133,6 +202,12 @@ class Layout:
         return tuple(p for p in self.points.values()
                      if (body is not None and p.body == body)
                      or (input is not None and p.input == input))
+
+    def sites_on(self, *, body: str | None = None, input: str | None = None):
+        """The sites on one body or one input: the points' own, then the elements' ends."""
+        return tuple(s for s in self.sites.values()
+                     if (body is not None and s.body == body)
+                     or (input is not None and s.input == input))
 
 
 def _levels(model: Model) -> dict[str, float]:
@@ -169,20 +244,12 @@ def _levels(model: Model) -> dict[str, float]:
             for name in order}
 
 
-def layout(model: Model, engine: str) -> Layout:
-    """Place every body, input, point and element of ``model`` for ``engine``.
-
-    Raises
-    ------
-    BadInput
-        Naming the element that is not vertical, joins two points of one body, or joins two
-        roads.
-    """
+def _numbers(model: Model) -> Callable[[str | None], float]:
+    """The value of an expression [its unit]: a literal or a bare parameter directly."""
     values = model.values
     known: dict[str, float] = {}
 
     def number(text: str | None) -> float:
-        """The value of an expression [its unit]: a literal or a bare parameter directly."""
         if text is None:
             return 0.0
         text = str(text).strip()
@@ -193,7 +260,81 @@ def layout(model: Model, engine: str) -> Layout:
                 known[text] = (float(values[text]) if text in values
                                else float(model.evaluate(text, values)))
         return known[text]
+    return number
 
+
+def _same_x(x: float, y: float) -> bool:
+    return abs(x - y) <= VERTICAL_ATOL * max(1.0, abs(x), abs(y))
+
+
+def element_lines(model: Model, engine: str) -> tuple[ElementLine, ...]:
+    """The vertical line of every element of ``model`` and its two ends on it.
+
+    An end on a pitching body sits at its point; the line is at a pitching end's x, or at end
+    ``a``'s when neither pitches; an end on a body that only translates (a point mass, a
+    road) has its site on the line, wherever its point is.
+
+    Parameters
+    ----------
+    model : Model
+    engine : str
+        The engine asking, for the message.
+
+    Raises
+    ------
+    BadInput
+        One line naming the element whose two ends pitch at different x, that joins two points
+        of one body, or that joins two roads.
+    """
+    number = _numbers(model)
+    bodies = {b.name: b for b in model.bodies}
+    inputs = {i.name: i for i in model.inputs}
+    return tuple(_line(model, engine, e, bodies, inputs, number) for e in model.elements)
+
+
+def _line(model: Model, engine: str, e: Element, bodies, inputs, number) -> ElementLine:
+    where = f"--source {engine}: {model.name}: elements.{e.name}"
+    a, b = model.point(e.a), model.point(e.b)
+    if a.body is None and b.body is None:
+        raise BadInput(f"{where}: joins two road points ({a.name}, {b.name}) and acts on no "
+                       "coordinate; it cannot be represented")
+    if a.body is not None and a.body == b.body:
+        raise BadInput(f"{where}: both ends ({a.name}, {b.name}) are on body {a.body}; a "
+                       "spring-damper inside one body cannot be represented")
+
+    def origin(point) -> float:  # x of the body's reference point or of the input [m]
+        return number(bodies[point.body].x if point.body is not None
+                      else inputs[point.input].x)
+
+    def pitches(point) -> bool:
+        return point.body is not None and bodies[point.body].kind is BodyKind.RIGID
+
+    xa, xb = origin(a) + number(a.x), origin(b) + number(b.x)
+    if pitches(a) and pitches(b) and not _same_x(xa, xb):
+        raise BadInput(f"{where}: its ends are on two pitching bodies at x = {xa:.6g} m "
+                       f"({a.name}) and x = {xb:.6g} m ({b.name}); the engine's spring-damper "
+                       "acts along the line between them and would not be vertical")
+    line = xb if pitches(b) and not pitches(a) else xa
+
+    def end(point, label: str) -> ElementEnd:
+        offset = number(point.x) if pitches(point) else line - origin(point)
+        at_point = _same_x(offset, number(point.x))
+        return ElementEnd(point.name, point.body, point.input, pitches(point),
+                          number(point.x) if at_point else offset,
+                          point.name if at_point else f"{e.name}.{label}")
+    return ElementLine(e.name, line, end(a, "a"), end(b, "b"))
+
+
+def layout(model: Model, engine: str) -> Layout:
+    """Place every body, input, point, site and element of ``model`` for ``engine``.
+
+    Raises
+    ------
+    BadInput
+        As ``element_lines``.
+    """
+    number = _numbers(model)
+    lines = element_lines(model, engine)
     heights = _levels(model)
     motions = {(c.body, c.motion): c.name for c in model.coordinates}
     bodies = tuple(BodyPlace(
@@ -204,32 +345,25 @@ def layout(model: Model, engine: str) -> Layout:
     places = {b.name: b for b in bodies}
     inputs = tuple(InputPlace(i.name, number(i.x)) for i in model.inputs)
     at_input = {i.name: i for i in inputs}
-    points = {}
+
+    def site(name: str, point: str, body: str | None, input: str | None,
+             offset: float) -> SitePlace:
+        if body is not None:
+            return SitePlace(name, point, body, None, places[body].x + offset,
+                             places[body].z, offset)
+        return SitePlace(name, point, None, input, at_input[input].x + offset, 0.0, offset)
+
+    points, sites = {}, {}
     for p in model.points:
-        offset = number(p.x)
-        if p.body is not None:
-            base = places[p.body]
-            points[p.name] = PointPlace(p.name, p.body, None, base.x + offset, base.z, offset)
-        else:
-            points[p.name] = PointPlace(p.name, None, p.input, at_input[p.input].x + offset,
-                                        0.0, offset)
-    elements = tuple(_element(model, engine, e, points, number) for e in model.elements)
-    return Layout(model.name, bodies, inputs, points, elements)
-
-
-def _element(model: Model, engine: str, e, points: Mapping[str, PointPlace],
-             number) -> ElementPlace:
-    a, b = points[e.a], points[e.b]
-    where = f"--source {engine}: {model.name}: elements.{e.name}"
-    if a.body is None and b.body is None:
-        raise BadInput(f"{where}: joins two road points ({a.name}, {b.name}) and acts on no "
-                       "coordinate; it cannot be represented")
-    if a.body is not None and a.body == b.body:
-        raise BadInput(f"{where}: both ends ({a.name}, {b.name}) are on body {a.body}; a "
-                       "spring-damper inside one body cannot be represented")
-    if abs(a.x - b.x) > VERTICAL_ATOL * max(1.0, abs(a.x), abs(b.x)):
-        raise BadInput(f"{where}: its ends are at x = {a.x:.6g} m ({a.name}) and "
-                       f"x = {b.x:.6g} m ({b.name}); the engine's spring-damper acts along "
-                       "the line between them and would not be vertical")
-    return ElementPlace(e.name, e.a, e.b, number(e.stiffness), number(e.damping),
-                        abs(b.z - a.z))
+        s = site(p.name, p.name, p.body, p.input, number(p.x))
+        points[p.name] = PointPlace(p.name, p.body, p.input, s.x, s.z, s.offset)
+        sites[p.name] = s
+    for line in lines:
+        for end in (line.a, line.b):
+            if end.site not in sites:
+                sites[end.site] = site(end.site, end.point, end.body, end.input, end.offset)
+    elements = tuple(ElementPlace(e.name, ln.a.site, ln.b.site, number(e.stiffness),
+                                  number(e.damping),
+                                  abs(sites[ln.b.site].z - sites[ln.a.site].z))
+                     for e, ln in zip(model.elements, lines, strict=True))
+    return Layout(model.name, bodies, inputs, points, sites, elements)

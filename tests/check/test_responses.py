@@ -1,6 +1,7 @@
 """Time responses: every shipped scenario on every engine against the exact linear response,
 engine against engine, and the observed orders of accuracy."""
 
+import dataclasses
 import io
 
 import numpy as np
@@ -61,9 +62,32 @@ def test_crosscheck_scenario_on_every_engine(vehicle, name):
     for result in judged.comparisons:
         assert result.verdict is Verdict.PASS, (result.source, result.worst, result.tolerance)
         np.testing.assert_array_equal(responses[result.source].t, judged.reference.response.t)
-    pair = judged.cross[0].worst
-    bound = ENGINE_PAIR_FACTOR * sum(c.tolerance.value for c in judged.comparisons)
-    assert pair <= bound, (pair, bound)
+    assert_pairs_within_their_bounds(judged)
+
+
+def assert_pairs_within_their_bounds(judged) -> None:
+    """Every pair of engines: their difference within the sum of their two bounds."""
+    bound = {c.source: c.tolerance.value for c in judged.comparisons}
+    pairs = {(p.reference, p.source) for p in judged.cross}
+    assert len(pairs) == len(bound) * (len(bound) - 1) // 2, pairs
+    for pair in judged.cross:
+        limit = ENGINE_PAIR_FACTOR * (bound[pair.source] + bound[pair.reference])
+        assert pair.worst <= limit, (pair.source, pair.reference, pair.worst, limit)
+
+
+@pytest.mark.crosscheck
+def test_crosscheck_pair_check_catches_one_engine_off(vehicle):
+    """Negative control: one engine's response 1 % too large fails its pairs with the others."""
+    scenario = get_scenario("bump-10")
+    responses, judged = _judge(vehicle, scenario)
+    off = next(iter(responses))
+    responses[off] = dataclasses.replace(responses[off], q=responses[off].q * 1.01)
+    exc = scenario.excitation(vehicle)
+    wrong = judge_responses(scenario.name, vehicle, assemble(vehicle), exc,
+                            smoothness=scenario.smoothness, t_end=scenario.duration,
+                            dt=scenario.dt, responses=responses, omega_max=_omegas(vehicle))
+    with pytest.raises(AssertionError, match=off):
+        assert_pairs_within_their_bounds(wrong)
 
 
 @pytest.mark.crosscheck

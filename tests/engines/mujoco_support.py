@@ -20,6 +20,9 @@ MASS = Tolerance("MASS_RTOL", 1e-14, "M is read from mj_fullM, no differencing: 
 MATRIX = Tolerance("MATRIX_RTOL", 1e-8, "central differences at FD_STEP: truncation (sin of "
                    "the pitch) ~4e-11, round-off of the kN preloads over the step ~1e-11 "
                    "(measured 3.5e-11 worst, S); the ceiling the issue allows")
+EXPORTED_QACC = Tolerance("EXPORTED_QACC_ATOL", 1e-2, "MjSpec.to_xml writes springlengths to "
+                          "6 digits: up to 5e-7 m times c / m = 2e5 / 40 s^-2 gives 2.5e-3 "
+                          "m/s^2 (measured 2.9e-3 worst, tractor_semitrailer)")
 EXACT = Tolerance("EXACT", 0.0, "a copy or a map of the same numbers: no arithmetic")
 
 

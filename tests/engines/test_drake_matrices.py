@@ -265,5 +265,5 @@ def test_inclined_element_between_pitching_bodies_is_refused(tmp_path):
     path = tmp_path / "two_bodies.toml"
     path.write_text(_two_bodies_toml())
     model = load_model(path)
-    with pytest.raises(BadInput, match="element coupling: ends on two pitching bodies"):
+    with pytest.raises(BadInput, match="elements.coupling: its ends are on two pitching bodies"):
         dk.build(model)

@@ -357,10 +357,8 @@ def test_simulate_rejects_bad_input(model, no_engine, kwargs, culprit):
 
 
 def test_rejects_what_it_cannot_represent(model, no_engine):
-    points = tuple(dataclasses.replace(p, x="b2 - 0.2") if p.name == "body_rear" else p
-                   for p in model.points)
-    with pytest.raises(BadInput, match="suspension_rear.*would not be vertical"):
-        ex.matrices(dataclasses.replace(model, points=points))
+    """Two pitching ends at different x are refused by the rule all engines share
+    (``tests/engines/test_geometry.py``); here what only a spring-damper refuses."""
     inside = dataclasses.replace(model.elements[3], name="brace", a="body_front", b="body_rear")
     with pytest.raises(BadInput, match="brace: both ends"):
         ex.simulate(dataclasses.replace(model, elements=model.elements + (inside,)),

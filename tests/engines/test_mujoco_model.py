@@ -13,7 +13,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-from mujoco_support import EXACT, assert_matrices, smooth_road
+from mujoco_support import EXACT, EXPORTED_QACC, assert_matrices, smooth_road
 from mujoco_support import reference as reference  # a fixture
 from mujoco_support import vehicle as vehicle  # a fixture
 
@@ -35,9 +35,6 @@ MAPPING = Tolerance("MAPPING_RTOL", 1e-9, "a 1e-6 rad pitch moves a point by sin
                     "2e-13 relative from 1e-6 x; slides move exactly")
 PLAIN_MJCF_QACC = Tolerance("PLAIN_MJCF_QACC_ATOL", 1e-9, "the hand-written MJCF's "
                             "springlengths are printed to 7-12 digits (measured 1.5e-10 m/s^2)")
-EXPORTED_QACC = Tolerance("EXPORTED_QACC_ATOL", 1e-2, "MjSpec.to_xml writes springlengths to "
-                          "6 digits: up to 5e-7 m times c / m = 2e5 / 40 s^-2 gives 2.5e-3 "
-                          "m/s^2 (measured 2.9e-3 worst, tractor_semitrailer)")
 ANCHOR = Tolerance("ANCHOR_RTOL", 1e-12, "the generated and the hand-written half car are the "
                    "same MuJoCo model (same bodies, sites, tendons, values): round-off of "
                    "differently ordered sums at most (measured 0)")
@@ -225,14 +222,6 @@ def test_crosscheck_generated_model_takes_an_extra_element(vehicle):
     """What the hand-written file cannot hold, the generator builds: a parallel bump stop."""
     model = _with_bump_stop(vehicle)
     assert_matrices(mj.matrices(model), assemble(model), "half car with a bump stop")
-
-
-def test_slanted_element_is_bad_input(vehicle):
-    points = tuple(dataclasses.replace(p, x="-b1 + 0.1") if p.name == "body_front" else p
-                   for p in vehicle.points)
-    with pytest.raises(BadInput, match="suspension_front.*would not be vertical") as info:
-        mj.build(dataclasses.replace(vehicle, points=points))
-    assert "\n" not in str(info.value)
 
 
 def test_element_inside_one_body_is_bad_input(vehicle):

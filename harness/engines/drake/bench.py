@@ -13,7 +13,8 @@ over the same road for ``round(t_end / dt)`` steps:
   state is logged.
 
 Each is the best of ``repeats`` runs after a warm-up, in one process. That the table road is
-the same road as ``RoadDrive``'s (to round-off) is a test (``tests/engines/test_drake_responses.py``).
+the same road as ``RoadDrive``'s (to round-off) is a test
+(``tests/engines/test_drake_responses.py``).
 """
 
 from __future__ import annotations

@@ -13,7 +13,8 @@ world with the vehicle facing +x (the paper's x, positive rearwards, is Drake's 
 * an **input** is a road body ``road.<input>`` of ``ROAD_MASS`` on the prismatic joint
   ``road.<input>.z`` with the actuator ``road.<input>.drive``, in the model instance ``road``,
   whose gravity is switched off (``simulate`` drives it, see ``integrate``);
-* an **element** is a ``LinearSpringDamper`` between its two points, vertical.
+* an **element** is a ``LinearSpringDamper`` between its two sites on its vertical line
+  (``harness.engines.geometry.element_lines``, the rule MuJoCo and Exudyn follow too).
 
 Heights: the roads are at z = 0 and the bodies at ``LEVEL_HEIGHT`` times their rank by
 distance from the road in the element graph (distinct for every body), so every element has a
@@ -21,11 +22,12 @@ positive length. All points of a body lie at its pitch axis' height, so the pitc
 horizontally only at second order and neither a preload nor gravity adds a stiffness
 (the gravity-free test shows it).
 
-What cannot be represented, refused with ``BadInput`` (one line): an element between two
-pitching bodies at different longitudinal positions (a ``LinearSpringDamper`` acts along the
-line between its points; the description's elements act vertically). A point on a body that
-only translates (a point mass, a road) moves with it wherever it sits, so an element's line is
-placed at its pitching end's position, or at end ``a``'s if neither end pitches. Loads give
+What cannot be represented, refused with ``BadInput`` (one line, by ``element_lines``): an
+element between two pitching bodies at different longitudinal positions (a
+``LinearSpringDamper`` acts along the line between its points; the description's elements act
+vertically), between two roads, or inside one body. A point on a body that only translates (a
+point mass, a road) moves with it wherever it sits, so an element's line is placed at its
+pitching end's position, or at end ``a``'s if neither end pitches. Loads give
 their column of F from Drake's point Jacobian (``linearise``); the plant applies no load force
 in time, so ``simulate`` refuses a load with a time history.
 
@@ -57,6 +59,7 @@ from pydrake.multibody.tree import (
 )
 
 from harness.arrays import frozen
+from harness.engines.geometry import ElementEnd, element_lines
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 
@@ -71,8 +74,6 @@ ROAD_MASS = 1e20
 #: Vertical spacing of the bodies' reference points [m]; any positive value gives the same
 #: linearisation (the elements are vertical), 0.5 m is a car's.
 LEVEL_HEIGHT = 0.5
-#: Two pitching ends count as vertically aligned within this distance [m].
-ALIGN_ATOL = 1e-12
 #: Relative residual of the preload solve above which the springs cannot hold the pose.
 PRELOAD_RTOL = 1e-10
 
@@ -155,15 +156,6 @@ class DrakeVehicle:
 
 
 # -- geometry ------------------------------------------------------------------------------
-@dataclasses.dataclass(frozen=True)
-class _End:
-    """One element end: the Drake body it sits on, its paper x [m], whether that body pitches."""
-
-    body: str
-    x: float
-    pitches: bool
-
-
 def _joint_names(model: Model) -> tuple[tuple[Axis, ...], tuple[Axis, ...]]:
     suffix = {Motion.HEAVE: "heave", Motion.PITCH: "pitch"}
     coordinates = tuple(Axis(c.name, f"{c.body}.{suffix[c.motion]}", 1.0)
@@ -174,25 +166,6 @@ def _joint_names(model: Model) -> tuple[tuple[Axis, ...], tuple[Axis, ...]]:
 
 def _value(model: Model, text: str | None) -> float:
     return 0.0 if text is None else float(model.evaluate(text, model.values))
-
-
-def _end(model: Model, point_name: str) -> _End:
-    point = model.point(point_name)
-    if point.input is not None:
-        x = _value(model, next(i.x for i in model.inputs if i.name == point.input))
-        return _End(f"road.{point.input}", x + _value(model, point.x), False)
-    body = model.body(point.body)
-    return _End(body.name, _value(model, body.x) + _value(model, point.x),
-                body.kind is BodyKind.RIGID)
-
-
-def _line_x(model: Model, name: str, a: _End, b: _End) -> float:
-    """Where the vertical line of an element lies [m, paper x]; BadInput if nowhere."""
-    where = f"drake: {model.name}: element {name}"
-    if a.pitches and b.pitches and abs(a.x - b.x) > ALIGN_ATOL:
-        raise BadInput(f"{where}: ends on two pitching bodies at x = {a.x:g} m and {b.x:g} m; "
-                       "a LinearSpringDamper acts along its line, the element vertically")
-    return b.x if b.pitches and not a.pitches else a.x
 
 
 def _heights(model: Model) -> dict[str, float]:
@@ -262,16 +235,16 @@ class _Attachment:
     damping: float
 
 
+def _drake_body(end: ElementEnd) -> str:
+    return end.body if end.body is not None else f"road.{end.input}"
+
+
 def _attachments(model: Model) -> tuple[_Attachment, ...]:
-    out = []
-    for e in model.elements:
-        a, b = _end(model, e.a), _end(model, e.b)
-        line = _line_x(model, e.name, a, b)
-        origin = {end.body: _origin_x(model, end.body) for end in (a, b)}
-        out.append(_Attachment(e.name, a.body, np.array([-(line - origin[a.body]), 0.0, 0.0]),
-                               b.body, np.array([-(line - origin[b.body]), 0.0, 0.0]),
-                               _value(model, e.stiffness), _value(model, e.damping)))
-    return tuple(out)
+    """Each element between its two sites on its line (``element_lines``), in Drake's x."""
+    return tuple(_Attachment(line.name, _drake_body(line.a), np.array([-line.a.offset, 0.0, 0.0]),
+                             _drake_body(line.b), np.array([-line.b.offset, 0.0, 0.0]),
+                             _value(model, e.stiffness), _value(model, e.damping))
+                 for e, line in zip(model.elements, element_lines(model, "drake"), strict=True))
 
 
 def point_frame(model: Model, plant: MultibodyPlant, point_name: str):
@@ -285,13 +258,6 @@ def point_frame(model: Model, plant: MultibodyPlant, point_name: str):
         return plant.GetBodyByName(f"road.{point.input}").body_frame(), np.zeros(3)
     return (plant.GetBodyByName(point.body).body_frame(),
             np.array([-_value(model, point.x), 0.0, 0.0]))
-
-
-def _origin_x(model: Model, drake_body: str) -> float:
-    """Paper x [m] of the origin of a Drake body (a description body or a road)."""
-    if drake_body.startswith("road.") and drake_body[5:] in model.input_names:
-        return _value(model, next(i.x for i in model.inputs if i.name == drake_body[5:]))
-    return _value(model, model.body(drake_body).x)
 
 
 def _plant(model: Model, gravity: Gravity, attachments, free_lengths) -> MultibodyPlant:

@@ -3,8 +3,10 @@
 Every part comes from ``exudyn_models.parts`` at its place in ``harness.engines.geometry.layout``
 (which refuses what a spring-damper between markers cannot represent): a rigid body per rigid
 body (node at its centre of mass, horizontal coordinate held), a mass point per point mass, a
-massless road node per road point (held horizontally, its height prescribed by the road), a
-spring-damper between position markers per element, gravity on every body. The coordinate map
+massless road node per road site (held horizontally, its height prescribed by the road), a
+spring-damper between position markers per element, gravity on every body. A marker sits at
+each site: an element end on a mass point or a road is on the element's vertical line, which
+moves with it wherever its point is (the node is held horizontally). The coordinate map
 is written as the parts are built (``CoordinateMap``).
 
 Preloads come from Exudyn's static solver: the model is built without a road and with every
@@ -65,7 +67,8 @@ class VehicleSystem:
     cmap : CoordinateMap
         The one map between its ODE2 coordinates and the paper's.
     nodes : mapping of str to exudyn.NodeIndex
-        The node of each body, and of each road point (by point name).
+        The node of each body, and of each road site (by site name: a road point's
+        own, an element end's ``<element>.a``/``.b``).
     elements : mapping of str to exudyn.ObjectIndex
         The spring-damper of each element.
     preloads : mapping of str to float
@@ -158,17 +161,17 @@ def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str,
         parts.hold(mbs, base, node, 0)
         parts.add_weight(mbs, body, gravity)
         nodes[b.name] = node
-        for point in plan.points_on(body=b.name):
-            local = point.offset - (b.cg if b.kind is BodyKind.RIGID else 0.0)
-            markers[point.name] = parts.body_marker(mbs, body, -local)
+        for site in plan.sites_on(body=b.name):
+            local = site.offset - (b.cg if b.kind is BodyKind.RIGID else 0.0)
+            markers[site.name] = parts.body_marker(mbs, body, -local)
     constraints, columns = [], []
     for i in plan.inputs:
         column = u_index[i.name]
         u0 = 0.0 if road is None else road.u[0, column]
         ud0 = 0.0 if road is None else road.ud[0, column]
-        surface = [p for p in plan.points_on(input=i.name)] or [None]
-        for k, point in enumerate(surface):
-            x = i.x if point is None else point.x
+        surface = list(plan.sites_on(input=i.name)) or [None]
+        for k, site in enumerate(surface):
+            x = i.x if site is None else site.x
             node = parts.add_road_point(mbs, x=-x, u0=u0, ud0=ud0)
             parts.hold(mbs, base, node, 0)
             constraints.append(parts.hold(mbs, base, node, 1, offset=u0))
@@ -176,9 +179,9 @@ def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str,
             to_xu.append(Entry(node, 1, column, 1.0))
             if k == 0:
                 to_u.append(Entry(node, 1, column, 1.0))
-            if point is not None:
-                nodes[point.name] = node
-                markers[point.name] = parts.node_marker(mbs, node)
+            if site is not None:
+                nodes[site.name] = node
+                markers[site.name] = parts.node_marker(mbs, node)
     elements = {e.name: parts.add_spring_damper(
         mbs, markers[e.a], markers[e.b], length=e.length, stiffness=stiffening * e.stiffness,
         damping=e.damping, force=preloads.get(e.name, 0.0)) for e in plan.elements}

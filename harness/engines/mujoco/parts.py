@@ -4,8 +4,10 @@ Each kind of part has one builder, used for every instance (as dm_control's mjcf
 reusable parts): ``add_road`` (a heavy road body on a vertical slide with its integrator drive),
 ``add_body`` (a body with a slide for its heave and, for a rigid body, a hinge for its pitch,
 its mass at the centre of mass), ``add_element`` (a spatial tendon between two sites, with the
-element's stiffness and damping). Sites sit at the points' physical positions
-(``harness.engines.geometry.layout``), which also refuses what a tendon cannot represent.
+element's stiffness and damping). Sites sit at the points' physical positions, and an element
+end on a body that only slides (an axle, a road) has its own site on the element's vertical
+line, wherever its point is: the body moves every site of it alike
+(``harness.engines.geometry.layout``, which also refuses what a tendon cannot represent).
 
 MuJoCo's frame: x points to the front (x_mujoco = -x_paper), z up, the hinge turns about +y,
 so a positive hinge angle raises the points behind the axis: the paper's pitch, sign +1;
@@ -67,8 +69,8 @@ def add_road(spec: mujoco.MjSpec, place: InputPlace, plan: Layout) -> tuple[Axis
                            axis=[0.0, 0.0, 1.0])
     body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(_SLAB), pos=[0.0, 0.0, -_SLAB[2]],
                   rgba=[0.3, 0.3, 0.3, 1.0])
-    for point in plan.points_on(input=place.name):
-        body.add_site(name=point.name, pos=[-point.offset, 0.0, 0.0])
+    for site in plan.sites_on(input=place.name):
+        body.add_site(name=site.name, pos=[-site.offset, 0.0, 0.0])
     drive = f"{place.name}_drive"
     spec.add_actuator(name=drive, trntype=mujoco.mjtTrn.mjTRN_JOINT, target=joint.name,
                       dyntype=mujoco.mjtDyn.mjDYN_INTEGRATOR,
@@ -95,10 +97,10 @@ def add_body(spec: mujoco.MjSpec, place: BodyPlace, plan: Layout) -> tuple[Axis,
         axes.append(Axis(place.pitch, body.add_joint(name=f"{place.name}_pitch",
                                                      type=mujoco.mjtJoint.mjJNT_HINGE,
                                                      axis=[0.0, 1.0, 0.0]).name, 1.0))
-    points = plan.points_on(body=place.name)
-    for point in points:
-        body.add_site(name=point.name, pos=[-point.offset, 0.0, 0.0])
-    _draw_body(body, place, [p.offset for p in points])
+    sites = plan.sites_on(body=place.name)
+    for site in sites:
+        body.add_site(name=site.name, pos=[-site.offset, 0.0, 0.0])
+    _draw_body(body, place, [s.offset for s in sites])
     return tuple(axes)
 
 
