@@ -26,7 +26,7 @@ from harness.check.dissipation import check_scheme, declared_scheme
 from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.check.judgement import scenario_reference
 from harness.check.memo import memoised
-from harness.check.substeps import simulate
+from harness.check.substeps import Steps, simulate, steps_of
 from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
@@ -108,12 +108,13 @@ class Study:
     responses: tuple
     convergence: Scenario
     convergence_excitation: Excitation
+    steps: Steps
     serves: tuple = ()
 
-    def bounds(self) -> list[tuple[str, str, float]]:
-        """(source, integrator, omega_max) of every engine the references serve."""
-        return [(e.name, e.default_integrator.value, self.omega_max)
-                for e in self.serves or (self.engine,)]
+    def bounds(self, dt: float) -> list[tuple[str, str, float, float]]:
+        """(source, integrator, step, omega_max) of every engine the references serve, on a
+        scenario's grid ``dt`` [s]."""
+        return _bounds(self.serves or (self.engine,), self.steps, self.omega_max, dt)
 
     def for_engine(self, engine) -> Study:
         """The same references for another engine they serve."""
@@ -130,25 +131,33 @@ class Study:
                 f"order {integrator}", *scheme)
 
 
+def _bounds(engines, steps: Steps, omega_max: float, dt: float) -> list[tuple]:
+    return [(e.name, e.default_integrator.value, steps.step(e.name, e.default_integrator, dt),
+             omega_max) for e in engines]
+
+
 def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=()) -> Study:
-    """The true reference for ``engine``'s checks: matrices, modes, exact responses (accurate
-    for the bounds of ``engine`` and of the other engines ``serves`` too)."""
+    """The true reference for ``engine``'s checks: matrices, modes, each engine's step
+    (``harness.check.substeps``), exact responses (accurate for the bounds of ``engine`` and of
+    the other engines ``serves`` too)."""
+    steps = steps_of(model)
     reference = assemble(model)
     table = modes(reference)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
     roads = tuple(s.excitation(model) for s in scenarios)
-    bounds = [(e.name, e.default_integrator.value, omega_max) for e in (engine, *serves)]
+    engines = (engine, *(e for e in serves if e is not engine))
+
     # the references evaluate the road on their own fine grids, used once: not memoised
-    responses = tuple(scenario_reference(model, reference, e, smoothness=s.smoothness,
-                                         t_end=s.duration, dt=s.dt, bounds=bounds)
-                      for s, e in zip(scenarios, roads, strict=True))
+    responses = tuple(scenario_reference(
+        model, reference, e, smoothness=s.smoothness, t_end=s.duration, dt=s.dt,
+        bounds=_bounds(engines, steps, omega_max, s.dt)) for s, e in zip(scenarios, roads,
+                                                                         strict=True))
     excitations = tuple(memoised(e, s, model) for s, e in zip(scenarios, roads,
                                                               strict=True))
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
                  responses, convergence,
-                 memoised(convergence.excitation(model), convergence, model),
-                 (engine, *(e for e in serves if e is not engine)))
+                 memoised(convergence.excitation(model), convergence, model), steps, engines)
 
 
 def _matrices(study_: Study, engine) -> CheckResult:
@@ -168,7 +177,7 @@ def _modes(study_: Study, engine) -> CheckResult:
 def _response(study_: Study, engine, k: int) -> CheckResult:
     scenario, reference = study_.scenarios[k], study_.responses[k]
     response = simulate(engine, study_.model, study_.excitations[k], t_end=scenario.duration,
-                        dt=scenario.dt)
+                        dt=scenario.dt, steps=study_.steps)
     tol = reference.tolerance(response, study_.omega_max)
     result = compare_responses(scenario.name, response, reference.response, tol)
     return CheckResult(f"response {scenario.name}", CheckKind.RESPONSE, result.verdict,
@@ -305,7 +314,7 @@ class Road:
     def of(cls, study_: Study, scenario: Scenario, seed: int) -> Road:
         scenario = scenario.with_seed(seed)
         excitation = scenario.excitation(study_.model)
-        bounds = study_.bounds()
+        bounds = study_.bounds(scenario.dt)
         return cls(scenario, memoised(excitation, scenario, study_.model), scenario_reference(
             study_.model, study_.reference, excitation, smoothness=scenario.smoothness,
             t_end=scenario.duration, dt=scenario.dt, bounds=bounds))

@@ -11,8 +11,8 @@ exact linear response keep computing the true vehicle. What each kind does:
     One attachment point on a rigid body moved by ``size`` metres along x (its offset
     expression becomes ``(x) + size``). Points on point masses are left out: a point mass only
     heaves, so where on it an element attaches does not enter a vertical model. The engines
-    judge a model by its geometry and refuse the slanted element this makes (one-line
-    BadInput): the study reports that as the check's ERROR, a fault never modelled wrongly.
+    place the element's line at the moved point (its pitching end, ``engines.geometry``), so
+    the fault is a wrong lever arm the matrices check sees.
 ``SIGN``
     One coordinate's sign flipped in the wrapper's output (matrices ``P A P``, ``P G``; the
     response's column): a wrong sign in an adapter's coordinate map.

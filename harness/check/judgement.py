@@ -18,7 +18,6 @@ from harness.analysis.response import Response
 from harness.check.compare import ResponseComparison, compare_responses
 from harness.check.error_model import InputScale, input_scale, response_tolerance
 from harness.check.reference import FIRST_SUBSTEPS, REFERENCE_MARGIN, Reference, reference
-from harness.check.substeps import substeps as engine_substeps
 from harness.check.tolerances import Tolerance
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
@@ -57,7 +56,7 @@ class ScenarioReference:
     reference : Reference
     scale : InputScale
     dt : float
-        The grid responses are judged on [s] (each engine steps at ``dt / k``,
+        The grid responses are judged on [s] (an engine may step finer, at ``dt / k``:
         ``harness.check.substeps``).
     """
 
@@ -69,11 +68,10 @@ class ScenarioReference:
     def response(self) -> Response:
         return self.reference.response
 
-    def bound(self, source: str, integrator: str, omega_max: float) -> Tolerance:
-        """The bound on an engine and integrator stepping at its own ``dt / k``
-        (``harness.check.substeps``) at ``omega_max`` [rad/s]."""
-        return _bound(source, integrator, self.dt / engine_substeps(source, integrator),
-                      self.scale, omega_max)
+    def bound(self, source: str, integrator: str, step: float, omega_max: float) -> Tolerance:
+        """The bound on an engine and integrator stepping at ``step`` [s], at ``omega_max``
+        [rad/s]."""
+        return _bound(source, integrator, step, self.scale, omega_max)
 
     def tolerance(self, response: Response, omega_max: float) -> Tolerance:
         """The bound on ``response`` (its source, integrator and the step it reports) at
@@ -96,14 +94,15 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
     ----------
     model, matrices, excitation, smoothness, t_end, dt
         As for ``judge_responses``.
-    bounds : iterable of (source, integrator, omega_max)
-        The engines and integrators it will judge, each with its highest natural frequency
-        [rad/s]; each is judged at its own step ``dt / substeps(source, integrator)``.
+    bounds : iterable of (source, integrator, step, omega_max)
+        The engines and integrators it will judge, each with the step it integrates at [s]
+        (``dt``, or ``dt / k`` of ``harness.check.substeps``) and its highest natural
+        frequency [rad/s].
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     scale = input_scale(model, excitation, coarse, smoothness)
-    values = [_bound(source, integrator, dt / engine_substeps(source, integrator), scale,
-                     omega).value for source, integrator, omega in bounds]
+    values = [_bound(source, integrator, step, scale, omega).value
+              for source, integrator, step, omega in bounds]
     target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
     ref = reference(matrices, excitation, t_end=t_end, dt=dt, target=target, coarse=coarse)
     return ScenarioReference(ref, scale, dt)
@@ -139,7 +138,7 @@ def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Exc
     """
     omegas = {label: omega_max.get(r.source, math.nan) for label, r in responses.items()}
     ref = scenario_reference(model, matrices, excitation, smoothness=smoothness, t_end=t_end,
-                             dt=dt, bounds=[(r.source, r.integrator, omegas[label])
+                             dt=dt, bounds=[(r.source, r.integrator, r.dt, omegas[label])
                                             for label, r in responses.items()])
     comparisons = tuple(compare_responses(name, r, ref.response,
                                           ref.tolerance(r, omegas[label]))

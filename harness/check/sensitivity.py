@@ -15,7 +15,12 @@ fault), picklable, so that the nightly job runs them in its worker processes;
 ``Plan.report`` gathers their results in the units' order. ``run`` and ``nightly`` run the
 units here, one after the other.
 
-The targets of issue 11 are measured, not assumed: ``Targets`` says which hold.
+The targets are measured, not assumed: ``Targets`` says which hold. A parameter counts as a
+miss of the response target only where the error model predicts that the engine's response
+checks, on the scenarios this study runs, can see it at ``RESPONSE_TARGET``
+(``harness.check.reach``); a parameter out of reach (the tractor's tyre dampings; a subset of
+scenarios that leaves out the one that sees it) is reported with the smallest size predicted
+detectable and where, not counted.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from collections.abc import Callable, Mapping, Sequence
 from harness.check import detection
 from harness.check.detection import CheckResult
 from harness.check.faults import BLIND_SPOTS, UNSUPPORTED, Fault, FaultKind, catalogue, find_fault
-from harness.check.substeps import RESPONSE_TARGET
+from harness.check.reach import RESPONSE_TARGET, Reach
 from harness.check.trials import BISECTION_SCENARIOS, ControlTrial, FaultOutcome, FaultTrial
 from harness.engines import engine as engine_named
 from harness.errors import BadInput
@@ -90,7 +95,9 @@ class Targets:
     """The issue's targets, as measured: each a list of what misses it (empty: met).
 
     ``blind_spots`` lists the uncaught faults that ``faults.BLIND_SPOTS`` names with the
-    reason no check can see them: shown, not counted as misses.
+    reason no check can see them, ``out_of_reach`` the parameters no response check of the
+    study's scenarios is predicted to see at ``RESPONSE_TARGET``, each with where it is seen
+    best (``Reach.text``): both shown, not counted as misses.
     """
 
     uncaught: tuple[str, ...]
@@ -98,6 +105,7 @@ class Targets:
     responses_above_target: tuple[str, ...]
     false_alarms: tuple[str, ...]
     blind_spots: tuple[str, ...] = ()
+    out_of_reach: tuple[str, ...] = ()
 
     @property
     def met(self) -> bool:
@@ -117,7 +125,7 @@ def _measurable(o: FaultOutcome, target: float, bisected: bool) -> bool:
 
 
 def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
-             bisected: bool) -> Targets:
+             bisected: bool, reach: Mapping[str, Reach]) -> Targets:
     missed = [o for o in outcomes if not o.caught_by]
     uncaught = tuple(f"{o.engine} {o.fault.name}" for o in missed
                      if (o.engine, o.fault.name) not in BLIND_SPOTS)
@@ -126,12 +134,14 @@ def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
     matrices = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
                      if _measurable(o, MATRIX_TARGET, bisected)
                      and (o.smallest(detection.CheckKind.MATRICES) or 1.0) > MATRIX_TARGET)
-    responses = tuple(f"{o.engine} {o.fault.name}" for o in outcomes
-                      if _measurable(o, RESPONSE_TARGET, bisected)
-                      and (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET)
+    above = [f"{o.engine} {o.fault.name}" for o in outcomes
+             if _measurable(o, RESPONSE_TARGET, bisected)
+             and (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET]
+    responses = tuple(k for k in above if k not in reach or reach[k].reached)
+    far = tuple(f"{k}: {reach[k].text()}" for k in above if k in reach and not reach[k].reached)
     alarms = tuple(f"{engine} {r.check}" for engine, results in controls.items()
                    for r in results if r.detected)
-    return Targets(uncaught, matrices, responses, alarms, blind)
+    return Targets(uncaught, matrices, responses, alarms, blind, far)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -218,6 +228,8 @@ class SensitivityReport:
                         t.false_alarms))
         out += [f"- known blind spot, not caught: {b}: {BLIND_SPOTS[tuple(b.split(' ', 1))]}"
                 for b in t.blind_spots]
+        out += [f"- out of the response checks' reach on these scenarios (predicted): {r}"
+                for r in t.out_of_reach]
         out += [f"- not applicable: {k}: {v}" for k, v in self.unsupported.items()]
         return out
 
@@ -257,13 +269,15 @@ class Plan:
 
     ``config`` and ``checks`` are the report's (``SensitivityReport``); ``controls`` holds one
     ``ControlTrial`` per engine, ``trials`` one ``FaultTrial`` per engine and fault, engine by
-    engine, each engine's faults in catalogue order.
+    engine, each engine's faults in catalogue order; ``reach`` where each engine's response
+    checks are predicted to see each parameter fault (by ``"engine fault"``).
     """
 
     config: SensitivityConfig
     checks: Mapping[str, tuple[str, ...]]
     controls: tuple[ControlTrial, ...]
     trials: tuple[FaultTrial, ...]
+    reach: Mapping[str, Reach] = dataclasses.field(default_factory=dict)
 
     @property
     def units(self) -> tuple[ControlTrial | FaultTrial, ...]:
@@ -281,7 +295,8 @@ class Plan:
                     for c, r in zip(self.controls, results[:done], strict=True)}
         outcomes = tuple(r for r in results[done:] if r is not None)
         return SensitivityReport(self.config, self.checks, outcomes, controls,
-                                 _targets(outcomes, controls, self.config.bisection),
+                                 _targets(outcomes, controls, self.config.bisection,
+                                          self.reach),
                                  dict(UNSUPPORTED), seconds)
 
 
@@ -304,10 +319,14 @@ def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None,
     roads = tuple(detection.Road.of(shared, random[k % len(random)], seed)
                   for k, seed in enumerate(config.seeds if random else ()))
     studies = [shared.for_engine(engine) for engine in engines]
+    names = [s.name for s in scenarios]
+    reach = {f"{e.name} {f.name}": shared.steps.reach(e.name, e.default_integrator,
+                                                     f.target[0], scenarios=names)
+             for e in engines for f in faults if f.kind is FaultKind.PARAMETER}
     return Plan(config, {s.engine.name: s.checks for s in studies},
                 tuple(ControlTrial(s, roads, config.own_controls) for s in studies),
                 tuple(FaultTrial(s, fault, config.stop_at_detection, config.bisection)
-                      for s in studies for fault in faults))
+                      for s in studies for fault in faults), reach)
 
 
 def nightly_config(model, *, engines: tuple[str, ...], scenarios: tuple[str, ...]

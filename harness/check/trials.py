@@ -128,7 +128,10 @@ def _likeliest_first(study: Study) -> tuple[str, ...]:
     """The checks, cheapest and most sensitive first: matrices, modes, the responses by the
     engine's bound on them (tightest first), the order study."""
     integrator = study.engine.default_integrator.value
-    bound = {f"response {s.name}": r.bound(study.engine.name, integrator, study.omega_max).value
+    name = study.engine.name
+    bound = {f"response {s.name}": r.bound(name, integrator,
+                                           study.steps.step(name, integrator, s.dt),
+                                           study.omega_max).value
              for s, r in zip(study.scenarios, study.responses, strict=True)}
     return tuple(sorted(study.checks, key=lambda c: (
         detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, bound.get(c, 0.0))))

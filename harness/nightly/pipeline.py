@@ -30,6 +30,7 @@ from harness.check.convergence import (
     ladder_reference,
 )
 from harness.check.sensitivity import SensitivityReport, nightly_plan
+from harness.check.substeps import Steps, steps_of
 from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
 from harness.check.vote import Vote, matrix_vote
 from harness.equations.deformation import assemble
@@ -78,6 +79,7 @@ class RunResult:
     timings: Mapping[str, float]
     votes: tuple[Vote, ...] = ()
     sensitivity: SensitivityReport | None = None
+    steps: Steps | None = None
 
     @property
     def passed(self) -> bool:
@@ -155,12 +157,12 @@ def _studied(tasks: list[StudyTask], results: list, failures: list):
     return tuple(studies), tuple(checks)
 
 
-def _simulations_stage(model: Model, config: RunConfig, names, failures: list,
+def _simulations_stage(model: Model, config: RunConfig, names, steps: Steps, failures: list,
                        workers: Workers, progress: Progress):
     """Every engine over every scenario and every convergence study: independent units, in
     one batch for the pool, the studies (the longest units) first."""
     studies = _study_tasks(model, config, failures) if config.convergence else []
-    responses = [ResponseTask(model, name, config.seed, engine) for name in names
+    responses = [ResponseTask(model, name, config.seed, engine, steps) for name in names
                  for engine in config.engines]
     done = workers.map([*studies, *responses], progress)
     runs = [_run_of(task, result) for task, result in zip(responses, done[len(studies):],
@@ -250,9 +252,10 @@ def run(config: RunConfig, *, run_id: str | None = None,
     modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
                     if e.value in modal]
     omegas = _omega_max(modal)
+    steps = stage("steps", lambda: steps_of(model))
     study_failures: list[Failure] = []
     runs, study_tasks, study_results = stage("simulations", lambda: _simulations_stage(
-        model, config, scenarios, study_failures, workers, progress))
+        model, config, scenarios, steps, study_failures, workers, progress))
     results = stage("judgement", lambda: _judgement_stage(
         model, reference, config, scenarios, runs, omegas, workers, progress))
     for r in results:
@@ -268,4 +271,4 @@ def run(config: RunConfig, *, run_id: str | None = None,
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
                      tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
-                     detection)
+                     detection, steps)

@@ -71,6 +71,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
         "sensitivity": result.sensitivity.to_json() if result.sensitivity else None,
+        "steps": result.steps.to_json() if result.steps else None,
         "drift": drift.to_json(),
         "history": history.to_json() if history else None,
         "key_metrics": key_metrics(result),
@@ -108,6 +109,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
               "observed orders of the convergence study.", "", *markdown(rows), ""]
     lines += _vote_lines(result)
     lines += sensitivity_lines(result.sensitivity)
+    lines += _steps_lines(result)
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
@@ -142,6 +144,16 @@ def _drift_lines(drift: DriftCheck, history: Path) -> list[str]:
               f"{d.factor:.2f} |" + (f" {d.versions or '-'} |" if named else "")
               for d in drift.drifted]
     return [*lines, ""]
+
+
+def _steps_lines(result) -> list[str]:
+    """Each engine's step as derived for this vehicle (``harness.check.substeps``)."""
+    if result.steps is None:
+        return []
+    return ["## Each engine's step", "",
+            "Judged responses run at the scenario's dt / k, k derived for this vehicle from "
+            "the error model and each parameter's effect:", "", "```",
+            result.steps.text(), "```", ""]
 
 
 def _vote_lines(result: RunResult) -> list[str]:

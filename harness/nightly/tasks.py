@@ -24,7 +24,7 @@ from harness.analysis.response import Response
 from harness.check.compare import ResponseComparison
 from harness.check.convergence import DEFAULT_LADDER, ConvergenceStudy, study
 from harness.check.judgement import judge_responses
-from harness.check.substeps import simulate
+from harness.check.substeps import Steps, simulate
 from harness.check.tolerances import CONVERGENCE_LADDERS
 from harness.check.trials import ControlTrial, FaultTrial
 from harness.check.vote import Vote, response_vote
@@ -112,12 +112,14 @@ class EngineRun:
 
 @dataclasses.dataclass(frozen=True)
 class ResponseTask:
-    """One engine over one scenario's road (``seed``: ``--seed``, or None)."""
+    """One engine over one scenario's road (``seed``: ``--seed``, or None), at the engine's
+    step of ``steps``."""
 
     model: Model
     scenario: str
     seed: int | None
     engine: Source
+    steps: Steps
 
     @property
     def label(self) -> str:
@@ -131,7 +133,7 @@ class ResponseTask:
         response = guard(self.engine.value, f"response {self.scenario}", failures,
                          lambda: simulate(sources.engine_of(self.engine), self.model,
                                           excitation, t_end=scenario.duration,
-                                          dt=scenario.dt))
+                                          dt=scenario.dt, steps=self.steps))
         return EngineRun(self.engine.value, response, tuple(failures),
                          time.perf_counter() - start)
 

@@ -19,6 +19,7 @@ from harness.check.compare import (
     Verdict,
 )
 from harness.check.convergence import ConvergenceCheck
+from harness.check.reach import RESPONSE_TARGET
 from harness.check.sensitivity import SensitivityReport
 from harness.check.tolerances import MODAL_TOLERANCES
 from harness.check.vote import Vote
@@ -177,8 +178,14 @@ def sensitivity_rows(report: SensitivityReport | None) -> list[VerdictRow]:
         blind = [b.split(" ", 1)[1] for b in report.targets.blind_spots
                  if b.startswith(f"{engine} ")]
         note = f", blind spot {', '.join(blind)} (faults.BLIND_SPOTS)" if blind else ""
+        far = [r.split(":", 1)[0].split(" ", 1)[1] for r in report.targets.out_of_reach
+               if r.startswith(f"{engine} ")]
+        note += (f", {len(far)} out of the responses' reach on these scenarios "
+                 f"({', '.join(far)}; predicted, see the detection section)" if far else "")
         rows.append(VerdictRow(Check.SENSITIVITY, engine, measured=float(caught),
-                               bound="every fault caught", bound_name="issue 11 targets",
+                               bound="every fault caught, every parameter in reach by a "
+                               f"response at {RESPONSE_TARGET:g}",
+                               bound_name="detection targets",
                                verdict=Verdict.FAIL if misses else Verdict.PASS,
                                failing=misses,
                                message=f"{caught}/{len(outcomes)} faults caught{note}"))

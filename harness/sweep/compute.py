@@ -202,7 +202,8 @@ def _road(vehicle: _Vehicle, name: str, dt: float, tasks) -> _Road:
     excitation, message = _guarded(lambda: scenario.excitation(vehicle.model))
     if excitation is None:
         return _Road(scenario, None, None, f"road: {message}")
-    bounds = [(t.engine, t.integrator, vehicle.omega_max) for t in tasks]
+    bounds = [(t.engine, t.integrator, dt, vehicle.omega_max) for t in tasks]  # a sweep's
+    # engines step at its own dt, not at the nightly's dt / k
     reference, message = _guarded(lambda: scenario_reference(
         vehicle.model, vehicle.reference, excitation, smoothness=scenario.smoothness,
         t_end=scenario.duration, dt=dt, bounds=bounds))

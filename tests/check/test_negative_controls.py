@@ -12,7 +12,7 @@ import pytest
 from harness.analysis.linear import modes
 from harness.check.compare import Verdict, compare_matrices, compare_modes
 from harness.check.judgement import judge_responses
-from harness.check.substeps import simulate
+from harness.check.substeps import simulate, steps_of
 from harness.equations.deformation import assemble
 from harness.equations.matrices import MATRIX_NAMES
 from harness.inputs.excitation import Excitation
@@ -49,10 +49,12 @@ def _judge(name, model, responses, omegas):
 
 
 def _simulate(engine, model, name, excitation=None):
-    """The engine's response as the nightly job makes it: at its own step, on the grid."""
+    """The engine's response as the nightly job makes it: at its own step (the true
+    vehicle's, also for a faulted ``model``), on the grid."""
     scenario = get_scenario(name)
     exc = excitation or scenario.excitation(model)
-    return simulate(engine_of(engine), model, exc, t_end=scenario.duration, dt=scenario.dt)
+    return simulate(engine_of(engine), model, exc, t_end=scenario.duration, dt=scenario.dt,
+                    steps=steps_of(load_vehicle()))
 
 
 @pytest.mark.parametrize("engine", ENGINES, ids=lambda e: e.value)

@@ -22,7 +22,7 @@ from harness.check.detection import (
 )
 from harness.check.faults import SIZE_RANGE, Fault, FaultKind, FaultyEngine, catalogue, find_fault
 from harness.check.sensitivity import NIGHTLY_SEEDS
-from harness.check.substeps import RESPONSE_SUBSTEPS, derive, simulate, substeps
+from harness.check.substeps import MAX_SUBSTEPS, simulate, steps_of
 from harness.cli import main
 from harness.engines import engine
 from harness.errors import BadInput
@@ -115,13 +115,13 @@ def test_matrix_check_fails_on_fault(study, name, size):
 
 
 @pytest.mark.crosscheck
-def test_moved_point_is_refused_never_modelled_wrongly(study):
-    """A body attachment point moved alone makes its element slanted: the engine refuses."""
+def test_moved_point_is_a_wrong_lever_arm_the_matrices_catch(study):
+    """A body attachment point moved by 1 mm: the engine models the element at the moved point
+    (its pitching end, ``engines.geometry``), and the matrices check fails on the lever arm;
+    unmoved, it passes."""
     faulty = FaultyEngine(study.engine, _fault(study, "point-body_front", 1e-3))
-    with pytest.raises(BadInput) as info:
-        faulty.matrices(study.model)
-    assert "\n" not in str(info.value) and "suspension_front" in str(info.value)
-    assert evaluate(study, faulty, "matrices").verdict is Verdict.ERROR
+    assert evaluate(study, faulty, "matrices").verdict is Verdict.FAIL
+    assert evaluate(study, study.engine, "matrices").verdict is Verdict.PASS
 
 
 RESPONSE_CONTROLS = [
@@ -200,14 +200,27 @@ def test_bisection_brackets_the_matrix_threshold(study):
 
 
 # -- each engine's own response step (harness.check.substeps) ---------------------------------
-@pytest.mark.slow
 def test_substeps_are_derived_from_the_error_model(half_car):
-    """The written-down k per engine and integrator is what the error model and the exact
-    responses give: the smallest power of two with the predicted error below a quarter of every
-    parameter's 1e-3 effect on some scenario."""
-    derived = {(d.source, d.integrator): d.substeps for d in derive(half_car)}
-    assert derived == RESPONSE_SUBSTEPS
-    assert RESPONSE_SUBSTEPS[("exudyn", "generalized-alpha")] > 1  # the reason this exists
+    """k is the smallest power of two at which every parameter is predicted in reach, else the
+    smallest reaching the most; a finer step reaches no more. Exudyn's second-order scheme needs
+    a finer step than dt on the half car (the reason this exists), MuJoCo's RK4 does not."""
+    steps = steps_of(half_car)
+    assert steps is steps_of(load_vehicle())  # once per vehicle: the key is its content
+    powers = [2 ** j for j in range(MAX_SUBSTEPS.bit_length())]
+    for d in steps.derivations:
+        counts = {k: sum(steps.effects.reach(d.source, d.integrator, p, substeps=k).reached
+                         for p in half_car.parameters) for k in powers}
+        everything = [k for k in powers if counts[k] == len(half_car.parameters)]
+        want = everything[0] if everything else min(powers, key=lambda k: (-counts[k], k))
+        assert (d.substeps, d.reached) == (want, counts[want]), d
+    assert steps.substeps("exudyn", "generalized-alpha") > 1
+    assert steps.substeps("mujoco", "rk4") == 1
+
+
+def test_steps_of_an_altered_vehicle_are_its_own(half_car):
+    """Negative control of the cache: another value of one parameter is another key."""
+    other = half_car.with_values({"k1": half_car.values["k1"] * 4})
+    assert steps_of(other) is not steps_of(half_car)
 
 
 @pytest.mark.crosscheck
@@ -215,10 +228,10 @@ def test_response_is_stepped_finer_and_sampled_on_the_grid(half_car):
     exudyn = engine("exudyn")
     scenario = get_scenario("bump-10")
     road = scenario.excitation(half_car)
-    k = substeps(exudyn.name, exudyn.default_integrator)
+    k = steps_of(half_car).substeps(exudyn.name, exudyn.default_integrator)
     got = simulate(exudyn, half_car, road, t_end=0.2, dt=scenario.dt)
     fine = exudyn.simulate(half_car, road, t_end=0.2, dt=scenario.dt / k)
-    assert k == RESPONSE_SUBSTEPS[("exudyn", "generalized-alpha")] and got.dt == scenario.dt / k
+    assert k > 1 and got.dt == scenario.dt / k
     assert len(got.t) == 201 and np.array_equal(got.t, fine.t[::k])
     assert np.array_equal(got.q, fine.q[::k]) and np.array_equal(got.u, fine.u[::k])
 
@@ -231,7 +244,7 @@ def test_bound_is_the_error_models_at_the_engines_step(study):
     name = "cleat-10"
     scenario, j = get_scenario(name), SCENARIOS.index(name)
     reference = study.responses[j]
-    k = substeps(study.engine.name, study.engine.default_integrator)
+    k = study.steps.substeps(study.engine.name, study.engine.default_integrator)
     own = simulate(study.engine, study.model, study.excitations[j], t_end=scenario.duration,
                    dt=scenario.dt)
     tolerance = reference.tolerance(own, study.omega_max)
@@ -301,9 +314,28 @@ def test_blind_spots_are_shown_not_counted(half_car, monkeypatch):
     monkeypatch.setattr(sensitivity, "BLIND_SPOTS", {("exudyn", "integrator"): "for the test"})
     fault = find_fault(catalogue(half_car), "integrator")
     outcome = FaultOutcome("exudyn", fault, (), {}, 0.0)
-    targets = _targets((outcome,), {}, bisected=False)
+    targets = _targets((outcome,), {}, bisected=False, reach={})
     assert targets.met and targets.blind_spots == ("exudyn integrator",)
-    assert not _targets((dataclasses.replace(outcome, engine="mujoco"),), {}, False).met
+    assert not _targets((dataclasses.replace(outcome, engine="mujoco"),), {}, False, {}).met
+
+
+def test_a_parameter_out_of_reach_is_reported_not_counted(half_car):
+    """A parameter fault no response check caught counts as a miss only where the error model
+    predicts a response check of the study's scenarios sees it (``check.reach``); out of reach
+    it is listed with where it is seen best. Negative control: the same outcome in reach is a
+    miss."""
+    from harness.check.sensitivity import FaultOutcome, _targets
+
+    steps = steps_of(half_car)
+    fault = find_fault(catalogue(half_car), "k1")
+    outcome = FaultOutcome("mujoco", fault, (), {}, 0.0)
+    far = steps.reach("mujoco", "euler", "k1")        # first order: out of reach at dt
+    near = steps.reach("exudyn", "generalized-alpha", "k1")   # at its k: in reach
+    assert not far.reached and near.reached
+    out = _targets((outcome,), {}, False, {"mujoco k1": far})
+    assert out.responses_above_target == () and out.out_of_reach[0].startswith("mujoco k1: k1 ")
+    missed = _targets((outcome,), {}, False, {"mujoco k1": near})
+    assert missed.responses_above_target == ("mujoco k1",) and not missed.met
 
 
 # -- the study's units in the job's worker processes ---------------------------------------------
