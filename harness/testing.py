@@ -7,11 +7,14 @@ failure says which quantity, by how much, against which bound, and why the bound
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+
 import numpy as np
 
 from harness.arrays import relative_error
 
-__all__ = ["assert_close", "relative_error"]
+__all__ = ["assert_close", "relative_error", "wait_until"]
 
 
 def assert_close(name: str, got, want, tolerance) -> float:
@@ -39,3 +42,17 @@ def assert_close(name: str, got, want, tolerance) -> float:
         raise AssertionError(f"{name}: relative error {error:.3g} > {tolerance.name} = "
                              f"{tolerance.value:g} ({tolerance.reason})")
     return error
+
+
+def wait_until(condition: Callable[[], object], *, timeout: float, what: str,
+               poll: float = 0.02) -> object:
+    """Poll ``condition`` until it is truthy and return its value; fail naming ``what`` after
+    ``timeout`` [s]. Tests wait for a state this way, never for a fixed time."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{what}: not within {timeout:g} s")
+        time.sleep(poll)

@@ -23,7 +23,7 @@ FOH_VS_ADAPTIVE_RTOL = 1e-6
 #: Static limit of the frequency response: round-off of one 4x4 solve.
 STATIC = Tolerance("STATIC_RTOL", 1e-10, "round-off of one 4x4 solve, relative to the largest")
 #: The modes' eigenvalues against numpy's of the same A: the same LAPACK call, sorted.
-EIGENVALUES = Tolerance("EIGENVALUE_RTOL", 1e-12, "one LAPACK eigenvalue problem both ways")
+EIGENVALUES = Tolerance("SAME_EIGENPROBLEM_RTOL", 1e-12, "one LAPACK eigenvalue problem both ways")
 #: The equation of motion at every sample: qdd is solved from it, so only that solve's round-off
 #: separates the two sides (relative to the largest force).
 RESIDUAL = Tolerance("EQUATION_OF_MOTION_RTOL", 1e-10, "round-off of one 4x4 solve per sample")

@@ -12,6 +12,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from shared_tolerances import EIGENVALUE, MAPPING
 
 from harness.analysis.linear import state_space
 from harness.check.compare import Tolerance
@@ -42,14 +43,6 @@ CENTRAL = Tolerance("DRAKE_CENTRAL_DIFFERENCE_RTOL", 1e-9,
                     "preloads (measured <= 2.1e-10)")
 
 
-EIGENVALUE = Tolerance("DRAKE_EIGENVALUE_RTOL", 1e-10,
-                       "eigenvalues of matrices equal to 1e-15, by one eigensolver "
-                       "(condition of the basis < 1e3)")
-
-
-MAPPING = Tolerance("DRAKE_MAPPING_RTOL", 1e-9,
-                    "slides move points by exactly their displacement; a pitch of 1e-6 rad "
-                    "moves a point by sin(1e-6) x, 2e-13 relative off x * 1e-6")
 
 
 EQUILIBRIUM = Tolerance("DRAKE_EQUILIBRIUM_RTOL", 1e-12,
@@ -185,7 +178,7 @@ def test_negative_control_flipped_sign_fails_the_map_and_the_matrices(half_car):
     sign[3] = -1.0  # the pitch
     flipped = dataclasses.replace(vehicle, cmap=dataclasses.replace(vehicle.cmap, sign=sign))
     errors = np.array(_unit_motion_errors(flipped, half_car))
-    with pytest.raises(AssertionError, match="DRAKE_MAPPING_RTOL"):
+    with pytest.raises(AssertionError, match="MAPPING_RTOL"):
         assert_close("point motion, pitch sign flipped", errors, np.zeros_like(errors), MAPPING)
     with pytest.raises(AssertionError, match="DRAKE_AUTODIFF_RTOL"):
         assert_close("S of drake, pitch sign flipped",

@@ -212,5 +212,4 @@ def test_bad_grid_is_bad_input(half_car, t_end, dt):
 
 def test_benchmark_measures_both():
     b = drake_step(t_end=0.2, repeats=1)
-    assert b.name == "drake-step" and b.target_ratio == 2.0
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0

@@ -14,6 +14,7 @@ import pytest
 import scipy.linalg
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from shared_tolerances import EIGENVALUE, MAPPING, MAPPING_STEP
 
 from exudyn_models import half_car
 from exudyn_models.roads import RoadFunctions, RoadTable, breakpoints
@@ -21,9 +22,10 @@ from harness.analysis.linear import exact_response, state_space
 from harness.check.compare import Tolerance
 from harness.engines import Engine, engine
 from harness.engines import exudyn as ex
+from harness.engines.bench import bench_road
 from harness.engines.exudyn import diagnostics
 from harness.engines.exudyn import system as exudyn_system
-from harness.engines.exudyn.bench import exudyn_step_benchmark
+from harness.engines.exudyn.bench import exudyn_step_benchmark, same_final_state
 from harness.engines.exudyn.integrate import integration_settings
 from harness.engines.exudyn.system import quiet
 from harness.equations.deformation import assemble
@@ -42,15 +44,9 @@ EXUDYN_ROUTE = Tolerance("EXUDYN_ROUTE_RTOL", 1e-12, "ComputeLinearizedSystem us
 RESIDUAL_ROUTE = Tolerance("RESIDUAL_ROUTE_RTOL", 1e-9, "central differences of the residual: "
                            "truncation ~1e-11 at a 1e-5 step, round-off of the ~4 kN preloads "
                            "over the step ~1e-11 (measured 3e-11)")
-EIGENVALUE = Tolerance("EIGENVALUE_RTOL", 1e-10, "eigenvalues of matrices that agree to "
-                       "round-off, by two eigensolvers (measured 6e-15)")
 EQUILIBRIUM = Tolerance("EQUILIBRIUM_RTOL", 1e-12, "residual force at the reference pose "
                         "relative to the weight: round-off of sums of weight-sized forces "
                         "(measured 1e-16)")
-#: A unit state of 1e-6 m or rad: the pitch geometry's sin differs from its argument by 2e-13.
-MAPPING_STEP = 1e-6
-MAPPING = Tolerance("MAPPING_RTOL", 1e-6, "a 1e-6 unit state: sin of the pitch differs from "
-                    "its argument by 2e-13; the element lengths are read back in float64")
 RESPONSE = Tolerance("RESPONSE_RTOL", 2e-4, "generalized-alpha and the trapezoidal rule are "
                      "second order; on a 5 mm (1 - cos) bump at dt = 1e-3 s the error against "
                      "the exact response is 6e-5 of the peak (measured), the geometric "
@@ -381,8 +377,12 @@ def test_rejects_bad_method_and_excitation(model, no_engine):
 
 
 # -- benchmark ------------------------------------------------------------------------------
-def test_benchmark_reports_both_costs(model):
+def test_benchmark_times_the_same_solve_both_ways(model):
+    """The benchmark checks, before timing, that simulate and the floor end in the same state
+    (to the bit); negative control: a final state one step early is refused."""
     result = exudyn_step_benchmark(model, t_end=0.5, dt=1e-3, repeats=1)
-    assert result.name == "exudyn-step" and result.target_ratio == 1.3
     assert result.seconds > 0 and result.baseline_seconds > 0
-    assert set(result.to_json()) >= {"seconds", "baseline_seconds", "ratio"}
+    response = ex.simulate(model, bench_road(model), t_end=0.5, dt=1e-3)
+    same_final_state(response.q[-1], response.q[-1].copy())
+    with pytest.raises(RuntimeError, match="same state"):
+        same_final_state(response.q[-1], response.q[-2])

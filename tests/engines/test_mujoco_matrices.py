@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from mujoco_support import MATRIX, assert_matrices
 from mujoco_support import reference as reference  # a fixture
 from mujoco_support import vehicle as vehicle  # a fixture
+from shared_tolerances import EIGENVALUE
 
 from harness.analysis.linear import state_space
 from harness.check.compare import Tolerance, compare_matrices, relative_error
@@ -22,8 +23,6 @@ from harness.equations.matrices import MATRIX_NAMES
 from harness.model.zoo import load_vehicle, vehicle_names
 from harness.testing import assert_close
 
-EIGENVALUE = Tolerance("EIGENVALUE_RTOL", 1e-8, "eigenvalues of two matrix sets that agree to "
-                       "~1e-10, by one eigensolver (measured 1e-11)")
 INVERSE_FD = Tolerance("INVERSE_FD_RTOL", 1e-9, "mjd_inverseFD differences the same forces "
                        "with its own (partly one-sided) steps: M by differences of qacc "
                        "(measured 4e-11), the rest 1e-12 or better")

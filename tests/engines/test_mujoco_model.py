@@ -16,6 +16,7 @@ import pytest
 from mujoco_support import EXACT, EXPORTED_QACC, assert_matrices, smooth_road
 from mujoco_support import reference as reference  # a fixture
 from mujoco_support import vehicle as vehicle  # a fixture
+from shared_tolerances import MAPPING, MAPPING_STEP
 
 from harness.check.compare import Tolerance, relative_error
 from harness.engines import engine
@@ -28,11 +29,6 @@ from harness.model.kinematics import point_motion
 from harness.model.zoo import load_vehicle, vehicle_names
 from harness.testing import assert_close
 
-#: Unit-state test: slides move by exactly their displacement; a 1e-6 rad pitch moves a point
-#: at x by sin(1e-6) x, which differs from 1e-6 x by 2e-13 relative.
-MAPPING_PITCH = 1e-6
-MAPPING = Tolerance("MAPPING_RTOL", 1e-9, "a 1e-6 rad pitch moves a point by sin(1e-6) x, "
-                    "2e-13 relative from 1e-6 x; slides move exactly")
 PLAIN_MJCF_QACC = Tolerance("PLAIN_MJCF_QACC_ATOL", 1e-9, "the hand-written MJCF's "
                             "springlengths are printed to 7-12 digits (measured 1.5e-10 m/s^2)")
 ANCHOR = Tolerance("ANCHOR_RTOL", 1e-12, "the generated and the hand-written half car are the "
@@ -79,7 +75,7 @@ def test_crosscheck_mapping_moves_the_paper_points(vehicle, index):
     sites = ("hub_front", "hub_rear", "body_front", "body_rear", "road_front", "road_rear")
     rest = {s: _site_z(m, d, s) for s in sites}
     q = np.zeros(4)
-    q[index] = MAPPING_PITCH if index == 3 else 1.0
+    q[index] = MAPPING_STEP if index == 3 else 1.0
     d.qpos[:] = cmap.qpos_of(q, np.zeros(2))
     mujoco.mj_kinematics(m, d)
     moved = np.array([_site_z(m, d, s) - rest[s] for s in sites])
@@ -97,7 +93,7 @@ def _check_mapping(model, engine_model) -> None:
     rest = {p.name: _site_z(m, d, p.name) for p in model.points}
     for j, coordinate in enumerate(model.coordinates):
         q = np.zeros(len(model.coordinates))
-        q[j] = MAPPING_PITCH
+        q[j] = MAPPING_STEP
         d.qpos[:] = cmap.qpos_of(q, np.zeros(len(model.inputs)))
         mujoco.mj_kinematics(m, d)
         motion = {(c.body, c.motion): q[k] for k, c in enumerate(model.coordinates)}

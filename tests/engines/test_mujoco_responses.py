@@ -16,7 +16,11 @@ from mujoco_support import vehicle as vehicle  # a fixture
 from harness.analysis.linear import exact_response
 from harness.check.compare import Tolerance
 from harness.engines import mujoco as mj
-from harness.engines.mujoco.bench import mujoco_step_benchmark
+from harness.engines.bench import bench_road
+from harness.engines.mujoco.bench import mujoco_step_benchmark, same_steps
+from harness.engines.mujoco.compiler import compiled
+from harness.engines.mujoco.integrate import Integrator, grid, integrate
+from harness.engines.mujoco.native import native_rollout
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.model.zoo import load_vehicle
@@ -184,10 +188,21 @@ def test_diverging_run_stays_non_finite(vehicle, tmp_path, monkeypatch):
     assert engine_model.m.opt.disableflags == flags
 
 
-def test_benchmark_measures_both():
-    b = mujoco_step_benchmark(t_end=0.2, repeats=1)
-    assert b.name == "mujoco-step"
+@pytest.mark.parametrize("integrator", ["rk4", "implicitfast"])
+def test_benchmark_times_the_same_steps_both_ways(integrator):
+    """The benchmark checks, before timing, that simulate and mujoco.rollout take the same
+    steps (to the bit); negative control: a rollout one step behind is refused."""
+    b = mujoco_step_benchmark(t_end=0.2, repeats=1, integrator=integrator)
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
+    model = load_vehicle("half_car")
+    engine = compiled(model)
+    steps, road = grid(0.2, 1e-3), bench_road(model)
+    ours = integrate(engine, model, road, steps, 1e-3, Integrator.parse(integrator))
+    state = native_rollout(engine, road, steps, 1e-3, Integrator.parse(integrator))()[0][0]
+    same_steps(engine, ours, state)
+    late = np.concatenate([state[:1], state[:-1]])
+    with pytest.raises(RuntimeError, match="same steps"):
+        same_steps(engine, ours, late)
 
 
 # -- bad input -----------------------------------------------------------------------------

@@ -16,6 +16,7 @@ from harness.cli import main
 from harness.errors import BadInput
 from harness.nightly import files, folder, history, jobsbench
 from harness.sources import EngineUnavailable
+from harness.testing import wait_until
 
 FAST = ["--scenarios", "smooth-bump-10", "--no-convergence", "--no-record", "--no-sensitivity"]
 
@@ -270,9 +271,14 @@ def _running(marker: str) -> list[int]:
     return out
 
 
-#: How long the job may take to stop after the signal [s] (issue 13 asks for 2 s; this test
-#: waits longer so that a loaded machine does not fail it: the time it took is printed).
-STOP_WAIT = 20.0
+#: How long the job may take to stop after the signal [s]: the promise is 2 s (the job
+#: terminates its workers at once); 3x that for a loaded 2-core CI machine, where the
+#: terminated workers' teardown competes with the test's own processes. The time it took is
+#: printed.
+STOP_WAIT = 6.0
+#: How long a state the tests wait for may take to arrive [s]: a stage beginning, workers
+#: starting or leaving (seconds on a loaded machine; a deadline, not a pause).
+STATE_WAIT = 60.0
 
 
 def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
@@ -290,27 +296,26 @@ def _start_job(out: Path, stage: str, scenarios: list[str], *options: str,
 
 
 #: What the workers are busy with when the signal comes: (the progress line to wait for, the
-#: scenarios, whether the detection study runs, how long to wait after the line [s]).
-BUSY = {"simulations": ("simulations", ["iso-b-20", "iso-d-10"], False, 1.0),
-        "sensitivity": ("sensitivity mujoco control done", ["convergence-10", "iso-b-20"], True,
-                        0.5)}
+#: scenarios, whether the detection study runs).
+BUSY = {"simulations": ("simulations", ["iso-b-20", "iso-d-10"], False),
+        "sensitivity": ("sensitivity mujoco control done", ["convergence-10", "iso-b-20"], True)}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("busy", list(BUSY))
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status, busy):
-    line, scenarios, sensitivity, wait = BUSY[busy]
+    line, scenarios, sensitivity = BUSY[busy]
     out = tmp_path / f"run-{signum}"
     proc = _start_job(out, line, scenarios, "--no-record", sensitivity=sensitivity)
-    time.sleep(wait)  # the workers are busy
-    assert len(_running(str(out))) >= 2  # the job and its workers
+    wait_until(lambda: len(_running(str(out))) >= 3, timeout=STATE_WAIT,
+               what="the job and its two workers running")
     sent = time.perf_counter()
     proc.send_signal(signum)
     assert proc.wait(timeout=STOP_WAIT) == status
     print(f"stopped {time.perf_counter() - sent:.2f} s after {signal.Signals(signum).name}")
-    time.sleep(0.5)
-    assert _running(str(out)) == []  # no worker left behind
+    wait_until(lambda: _running(str(out)) == [], timeout=STOP_WAIT,
+               what="no worker left behind")
     summary = _summary(out)
     assert summary["status"] == "interrupted" and summary["passed"] is False
     interrupted = summary["interrupted"]
@@ -326,11 +331,13 @@ def test_signal_stops_the_job_and_its_workers(tmp_path, signum, status, busy):
 def test_sigterm_while_workers_write_recordings_leaves_only_complete_files(tmp_path):
     out = tmp_path / "run"
     proc = _start_job(out, "recordings", ["bump-10", "cleat-10", "pothole-15", "iso-b-20"])
-    time.sleep(0.3)  # the workers are writing
+    wait_until(lambda: any(p.name.startswith(".") or p.suffix == ".rrd"
+                           for p in out.iterdir()), timeout=STATE_WAIT,
+               what="a recording being written")
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=STOP_WAIT) == 143
-    time.sleep(0.5)
-    assert _running(str(out)) == []
+    wait_until(lambda: _running(str(out)) == [], timeout=STOP_WAIT,
+               what="no worker left behind")
     summary = _summary(out)
     assert summary["status"] == "interrupted"
     assert {k: summary["interrupted"][k] for k in ("signal", "stage")} == {

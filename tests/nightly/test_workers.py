@@ -14,6 +14,7 @@ import pytest
 
 from harness.nightly.workers import BLAS_THREADS, Lost, Workers
 from harness.sources import ENGINES, engine_of
+from harness.testing import wait_until
 
 
 @dataclasses.dataclass(frozen=True)
@@ -150,9 +151,9 @@ def test_terminate_leaves_no_pool_thread_tearing_down_behind_it():
     for _ in range(5):
         workers = Workers(2)
         pool = workers._executor()
-        pool.submit(time.sleep, 5.0)
-        pool.submit(time.sleep, 5.0)
-        time.sleep(0.3)  # both units running
+        units = [pool.submit(time.sleep, 5.0) for _ in range(2)]
+        wait_until(lambda units=units: all(u.running() for u in units), timeout=30.0,
+                   what="both units running")
         manager = pool._executor_manager_thread
         workers.terminate()
         assert manager is not None and not manager.is_alive()

@@ -17,11 +17,20 @@ from harness.model.description import Model
 from harness.model.zoo import load_vehicle
 from harness.timing import Benchmark, interleaved
 
-__all__ = ["EXUDYN_TARGET_RATIO", "exudyn_step_benchmark"]
+__all__ = ["EXUDYN_TARGET_RATIO", "exudyn_step_benchmark", "same_final_state"]
 
 #: simulate against Exudyn solving the same model over the same road through its own symbolic
 #: user functions, without the harness's sensors and mapping.
 EXUDYN_TARGET_RATIO = 1.3
+
+
+def same_final_state(harness: np.ndarray, floor: np.ndarray) -> None:
+    """Raise unless the harness's last sample and the floor's final coordinates are equal to
+    the bit: the same solver over the same road; otherwise the benchmark times different
+    work."""
+    if not np.array_equal(harness, floor):
+        raise RuntimeError("exudyn-step: simulate and the floor did not end in the same state; "
+                           "the benchmark would time different work")
 
 
 def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
@@ -50,17 +59,20 @@ def exudyn_step_benchmark(model: Model | None = None, *, t_end: float = 10.0,
     road_input = bench_road(model)
     alpha = Integrator.GENERALIZED_ALPHA
 
-    def harness_run() -> None:
-        simulate(model, road_input, t_end=t_end, dt=dt)
+    def harness_run():
+        return simulate(model, road_input, t_end=t_end, dt=dt)
 
-    def floor_run() -> None:
+    def floor_run():
         sample = road_input(np.arange(steps + 1) * dt)
         system = build(model, road=RoadTable(dt, sample.u, sample.ud))
         with quiet():
             system.mbs.SolveDynamic(integration_settings(alpha, steps, dt, sensors=False),
                                     solverType=solver_type(alpha))
+        final = system.cmap.P @ np.asarray(system.mbs.systemData.GetODE2Coordinates())
         system.release()
+        return final
 
+    same_final_state(harness_run().q[-1], floor_run())
     harness_best, floor_best = interleaved(harness_run, floor_run, repeats)
     return Benchmark("exudyn-step", harness_best / steps, floor_best / steps,
                      EXUDYN_TARGET_RATIO,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from harness.engines.bench import bench_road
 from harness.engines.mujoco.compiler import compiled
 from harness.engines.mujoco.integrate import Integrator, grid, integrate
@@ -9,7 +11,8 @@ from harness.engines.mujoco.native import native_rollout
 from harness.model.zoo import load_vehicle
 from harness.timing import Benchmark, interleaved
 
-__all__ = ["MUJOCO_SINGLE_STAGE_TARGET_RATIO", "MUJOCO_TARGET_RATIO", "mujoco_step_benchmark"]
+__all__ = ["MUJOCO_SINGLE_STAGE_TARGET_RATIO", "MUJOCO_TARGET_RATIO", "mujoco_step_benchmark",
+           "same_steps"]
 
 #: simulate against mujoco.rollout of the model it steps, per step, for RK4: its four stages
 #: per step dilute the loop's per-step road writes and reads.
@@ -18,6 +21,16 @@ MUJOCO_TARGET_RATIO = 1.5
 #: writes and reads weigh against a single forward pass: MuJoCo's own step loop with plain
 #: numpy writes, no fast path.
 MUJOCO_SINGLE_STAGE_TARGET_RATIO = 2.0
+
+
+def same_steps(engine, response, state) -> None:
+    """Raise unless ``simulate``'s response and ``mujoco.rollout``'s states (its first
+    rollout) are the same steps to the bit: otherwise the benchmark times different work."""
+    qpos = state[:, 1:1 + engine.m.nq]
+    rolled = np.array([engine.cmap.q(p) for p in qpos])
+    if rolled.shape != response.q[1:].shape or not np.array_equal(rolled, response.q[1:]):
+        raise RuntimeError("mujoco-step: simulate and mujoco.rollout did not take the same "
+                           "steps; the benchmark would time different work")
 
 
 def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int = 5,
@@ -50,11 +63,10 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
     road_input = bench_road(model)
 
     def ours():
-        integrate(engine, model, road_input, steps, dt, integrator)
+        return integrate(engine, model, road_input, steps, dt, integrator)
 
     native = native_rollout(engine, road_input, steps, dt, integrator)
-    ours()
-    native()
+    same_steps(engine, ours(), native()[0][0])
     seconds, baseline = (best / steps for best in interleaved(ours, native, repeats))
     way = ("the step loop (road written each step) vs mujoco.rollout of the same model, "
            "roads driven by their actuators")
