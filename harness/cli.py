@@ -41,7 +41,7 @@ def _format_option(parser: argparse.ArgumentParser, formats: tuple[Format, ...])
 
 def _response_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", required=True, help="a name from 'crosscheck scenarios'")
-    p.add_argument("--source", default="linear", help="linear, mujoco or exudyn")
+    p.add_argument("--source", default="linear", help="linear, mujoco, exudyn or drake")
     p.add_argument("--integrator", default=None, help="the engine's integrator by name")
     p.add_argument("--dt", type=float, default=None, help="step [s] (default: the scenario's)")
     p.add_argument("--seed", type=int, default=None, help="seed of a random road")
