@@ -138,7 +138,8 @@ def _targets(outcomes: tuple[FaultOutcome, ...], controls: Mapping[str, tuple],
              if _measurable(o, RESPONSE_TARGET, bisected)
              and (o.smallest(detection.CheckKind.RESPONSE) or 1.0) > RESPONSE_TARGET]
     responses = tuple(k for k in above if k not in reach or reach[k].reached)
-    far = tuple(f"{k}: {reach[k].text()}" for k in above if k in reach and not reach[k].reached)
+    far = tuple(f"{k.split(' ', 1)[0]} {reach[k].text()}" for k in above
+                if k in reach and not reach[k].reached)
     alarms = tuple(f"{engine} {r.check}" for engine, results in controls.items()
                    for r in results if r.detected)
     return Targets(uncaught, matrices, responses, alarms, blind, far)

@@ -178,7 +178,7 @@ def sensitivity_rows(report: SensitivityReport | None) -> list[VerdictRow]:
         blind = [b.split(" ", 1)[1] for b in report.targets.blind_spots
                  if b.startswith(f"{engine} ")]
         note = f", blind spot {', '.join(blind)} (faults.BLIND_SPOTS)" if blind else ""
-        far = [r.split(":", 1)[0].split(" ", 1)[1] for r in report.targets.out_of_reach
+        far = [r.split(" ")[1] for r in report.targets.out_of_reach
                if r.startswith(f"{engine} ")]
         note += (f", {len(far)} out of the responses' reach on these scenarios "
                  f"({', '.join(far)}; predicted, see the detection section)" if far else "")

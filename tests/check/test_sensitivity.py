@@ -30,7 +30,7 @@ from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import load_vehicle
 from harness.nightly.record.reader import read_back
 
-ENGINES = ("mujoco", "exudyn")
+ENGINES = ("mujoco", "exudyn", "drake")
 #: Response checks of the engine tests: a bump with jumps in u' and a smooth short cleat.
 SCENARIOS = ("bump-10", "cleat-10")
 
@@ -333,7 +333,7 @@ def test_a_parameter_out_of_reach_is_reported_not_counted(half_car):
     near = steps.reach("exudyn", "generalized-alpha", "k1")   # at its k: in reach
     assert not far.reached and near.reached
     out = _targets((outcome,), {}, False, {"mujoco k1": far})
-    assert out.responses_above_target == () and out.out_of_reach[0].startswith("mujoco k1: k1 ")
+    assert out.responses_above_target == () and out.out_of_reach[0].startswith("mujoco k1 from ")
     missed = _targets((outcome,), {}, False, {"mujoco k1": near})
     assert missed.responses_above_target == ("mujoco k1",) and not missed.met
 
