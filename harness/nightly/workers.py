@@ -21,6 +21,7 @@ worker again is that unit's failure only.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import multiprocessing
 import os
@@ -60,14 +61,34 @@ class Lost:
 
 
 def _start_worker() -> None:
-    """Worker initializer: one BLAS thread; SIGINT ignored, SIGTERM kills."""
+    """Worker initializer: one BLAS thread; SIGINT ignored, SIGTERM kills.
+
+    The worker is forked with both signals blocked (``_held``), so that one arriving before
+    this runs meets these dispositions, never the job's own handlers (which would raise inside
+    the initializer and leave the worker behind); they are unblocked once set.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     for name in _THREAD_VARIABLES:
         os.environ[name] = str(BLAS_THREADS)
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(BLAS_THREADS)  # the limit stays: nothing restores it
+
+
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextlib.contextmanager
+def _held():
+    """SIGINT and SIGTERM blocked in this thread (delivered when it ends): workers forked
+    inside inherit the mask, and ``_start_worker`` unblocks it once their handlers are set."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _run(task: Task) -> object:
@@ -123,7 +144,8 @@ class Workers:
                 progress(task.label)
                 out.append(task.run())
             return out
-        futures = [self._executor().submit(_run, task) for task in tasks]
+        with _held():  # the executor forks its workers while tasks are submitted
+            futures = [self._executor().submit(_run, task) for task in tasks]
         out: list[object] = []
         broken = []
         for k, (task, future) in enumerate(zip(tasks, futures, strict=True)):
@@ -143,7 +165,9 @@ class Workers:
     def _alone(self, task: Task) -> object:
         """Run ``task`` with no other unit beside it: if its worker dies, it is the cause."""
         try:
-            return self._executor().submit(_run, task).result()
+            with _held():
+                future = self._executor().submit(_run, task)
+            return future.result()
         except BrokenProcessPool as exc:
             self.terminate()
             return Lost(task.label, f"{type(exc).__name__}: {exc}".splitlines()[0])
@@ -168,7 +192,7 @@ class Workers:
         if self._pool is None:
             return
         # a second Ctrl-C must not cut this short: signals wait until the workers are gone
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
         try:
             # Python 3.11's executor has no public terminate for its processes
             processes = list((getattr(self._pool, "_processes", None) or {}).values())

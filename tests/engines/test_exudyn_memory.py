@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import gc
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
 from harness.check.compare import Tolerance
 from harness.engines import exudyn as ex
-from harness.engines.exudyn.system import VehicleSystem
 from harness.inputs.profiles import OneMinusCosine
 from harness.inputs.road import excitation
 from harness.model.zoo import load_vehicle
@@ -53,15 +55,28 @@ def _growth_per_call() -> float:
     return (_rss() - before) / CALLS
 
 
+def _growth_in_a_fresh_interpreter(*, released: bool) -> float:
+    """``_growth_per_call`` in an interpreter of its own: in a long test session freed heap of
+    earlier tests can absorb an unreleased system without the RSS growing (seen once in the
+    full suite: 0 kB for the negative control)."""
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import test_exudyn_memory as t\n"
+            "from harness.engines.exudyn.system import VehicleSystem\n"
+            "if sys.argv[2] == 'kept': VehicleSystem.release = lambda self: None\n"
+            "print(t._growth_per_call())")
+    done = subprocess.run([sys.executable, "-c", code, str(Path(__file__).parent),
+                           "released" if released else "kept"], capture_output=True,
+                          text=True, check=True, cwd=Path(__file__).parents[2])
+    return float(done.stdout.split()[-1])
+
+
 @pytest.mark.slow
 def test_repeated_simulations_do_not_grow_memory():
-    growth = _growth_per_call()
+    growth = _growth_in_a_fresh_interpreter(released=True)
     assert growth <= RSS_GROWTH.value, (
         f"{RSS_GROWTH.name}: {growth / 1e3:.0f} kB per call > {RSS_GROWTH.value / 1e3:.0f} kB")
 
 
 @pytest.mark.slow
-def test_memory_check_catches_an_unreleased_system(monkeypatch):
+def test_memory_check_catches_an_unreleased_system():
     """Negative control: with ``release`` doing nothing the systems stay and the check fails."""
-    monkeypatch.setattr(VehicleSystem, "release", lambda self: None)
-    assert _growth_per_call() > RSS_GROWTH.value
+    assert _growth_in_a_fresh_interpreter(released=False) > RSS_GROWTH.value
