@@ -47,7 +47,7 @@ from collections.abc import Mapping
 import exudyn as exu
 import numpy as np
 
-from exudyn_models import parts
+from exudyn_models import compat, parts
 from exudyn_models.roads import RoadFunctions, RoadTable, drive_road
 
 __all__ = [
@@ -256,11 +256,11 @@ def main() -> None:
     settings.timeIntegration.numberOfSteps = round(t_end / dt)
     settings.timeIntegration.endTime = t_end
     settings.timeIntegration.verboseMode = 1
-    settings.solution.file.write = False
+    compat.set_setting(settings, "solution.file.write", False)
     sc = system.system_container
     rendering = _display_available() and sc.renderer.Start()
     if rendering:
-        settings.timeIntegration.realtime.active = True
+        compat.set_setting(settings, "timeIntegration.realtime.active", True)
         sc.visualizationSettings.nodes.drawNodesAsPoint = False
         sc.renderer.ZoomAll()
         sc.renderer.DoIdleTasks(waitSeconds=-1.0)  # until the user presses space

@@ -20,6 +20,8 @@ import exudyn as exu
 import exudyn.graphics as graphics
 import exudyn.itemInterface as eii
 
+from exudyn_models import compat
+
 __all__ = ["Ground", "add_mass_point", "add_rigid_body", "add_road_point", "add_spring_damper",
            "add_weight", "body_marker", "ground", "hold", "node_marker"]
 
@@ -70,7 +72,7 @@ def add_rigid_body(mbs: exu.MainSystem, *, x: float, y: float, mass: float, iner
                              color=graphics.color.steelblue)] if drawn else []
     node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[x, y, 0.0]))
     body = mbs.AddObject(eii.ObjectRigidBody2D(
-        nodeNumber=node, mass=mass, inertia=inertia,
+        nodeNumber=node, **compat.mass_parameters(mass, inertia),
         visualization=eii.VObjectRigidBody2D(graphicsData=shapes)))
     return node, body
 
@@ -82,7 +84,8 @@ def add_mass_point(mbs: exu.MainSystem, *, x: float, y: float, mass: float,
                                 color=graphics.color.grey, nTiles=32)] if drawn else []
     node = mbs.AddNode(eii.NodePoint2D(referenceCoordinates=[x, y]))
     body = mbs.AddObject(eii.ObjectMassPoint2D(
-        nodeNumber=node, mass=mass, visualization=eii.VObjectMassPoint2D(graphicsData=shapes)))
+        nodeNumber=node, **compat.mass_parameters(mass),
+        visualization=eii.VObjectMassPoint2D(graphicsData=shapes)))
     return node, body
 
 

@@ -18,6 +18,8 @@ import exudyn as exu
 import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
+from exudyn_models import compat
+
 __all__ = ["BREAKPOINT_RTOL", "SYMBOLIC_BREAKPOINTS_PER_STEP", "RoadFunctions", "RoadTable",
            "breakpoints", "drive_road"]
 
@@ -134,7 +136,7 @@ def drive_road(mbs: exu.MainSystem, road: RoadTable, constraints, how: RoadFunct
     for column, constraint in zip(columns, constraints, strict=True):
         for field, samples in (("offsetUserFunction", road.u[:, column]),
                                ("offsetUserFunction_t", road.ud[:, column])):
-            if how is RoadFunctions.SYMBOLIC:
+            if how is RoadFunctions.SYMBOLIC and compat.symbolic_offset(field):
                 function = CreateSymbolicUserFunction(
                     mbs, _symbolic_table(road.dt, samples), field, constraint)
                 keep.append(function)

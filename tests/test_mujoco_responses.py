@@ -32,6 +32,9 @@ FIRST_ORDER_RESPONSE = Tolerance("FIRST_ORDER_RESPONSE_RTOL", 3e-2, "explicit/se
                                  "first-order integrators at dt = 1e-3 on the same road: O(dt) "
                                  "(measured 5.6e-3 euler, 7.8e-3 implicitfast, 1.3e-2 "
                                  "discrete)")
+#: ``discrete`` is new in MuJoCo 4; the older releases the adapter supports have no such integrator.
+DISCRETE = pytest.param("discrete", marks=pytest.mark.skipif(
+    not hasattr(mj.Integrator, "DISCRETE"), reason="this MuJoCo has no discrete integrator"))
 REST = Tolerance("REST_ATOL", 1e-12, "zero road: the vehicle must not move from the "
                  "equilibrium beyond round-off [m, rad]")
 
@@ -81,7 +84,7 @@ def test_crosscheck_rk4_is_fourth_order(vehicle, reference):
 
 
 @pytest.mark.crosscheck
-@pytest.mark.parametrize("integrator", ["euler", "implicitfast", "implicit", "discrete"])
+@pytest.mark.parametrize("integrator", ["euler", "implicitfast", "implicit", DISCRETE])
 def test_crosscheck_response_first_order(vehicle, reference, integrator):
     road = smooth_road(1e-5)
     ours = mj.simulate(vehicle, road, t_end=1.0, dt=1e-3, integrator=integrator)
@@ -100,8 +103,9 @@ def _plain_loop(engine_model, plan, method):
     m, d, cmap = engine_model.m, engine_model.d, engine_model.cmap
     drives = Drives.of(engine_model)
     advance = {Integrator.EULER: mujoco.mj_Euler, Integrator.IMPLICIT: mujoco.mj_implicit,
-               Integrator.IMPLICITFAST: mujoco.mj_implicit, Integrator.DISCRETE: mujoco.mj_step,
-               Integrator.RK4: lambda m, d: mujoco.mj_RungeKutta(m, d, 4)}[method]
+               Integrator.IMPLICITFAST: mujoco.mj_implicit,
+               Integrator.RK4: lambda m, d: mujoco.mj_RungeKutta(m, d, 4)}
+    advance = advance.get(method, mujoco.mj_step)  # discrete (MuJoCo 4) has no entry point
     mujoco.mj_resetData(m, d)
     d.qfrc_applied[cmap.road_dof] = plan.static
     rows = []
@@ -128,7 +132,7 @@ def _planned(name, integrator):
 
 
 @pytest.mark.parametrize("name", ["half_car", "tractor_semitrailer"])
-@pytest.mark.parametrize("integrator", ["euler", "rk4", "implicit", "implicitfast", "discrete"])
+@pytest.mark.parametrize("integrator", ["euler", "rk4", "implicit", "implicitfast", DISCRETE])
 def test_step_loop_is_the_plain_loop(name, integrator):
     """One write, one MuJoCo call and one read per step give the plain loop's numbers exactly:
     the road writes hit the right arrays, and mj_step leaves the forward pass's qacc."""

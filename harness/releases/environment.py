@@ -5,7 +5,7 @@ except that engine's release and, only where that release requires other version
 requires: the lock's pins of the engine's own dependency closure are then dropped, and the
 environment records which (``Environment.relaxed``). The harness itself is the working copy,
 put on the environment's path by a ``.pth`` file, so an environment is made once per engine
-release, lock and Python, and reused: ``uv`` installs from its wheel cache, and the
+release, lock, Python and working copy, and reused: ``uv`` installs from its wheel cache, and the
 environment is marked ready only once it is complete and imports its engine.
 
 Environments live under ``$CROSSCHECK_ENV_CACHE`` (default ``~/.cache/crosscheck/envs``).
@@ -195,7 +195,9 @@ def _freeze(python: Path) -> dict[str, str]:
 
 
 def _key(releases: Mapping[str, str], lock: Lock) -> str:
-    text = json.dumps([sys.version, requirements(releases), _free(releases, lock).text()])
+    # The working copy too: its .pth is in the environment, and another worktree's must not be.
+    text = json.dumps([sys.version, str(ROOT), requirements(releases),
+                       _free(releases, lock).text()])
     named = "-".join(f"{e}-{r}" for e, r in sorted(releases.items()))
     return f"{named}-{hashlib.sha256(text.encode()).hexdigest()[:12]}"
 

@@ -13,6 +13,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
+from exudyn_models import compat
 from exudyn_models.roads import RoadTable
 from harness.analysis.response import Response, step_count
 from harness.engines import refuse_load_histories
@@ -122,8 +123,8 @@ def integration_settings(integrator: Integrator, steps: int, dt: float, *,
         ti.generalizedAlpha.useNewmark = True
         ti.generalizedAlpha.newmarkBeta = 0.25
         ti.generalizedAlpha.newmarkGamma = 0.5
-    settings.solution.sensors.active = sensors
-    settings.solution.sensors.writePeriod = dt
+    compat.set_setting(settings, "solution.sensors.active", sensors)
+    compat.set_setting(settings, "solution.sensors.writePeriod", dt)
     return settings
 
 

@@ -28,7 +28,7 @@ from collections.abc import Iterator, Mapping
 import exudyn as exu
 import numpy as np
 
-from exudyn_models import parts
+from exudyn_models import compat, parts
 from exudyn_models.roads import RoadFunctions, RoadTable, drive_road
 from harness.engines.exudyn.coordinates import CoordinateMap, Entry
 from harness.engines.geometry import Layout, layout
@@ -115,24 +115,22 @@ def check_gravity(gravity: object) -> float:
 @contextlib.contextmanager
 def quiet() -> Iterator[None]:
     """Silence Exudyn's console output for the duration."""
-    before = exu.config.printToConsole
-    exu.config.printToConsole = False
+    before = compat.set_console_output(False)
     try:
         yield
     finally:
-        exu.config.printToConsole = before
+        compat.set_console_output(before)
 
 
 def silent_settings() -> exu.SimulationSettings:
     """Simulation settings that write no files and print nothing."""
     settings = exu.SimulationSettings()
-    settings.solution.file.write = False
-    settings.solution.sensors.active = False
+    compat.set_setting(settings, "solution.file.write", False)
+    compat.set_setting(settings, "solution.sensors.active", False)
     settings.staticSolver.verboseMode = 0
     settings.timeIntegration.verboseMode = 0
-    settings.show.computationTime = False
-    settings.show.statistics = False
-    settings.show.globalTimers = False
+    for flag in ("computationTime", "statistics", "globalTimers"):
+        compat.set_setting(settings, f"show.{flag}", False)
     return settings
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import mujoco
 
+import harness.engines.mujoco.compat as compat
 from harness.engines.mujoco.blueprint import Blueprint
 from harness.engines.mujoco.coordinates import Axis
 from harness.errors import BadInput
@@ -102,10 +103,10 @@ PARAMETER_TARGETS: Mapping[str, tuple[_Target, ...]] = {
 
 def _element(spec: mujoco.MjSpec, target: _Target):
     if target.field in (_Field.STIFFNESS, _Field.DAMPING):
-        return spec.tendon(target.name)
+        return compat.element(spec, "tendon", target.name)
     if target.field is _Field.SITE_X:
-        return spec.site(target.name)
-    return spec.body(target.name)
+        return compat.element(spec, "site", target.name)
+    return compat.element(spec, "body", target.name)
 
 
 def _set(element, target: _Target, value: float) -> None:
@@ -116,9 +117,9 @@ def _set(element, target: _Target, value: float) -> None:
         case _Field.PITCH_INERTIA:
             element.inertia = [value, value, value]
         case _Field.STIFFNESS:
-            element.stiffness = [value, 0.0, 0.0]
+            element.stiffness = compat.tendon_coefficient(value)
         case _Field.DAMPING:
-            element.damping = [value, 0.0, 0.0]
+            element.damping = compat.tendon_coefficient(value)
         case _Field.BODY_X | _Field.SITE_X:
             element.pos = [value, element.pos[1], element.pos[2]]
 
@@ -174,6 +175,6 @@ def anchor_blueprint(model: Model, mjcf: str | Path = MJCF_PATH) -> Blueprint:
     spec = _load_spec(path)
     _apply_parameters(spec, model, path)
     for axis in COORDINATES + INPUTS:
-        if spec.joint(axis.joint) is None:
+        if compat.element(spec, "joint", axis.joint) is None:
             raise BadInput(f"{path.name}: no joint {axis.joint!r} for {axis.paper}")
     return Blueprint(spec, COORDINATES, INPUTS, ROAD_DRIVES, path.name)

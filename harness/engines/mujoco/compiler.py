@@ -17,6 +17,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+import harness.engines.mujoco.compat as compat
 from harness.engines.mujoco.anchor import MJCF_PATH, anchor_blueprint, first_line
 from harness.engines.mujoco.blueprint import Blueprint, Gravity
 from harness.engines.mujoco.coordinates import CoordinateMap
@@ -58,13 +59,11 @@ def _compile(spec: mujoco.MjSpec, origin: str) -> mujoco.MjModel:
 def _static_tendon_forces(m: mujoco.MjModel, plan: Blueprint) -> np.ndarray:
     """Tendon forces [N] (positive pushing the ends apart) that hold the reference pose."""
     work = copy.copy(m)
-    work.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SPRING
+    compat.disable_springs(work)
     d = mujoco.MjData(work)
     mujoco.mj_forward(work, d)
     cmap = CoordinateMap.of(work, plan.coordinates, plan.inputs)
-    moment = np.zeros((work.ntendon, work.nv))
-    mujoco.mju_sparse2dense(moment, d.ten_J, work.ten_J_rownnz, work.ten_J_rowadr,
-                            work.ten_J_colind)
+    moment = compat.tendon_jacobian(work, d)
     need = d.qfrc_bias[cmap.dof] - d.qfrc_passive[cmap.dof]
     springs = np.flatnonzero(m.tendon_stiffness > 0.0)
     jt = moment[np.ix_(springs, cmap.dof)].T
@@ -85,7 +84,7 @@ def _preload(plan: Blueprint, m: mujoco.MjModel) -> None:
     for i in range(m.ntendon):
         stiffness = m.tendon_stiffness[i]
         length = d.ten_length[i] + (forces[i] / stiffness if forces[i] != 0.0 else 0.0)
-        plan.spec.tendon(m.tendon(i).name).springlength = [length, length]
+        compat.element(plan.spec, "tendon", m.tendon(i).name).springlength = [length, length]
 
 
 def _prepared(model: Model, gravity: Gravity, mjcf: str | Path | None) -> Blueprint:

@@ -52,6 +52,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+import harness.engines.mujoco.compat as compat
 from harness.analysis.response import Response
 from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.engines.mujoco.road import Drives, RoadPlan, grid, road_plan
@@ -66,18 +67,19 @@ SOURCE = "mujoco"
 
 
 class Integrator(enum.Enum):
-    """The integrators of MuJoCo 4 (``mujoco.mjtIntegrator``), by their MJCF names."""
+    """The installed MuJoCo's integrators (``mujoco.mjtIntegrator``), by their MJCF names."""
 
     EULER = "euler"
     RK4 = "rk4"
     IMPLICIT = "implicit"
     IMPLICITFAST = "implicitfast"
-    DISCRETE = "discrete"
+    if compat.integrator("discrete") is not None:  # MuJoCo 4 on
+        DISCRETE = "discrete"
 
     @property
     def mjt(self) -> mujoco.mjtIntegrator:
         """The ``mujoco.mjtIntegrator`` value."""
-        return getattr(mujoco.mjtIntegrator, f"mjINT_{self.name}")
+        return compat.integrator(self.name)
 
     @classmethod
     def parse(cls, value: Integrator | str) -> Integrator:

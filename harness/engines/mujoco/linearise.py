@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+import harness.engines.mujoco.compat as compat
 from harness.engines.mujoco.blueprint import Gravity
 from harness.engines.mujoco.compiler import Compiled, compiled
 from harness.equations.matrices import Matrices
@@ -87,7 +88,7 @@ def mass_matrix(engine: Compiled) -> np.ndarray:
     d.qpos[:], d.qvel[:] = cmap.qpos0, 0.0
     mujoco.mj_forward(m, d)
     full = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, full)
+    compat.full_mass(m, d, full)
     return np.outer(cmap.sign, cmap.sign) * full[np.ix_(cmap.dof, cmap.dof)]
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import mujoco
 
+import harness.engines.mujoco.compat as compat
 from harness.engines.geometry import BodyPlace, ElementPlace, InputPlace, Layout, layout
 from harness.engines.mujoco.blueprint import ROAD_MASS, Blueprint
 from harness.engines.mujoco.coordinates import Axis
@@ -35,14 +36,14 @@ def _spec(name: str) -> mujoco.MjSpec:
     spec.modelname = name
     spec.compiler.degree = False
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.compiler.saveinertial = True
     spec.option.timestep = 1e-3
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0.0, 0.0, -9.81]
-    spec.default.geom.contype = 0
-    spec.default.geom.conaffinity = 0
-    spec.default.site.size = [0.03, 0.03, 0.03]
-    spec.default.tendon.width = 0.03
+    main = compat.defaults(spec)
+    main.geom.contype = 0
+    main.geom.conaffinity = 0
+    main.site.size = [0.03, 0.03, 0.03]
+    main.tendon.width = 0.03
     spec.stat.center = [0.0, 0.0, 0.4]
     spec.worldbody.add_light(pos=[0.0, -3.0, 4.0], dir=[0.0, 1.0, -1.0])
     return spec
@@ -118,8 +119,8 @@ def add_element(spec: mujoco.MjSpec, place: ElementPlace) -> None:
 
     Its spring length is the reference length here; ``build`` preloads it for gravity.
     """
-    tendon = spec.add_tendon(name=place.name, stiffness=[place.stiffness, 0.0, 0.0],
-                             damping=[place.damping, 0.0, 0.0],
+    tendon = spec.add_tendon(name=place.name, stiffness=compat.tendon_coefficient(place.stiffness),
+                             damping=compat.tendon_coefficient(place.damping),
                              springlength=[place.length, place.length],
                              rgba=[0.9, 0.5, 0.1, 1.0])
     tendon.wrap_site(place.a)
@@ -140,6 +141,7 @@ def blueprint(model: Model) -> Blueprint:
     axes = {axis.paper: axis for place in plan.bodies for axis in add_body(spec, place, plan)}
     for place in plan.elements:
         add_element(spec, place)
+    compat.save_inertial(spec)
     return Blueprint(spec, tuple(axes[name] for name in model.coordinate_names),
                      tuple(axis for axis, _ in roads), tuple(drive for _, drive in roads),
                      f"generated from {model.name}")

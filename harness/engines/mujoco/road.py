@@ -7,6 +7,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
+import harness.engines.mujoco.compat as compat
 from harness.analysis.response import step_count
 from harness.engines import refuse_load_histories
 from harness.engines.mujoco.compiler import Compiled
@@ -82,7 +83,7 @@ def road_plan(engine: Compiled, excitation: Excitation, steps: int, dt: float) -
     d.qpos[:], d.qvel[:], d.act[:] = cmap.qpos0, 0.0, 0.0
     mujoco.mj_forward(m, d)
     full = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, full)
+    compat.full_mass(m, d, full)
     per_accel = cmap.road_sign * full[cmap.road_dof, cmap.road_dof] / drives.gain
     # The static load on the road joints (tyre preloads; the road's weight is compensated).
     static = d.qfrc_bias[cmap.road_dof] - d.qfrc_passive[cmap.road_dof]
