@@ -26,6 +26,7 @@ from harness.errors import BadInput
 from harness.model.description import Motion, Parameter
 from harness.model.kinematics import point_motion
 from harness.model.zoo import load_vehicle, vehicle_names
+from harness.releases.lock import read_lock
 from harness.testing import assert_close
 
 #: Unit-state test: slides move by exactly their displacement; a 1e-6 rad pitch moves a point
@@ -170,11 +171,32 @@ def test_crosscheck_reference_point_at_the_front_axle(vehicle):
     assert_matrices(mj.matrices(moved), reference, "reference point at the front axle")
 
 
+#: Whether the installed MuJoCo is the lock's, whose ``MjSpec.to_xml`` wrote the shipped files;
+#: another release writes the same model in other words (3.3.x leaves out the compiler's
+#: default ``inertiafromgeom``, for one).
+LOCK_MUJOCO = mujoco.__version__ == read_lock().pins.get("mujoco")
+
+
+def assert_same_model(ours: str, theirs: str, what: str) -> None:
+    """The two MJCF texts compile to the same model: every array and option of ``MjModel``."""
+    a, b = (mujoco.MjModel.from_xml_string(text) for text in (ours, theirs))
+    for owner, x, y in (("", a, b), ("opt.", a.opt, b.opt)):
+        for name in dir(x):
+            value = getattr(x, name)
+            if not name.startswith("_") and isinstance(value, np.ndarray | int | float):
+                np.testing.assert_array_equal(value, getattr(y, name),
+                                              err_msg=f"{what}: {owner}{name}")
+
+
 @pytest.mark.parametrize("name", vehicle_names())
 def test_shipped_mjcf_is_the_exporters_output(name):
     shipped = mj.mjcf_file(f"generated/{name}.xml")
-    assert shipped.read_text() == mj.export_xml(load_vehicle(name)), (
-        f"{shipped} is stale: crosscheck export --engine mujoco --vehicle {name} --out {shipped}")
+    exported = mj.export_xml(load_vehicle(name))
+    assert_same_model(exported, shipped.read_text(), f"{name} exported vs shipped")
+    if LOCK_MUJOCO:  # the text itself, as the lock's MuJoCo writes it
+        assert shipped.read_text() == exported, (
+            f"{shipped} is stale: crosscheck export --engine mujoco --vehicle {name} "
+            f"--out {shipped}")
 
 
 @pytest.mark.parametrize("name", vehicle_names())
@@ -262,6 +284,8 @@ def test_export_command_writes_the_shipped_file(tmp_path: Path, capsys):
     out = tmp_path / "three_axle.xml"
     assert main(["export", "--engine", "mujoco", "--vehicle", "three_axle", "--out",
                  str(out)]) == 0
-    assert out.read_text() == mj.mjcf_file("generated/three_axle.xml").read_text()
+    shipped = mj.mjcf_file("generated/three_axle.xml").read_text()
+    assert_same_model(out.read_text(), shipped, "three_axle written vs shipped")
+    assert out.read_text() == shipped or not LOCK_MUJOCO
     assert main(["export", "--engine", "exudyn"]) == 2
     assert capsys.readouterr().err.count("\n") == 1

@@ -39,9 +39,10 @@ CACHE_VARIABLE = "CROSSCHECK_ENV_CACHE"
 ROOT = Path(__file__).resolve().parents[2]
 #: The module whose import proves an engine is usable, by engine name.
 IMPORTS = {"mujoco": "mujoco", "exudyn": "exudyn", "drake": "pydrake.all"}
-#: What an environment adds to the project's dependencies: the test runner, for the CI step
-#: that runs the engines' tests at their oldest releases.
-RUNNER = ("pytest", "hypothesis")
+#: The optional dependencies an environment adds to the project's: the tests' (pytest,
+#: hypothesis, rerun's catalog for the viewer tests), for the CI step that runs the engines'
+#: tests at their oldest releases.
+RUNNER_EXTRA = "test"
 #: The marker of a complete environment (its engine, release, versions and relaxed pins).
 READY = "crosscheck-environment.json"
 #: Prints an interpreter's site-packages.
@@ -104,10 +105,18 @@ def cache_root() -> Path:
     return Path(value) if value else Path.home() / ".cache" / "crosscheck" / "envs"
 
 
+def _project() -> dict:
+    return tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+
+
 def project_dependencies() -> list[str]:
     """The project's dependencies as pyproject.toml declares them."""
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    return list(project["dependencies"])
+    return list(_project()["dependencies"])
+
+
+def runner_dependencies() -> list[str]:
+    """What the tests need beside the project's dependencies (its ``test`` extra)."""
+    return list(_project()["optional-dependencies"][RUNNER_EXTRA])
 
 
 def requirement_name(requirement: str) -> str:
@@ -117,13 +126,13 @@ def requirement_name(requirement: str) -> str:
 
 def requirements(releases: Mapping[str, str]) -> list[str]:
     """The project's dependencies with each engine of ``releases`` at its release, and the
-    test runner."""
+    tests' own dependencies (``runner_dependencies``)."""
     pinned = {canonical(e): r for e, r in releases.items()}
     out = []
     for requirement in project_dependencies():
         name = requirement_name(requirement)
         out.append(f"{name}=={pinned[name]}" if name in pinned else requirement)
-    return out + list(RUNNER)
+    return out + runner_dependencies()
 
 
 def _uv() -> str:
