@@ -1,6 +1,9 @@
-"""What differs between the MuJoCo releases the adapter supports (3.3.0 .. 4.x), in one place.
+"""What differs between the MuJoCo releases the adapter supports (3.2.x .. 4.x), in one place.
 
 The adapter calls these instead of the differing API:
+
+- ``compiler``: the spec's compiler options (``degree``, ``inertiafromgeom``, ...), grouped in
+  ``spec.compiler`` from 3.2.5 on, attributes of the spec itself before;
 
 - ``element``: an element of a spec by name; ``spec.body(name)`` / ``joint`` / ``site`` /
   ``tendon`` from 3.3.0 on, before only ``find_body`` / ``find_site`` (and no look-up of
@@ -29,8 +32,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-__all__ = ["VERSION", "defaults", "disable_springs", "element", "full_mass", "integrator",
-           "save_inertial", "tendon_coefficient", "tendon_jacobian"]
+__all__ = ["VERSION", "compiler", "defaults", "disable_springs", "element", "full_mass",
+           "integrator", "save_inertial", "tendon_coefficient", "tendon_jacobian"]
 
 
 def _version(text: str) -> tuple[int, ...]:
@@ -43,6 +46,11 @@ def _version(text: str) -> tuple[int, ...]:
 
 #: The installed MuJoCo release, e.g. (4, 2, 0).
 VERSION = _version(mujoco.__version__)
+
+
+def compiler(spec: mujoco.MjSpec):
+    """The object holding the compiler options of ``spec`` (``MjsCompiler``, or the spec)."""
+    return getattr(spec, "compiler", spec)
 
 
 def defaults(spec: mujoco.MjSpec):
@@ -77,8 +85,9 @@ def tendon_coefficient(value: float):
 
 def save_inertial(spec: mujoco.MjSpec) -> None:
     """Have ``spec.to_xml()`` write the inertial of every body of ``spec`` (call it last)."""
-    if hasattr(spec.compiler, "saveinertial"):
-        spec.compiler.saveinertial = True
+    options = compiler(spec)
+    if hasattr(options, "saveinertial"):
+        options.saveinertial = True
         return
     for body in spec.bodies:
         if body.name != "world":

@@ -34,8 +34,9 @@ _WHEEL, _SHELL, _SLAB = 0.25, 0.1, (0.4, 0.25, 0.05)
 def _spec(name: str) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.modelname = name
-    spec.compiler.degree = False
-    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    options = compat.compiler(spec)
+    options.degree = False
+    options.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     spec.option.timestep = 1e-3
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0.0, 0.0, -9.81]
