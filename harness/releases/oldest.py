@@ -28,7 +28,8 @@ __all__ = ["OLDEST_TESTS", "oldest_releases"]
 
 # Only the engines differ from the lock in this environment: every other distribution, numpy
 # included, installs at the lock's version (measured at mujoco 3.2.4, exudyn 1.9.0, drake 1.31.0:
-# no pin relaxed; MuJoCo 3's absl-py and etils are added, mujoco-core and -studio are 4's). numpy cannot go below 2 anyway (rerun-sdk 0.41 requires numpy>=2), which is why
+# no pin relaxed; MuJoCo 3's absl-py and etils are added, mujoco-core and -studio are 4's).
+# numpy cannot go below 2 anyway (rerun-sdk 0.41 requires numpy>=2), which is why
 # the engines' bounds are releases that work at numpy 2: drake before 1.31 does not import there,
 # exudyn 1.8 returns wrong vectors there (the reasons are beside the bounds in pyproject.toml).
 
