@@ -18,7 +18,7 @@ The adapter calls these instead of the differing API:
   them): ``MjsCompiler.saveinertial`` where the release has it, else each body's
   ``explicitinertial`` (3.3.x, which also leaves ``inertiafromgeom`` out of the export);
 - ``integrator``: the ``mjtIntegrator`` value of an integrator's name, ``None`` where the
-  release has no such integrator (``discrete``: 3.3.0 has none, 3.17.0 has it);
+  release has no such integrator (``discrete``: 3.2.4 has none, 3.17.0 has it);
 - ``full_mass``: ``mj_fullM(m, d, dst)`` from 3.10 on, ``mj_fullM(m, dst, d.qM)`` before;
 - ``disable_springs``: ``mjDSBL_SPRING`` where the release has it (3.3.x has only
   ``mjDSBL_PASSIVE``, which would drop the dampers and gravity compensation as well); before,
