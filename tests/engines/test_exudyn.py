@@ -380,9 +380,9 @@ def test_rejects_bad_method_and_excitation(model, no_engine):
 def test_benchmark_times_the_same_solve_both_ways(model):
     """The benchmark checks, before timing, that simulate and the floor end in the same state
     (to the bit); negative control: a final state one step early is refused."""
-    result = exudyn_step_benchmark(model, t_end=0.5, dt=1e-3, repeats=1)
+    result = exudyn_step_benchmark(model, t_end=1.0, dt=1e-3, repeats=1)  # the bump at 0.5 s
     assert result.seconds > 0 and result.baseline_seconds > 0
-    response = ex.simulate(model, bench_road(model), t_end=0.5, dt=1e-3)
+    response = ex.simulate(model, bench_road(model), t_end=1.0, dt=1e-3)
     same_final_state(response.q[-1], response.q[-1].copy())
     with pytest.raises(RuntimeError, match="same state"):
         same_final_state(response.q[-1], response.q[-2])

@@ -193,20 +193,24 @@ def test_diverging_run_stays_non_finite(vehicle, tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("integrator", ["rk4", "implicitfast"])
-def test_benchmark_times_the_same_steps_both_ways(integrator):
-    """The benchmark checks, before timing, that simulate and mujoco.rollout take the same
-    steps (to the bit); negative control: a rollout one step behind is refused."""
-    b = mujoco_step_benchmark(t_end=0.2, repeats=1, integrator=integrator)
+def test_benchmark_steps_the_same_model_both_ways(integrator):
+    """Before timing, the benchmark checks that mujoco.rollout steps the model simulate steps:
+    bit-identical while the road is at rest (its bump starts at 0.5 s). Negative controls: a
+    rollout one step behind is refused, and so is one of another model (a stiffer spring)."""
+    b = mujoco_step_benchmark(t_end=1.0, repeats=1, integrator=integrator)
     assert b.seconds > 0.0 and b.baseline_seconds > 0.0
     model = load_vehicle("half_car")
+    steps, road, chosen = grid(1.0, 1e-3), bench_road(model), Integrator.parse(integrator)
     engine = compiled(model)
-    steps, road = grid(0.2, 1e-3), bench_road(model)
-    ours = integrate(engine, model, road, steps, 1e-3, Integrator.parse(integrator))
-    state = native_rollout(engine, road, steps, 1e-3, Integrator.parse(integrator))()[0][0]
+    ours = integrate(engine, model, road, steps, 1e-3, chosen)
+    state = native_rollout(engine, road, steps, 1e-3, chosen)()[0][0]
     same_steps(engine, ours, state)
-    late = np.concatenate([state[:1], state[:-1]])
     with pytest.raises(RuntimeError, match="same steps"):
-        same_steps(engine, ours, late)
+        same_steps(engine, ours, np.concatenate([state[:1], state[:-1]]))
+    stiffer = compiled(model.with_values({"c1": model.values["c1"] * 1.01}))
+    other = native_rollout(stiffer, road, steps, 1e-3, chosen)()[0][0]
+    with pytest.raises(RuntimeError, match="same steps"):
+        same_steps(engine, ours, other)
 
 
 # -- bad input -----------------------------------------------------------------------------

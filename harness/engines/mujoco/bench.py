@@ -24,13 +24,24 @@ MUJOCO_SINGLE_STAGE_TARGET_RATIO = 2.0
 
 
 def same_steps(engine, response, state) -> None:
-    """Raise unless ``simulate``'s response and ``mujoco.rollout``'s states (its first
-    rollout) are the same steps to the bit: otherwise the benchmark times different work."""
+    """Raise unless ``mujoco.rollout`` steps the model ``simulate`` steps, the same way.
+
+    Until the road moves the two must agree to the bit (the same model, integrator, controls
+    and applied forces); ``response.u`` says when it moves. From then on the rollout's road
+    joints are driven by their actuators alone, without the loop's per-step writes of their
+    position and velocity, and their stiff tyre mode is free to grow: its trajectory departs
+    and is not the vehicle's. It stays a floor of cost only (no contact or constraint: a
+    step's cost does not depend on the state), and must stay finite.
+    """
     qpos = state[:, 1:1 + engine.m.nq]
     rolled = np.array([engine.cmap.q(p) for p in qpos])
-    if rolled.shape != response.q[1:].shape or not np.array_equal(rolled, response.q[1:]):
-        raise RuntimeError("mujoco-step: simulate and mujoco.rollout did not take the same "
-                           "steps; the benchmark would time different work")
+    moving = np.flatnonzero(np.any(response.u != 0, axis=1) | np.any(response.ud != 0, axis=1))
+    rest = int(moving[0]) if len(moving) else len(response.t)
+    if rolled.shape != response.q[1:].shape or rest < 2 or not np.isfinite(state).all() \
+            or not np.array_equal(rolled[:rest - 1], response.q[1:rest]):
+        raise RuntimeError("mujoco-step: mujoco.rollout did not take the same steps as "
+                           "simulate while the road was at rest; the benchmark would time "
+                           "another model")
 
 
 def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int = 5,
@@ -69,7 +80,8 @@ def mujoco_step_benchmark(*, t_end: float = 10.0, dt: float = 1e-3, repeats: int
     same_steps(engine, ours(), native()[0][0])
     seconds, baseline = (best / steps for best in interleaved(ours, native, repeats))
     way = ("the step loop (road written each step) vs mujoco.rollout of the same model, "
-           "roads driven by their actuators")
+           "roads driven by their actuators only (a floor of cost: its trajectory departs "
+           "once the road moves)")
     return Benchmark(
         name="mujoco-step" if integrator is Integrator.RK4 else f"mujoco-step-{integrator.value}",
         seconds=seconds, baseline_seconds=baseline,
