@@ -157,7 +157,8 @@ def _studied(tasks: list[StudyTask], results: list, failures: list):
     return tuple(studies), tuple(checks)
 
 
-def _simulations_stage(model: Model, config: RunConfig, names, steps: Steps, failures: list,
+def _simulations_stage(model: Model, config: RunConfig, names, steps: Steps | None,
+                       failures: list,
                        workers: Workers, progress: Progress):
     """Every engine over every scenario and every convergence study: independent units, in
     one batch for the pool, the studies (the longest units) first."""
@@ -252,7 +253,9 @@ def run(config: RunConfig, *, run_id: str | None = None,
     modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
                     if e.value in modal]
     omegas = _omega_max(modal)
-    steps = stage("steps", lambda: steps_of(model))
+    # a vehicle whose steps cannot be derived keeps its matrices and modes: each engine run
+    # then fails alone (simulate derives them again), never the whole job
+    steps = stage("steps", lambda: guard("linear", "steps", failures, lambda: steps_of(model)))
     study_failures: list[Failure] = []
     runs, study_tasks, study_results = stage("simulations", lambda: _simulations_stage(
         model, config, scenarios, steps, study_failures, workers, progress))

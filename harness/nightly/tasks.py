@@ -113,13 +113,13 @@ class EngineRun:
 @dataclasses.dataclass(frozen=True)
 class ResponseTask:
     """One engine over one scenario's road (``seed``: ``--seed``, or None), at the engine's
-    step of ``steps``."""
+    step of ``steps`` (None: derived here, ``harness.check.substeps.steps_of``)."""
 
     model: Model
     scenario: str
     seed: int | None
     engine: Source
-    steps: Steps
+    steps: Steps | None
 
     @property
     def label(self) -> str:

@@ -68,3 +68,26 @@ def test_a_blind_response_check_still_fails(tmp_path, monkeypatch, blind):
     assert targets["out_of_reach"] == []
     missed = {f"mujoco {p}" for p in model.parameters} if blind else set()
     assert (status, set(targets["responses_above_target"])) == (int(blind), missed)
+
+
+def test_steps_that_cannot_be_derived_lose_no_other_result(tmp_path, monkeypatch):
+    """A failure deriving the engines' steps is that stage's failure: the matrices and modes
+    are kept, each engine run fails alone, the job exits 1. Negative control: the same run
+    with the derivation intact passes."""
+    from harness.check import substeps
+    from harness.nightly import pipeline
+
+    args = ["run", *SUBSET, "--no-sensitivity"]
+    assert main([*args, "--out", str(tmp_path / "good")]) == 0
+
+    def broken(model):
+        raise ValueError("no effects for this vehicle")
+
+    monkeypatch.setattr(pipeline, "steps_of", broken)
+    monkeypatch.setattr(substeps, "steps_of", broken)
+    out = tmp_path / "bad"
+    assert main([*args, "--out", str(out)]) == 1
+    summary = _summary(out)
+    assert summary["matrices"] and all(c["verdict"] == "pass" for c in summary["matrices"])
+    stages = {(f["source"], f["stage"]) for f in summary["failures"]}
+    assert ("linear", "steps") in stages and ("mujoco", "response bump-10") in stages
