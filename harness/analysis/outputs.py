@@ -33,8 +33,8 @@ class DerivedOutputs:
 
 
 def _motion(model: Model, response: Response, body: str, x: float, field: str) -> np.ndarray:
-    data = getattr(response, field)
-    return np.array(body_point_motion(model, body, x, lambda j: data[:, j]), dtype=float)
+    data = getattr(response, field)  # real for a response, complex for a transfer
+    return np.asarray(body_point_motion(model, body, x, lambda j: data[:, j]))
 
 
 def _point(model: Model, response: Response, name: str, field: str) -> np.ndarray:
