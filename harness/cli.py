@@ -24,6 +24,28 @@ class _Parser(argparse.ArgumentParser):
         raise BadInput(f"{self.prog}: {message}")
 
 
+#: What the command is, for a user (the first line of ``crosscheck --help``).
+USER_SUMMARY = ("Cross-checks multibody engines (MuJoCo, Exudyn, Drake) against the exact "
+                "linear equations of motion of a lumped road vehicle, assembled by the "
+                "deformation method (Ferenczi, 1975): matrices, modes and time responses.")
+#: The distributions ``--version`` names, crosscheck first.
+VERSION_PACKAGES = ("crosscheck", "mujoco", "exudyn", "drake", "rerun-sdk")
+
+
+def version_text() -> str:
+    """Each distribution of ``VERSION_PACKAGES`` with its installed version (read from
+    the package metadata; nothing is imported)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    def of(name: str) -> str:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "not installed"
+
+    return ", ".join(f"{name} {of(name)}" for name in VERSION_PACKAGES)
+
+
 def _model_options(parser: argparse.ArgumentParser, *, many: bool = False) -> None:
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--vehicle", default=None, nargs="+" if many else None,
@@ -75,7 +97,9 @@ def _sweep_options(p: argparse.ArgumentParser) -> None:
 
 # -- parser -------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="crosscheck", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="crosscheck", description=USER_SUMMARY)
+    parser.add_argument("--version", action="version", version=version_text(),
+                        help="crosscheck's version and the installed engines' releases")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("matrices", help="print M, K, S, G, H of one source")
