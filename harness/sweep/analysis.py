@@ -16,13 +16,12 @@ import shlex
 import numpy as np
 import pyarrow as pa
 
-from harness.check.compare import Verdict, response_tolerance
-from harness.inputs.profiles import Smoothness
-from harness.sweep.compute import Outcome
+from harness.check.compare import Verdict
+from harness.sweep.compute import DIVERGENCE_ERROR, Outcome
 from harness.sweep.plan import SweepSpec
 
 __all__ = ["VERDICT_COLOURS", "AccuracyMap", "Analysis", "Stability", "Worst", "analyse",
-           "tolerance_curve"]
+           "judged"]
 
 #: One colour per verdict, in the PNGs and the recording (RGB, 0-255).
 VERDICT_COLOURS = {Verdict.PASS.value: (44, 160, 44), Verdict.FAIL.value: (255, 127, 14),
@@ -31,13 +30,19 @@ VERDICT_COLOURS = {Verdict.PASS.value: (44, 160, 44), Verdict.FAIL.value: (255, 
 WORST_COUNT = 10
 
 
-def tolerance_curve(engine: str, integrator: str, omega_dt: np.ndarray) -> np.ndarray:
-    """The vehicle part of the response tolerance as a function of omega_max dt [-] (NaN: no
-    error model), on a C2 road: the bound's term in omega_max dt alone, evaluated at dt = 1 s
-    with omega_max = omega_dt (the input's own rate and the geometry add to it per road).
+def judged(m: AccuracyMap) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's error over the tolerance its own verdict used [-], and which rows have one
+    to draw (a finite, positive ratio of a row that did not diverge).
+
+    A row passes where the ratio is at most 1: the maps draw one line there, so no passing
+    point can sit beyond the line it was judged by (a bound drawn for all rows would not be
+    any row's: each row's bound has its road's input and geometry terms).
     """
-    return np.array([response_tolerance(engine, integrator, 1.0, Smoothness.C2,
-                                        float(x)).value for x in omega_dt])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = m.error / m.tolerance
+    drawable = (np.isfinite(ratio) & (ratio > 0) & np.isfinite(m.error)
+                & (m.error <= DIVERGENCE_ERROR))
+    return ratio, drawable
 
 
 @dataclasses.dataclass(frozen=True)

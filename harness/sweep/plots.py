@@ -1,4 +1,5 @@
-"""PNG accuracy maps of a sweep (matplotlib, no display): error against omega_max dt."""
+"""PNG accuracy maps of a sweep (matplotlib, no display): each row's error over its own
+tolerance against omega_max dt, one line at 1 (``harness.sweep.analysis.judged``)."""
 
 from __future__ import annotations
 
@@ -15,42 +16,37 @@ from harness.sweep.analysis import (  # noqa: E402
     VERDICT_COLOURS,
     AccuracyMap,
     Analysis,
-    tolerance_curve,
+    judged,
 )
-from harness.sweep.compute import DIVERGENCE_ERROR  # noqa: E402
 
 __all__ = ["write_maps"]
-#: Diverged rows (non-finite, or an error above DIVERGENCE_ERROR) are drawn as crosses on a
-#: line this factor above DIVERGENCE_ERROR, so that the stable rows keep the scale.
+#: Rows without a ratio to draw (diverged, or no bound) are crosses on a line this factor above
+#: the largest drawn ratio (at least 10), so that the others keep the scale.
 _OFF_SCALE = 10.0
 
 
 def _map(m: AccuracyMap, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    finite = np.isfinite(m.error) & (m.error > 0) & (m.error <= DIVERGENCE_ERROR)
-    top = DIVERGENCE_ERROR * _OFF_SCALE
+    ratio, drawable = judged(m)
+    top = _OFF_SCALE * max(1.0, float(ratio[drawable].max()) if drawable.any() else 1.0)
     for verdict, colour in VERDICT_COLOURS.items():
-        sel = np.array([v == verdict for v in m.verdict])
-        ok, off = sel & finite, sel & ~finite
+        sel = np.array([v == verdict for v in m.verdict], dtype=bool)
+        ok, off = sel & drawable, sel & ~drawable
         rgb = np.array(colour) / 255
         if ok.any():
-            ax.scatter(m.omega_dt[ok], m.error[ok], s=12, color=rgb,
+            ax.scatter(m.omega_dt[ok], ratio[ok], s=12, color=rgb,
                        label=f"{verdict} ({int(sel.sum())})")
         if off.any():
             ax.scatter(m.omega_dt[off], np.full(int(off.sum()), top), marker="x", color=rgb,
-                       label=f"{verdict}, diverged ({int(off.sum())})")
-    x = np.geomspace(m.omega_dt.min(), m.omega_dt.max(), 60) if len(m.omega_dt) else []
-    tol = tolerance_curve(m.engine, m.integrator, np.asarray(x))
-    if len(x) and np.isfinite(tol).all():
-        ax.plot(x, tol, "k--", lw=1, label="tolerance")
+                       label=f"{verdict}, diverged or unbounded ({int(off.sum())})")
+    ax.axhline(1.0, color="k", ls="--", lw=1, label="its own tolerance (pass below)")
     if m.stability.diverged:
         ax.axvline(m.stability.diverged_min, color="grey", lw=0.8, ls=":",
                    label=f"first divergence {m.stability.diverged_min:.3g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("omega_max dt [-]")
-    ax.set_ylabel("peak-normalised response error [-]")
-    ax.axhline(DIVERGENCE_ERROR, color="grey", lw=0.5)
+    ax.set_ylabel("response error / its tolerance [-]")
     ax.set_title(f"{m.engine} {m.integrator}: {len(m.verdict)} rows")
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8, loc="upper left")

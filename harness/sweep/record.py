@@ -1,7 +1,8 @@
 """The sweep's accuracy maps as a rerun recording (a sink: reads an ``Analysis`` only).
 
-One 2-D view per engine and integrator: each row a point at (log10 omega_max dt, log10 error)
-coloured by verdict, the tolerance as a line, the summary as a text document. Property and
+One 2-D view per engine and integrator: each row a point at (log10 omega_max dt, log10 of its
+error over its own tolerance) coloured by verdict, the line at 0 (the ratio 1) that every
+verdict was judged by, the summary as a text document. Property and
 component names hold no '.' or '_', so the viewer's renaming of '.' to '_' cannot merge two.
 rerun is imported when a recording is written, not with this module: the sweep's workers and
 everything upstream of this sink never load it.
@@ -14,8 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness.sweep.analysis import VERDICT_COLOURS, AccuracyMap, Analysis, tolerance_curve
-from harness.sweep.compute import DIVERGENCE_ERROR
+from harness.sweep.analysis import VERDICT_COLOURS, AccuracyMap, Analysis, judged
 
 if TYPE_CHECKING:
     import rerun as rr
@@ -23,7 +23,8 @@ if TYPE_CHECKING:
 __all__ = ["APPLICATION_ID", "record_maps"]
 
 APPLICATION_ID = "crosscheck-sweep"
-#: Diverged rows are drawn this many decades above DIVERGENCE_ERROR, as in the PNGs.
+#: Rows without a ratio to draw are this many decades above the largest drawn one (at least
+#: above 1), as in the PNGs.
 _OFF_SCALE_DECADES = 1.0
 
 
@@ -35,20 +36,20 @@ def _log_map(rec: rr.RecordingStream, m: AccuracyMap) -> None:
     import rerun as rr
 
     x = np.log10(m.omega_dt)
-    finite = np.isfinite(m.error) & (m.error > 0) & (m.error <= DIVERGENCE_ERROR)
-    y = np.full(len(m.error), np.log10(DIVERGENCE_ERROR) + _OFF_SCALE_DECADES)
-    y[finite] = np.log10(m.error[finite])
+    ratio, drawable = judged(m)
+    top = max(0.0, float(np.log10(ratio[drawable]).max()) if drawable.any() else 0.0)
+    y = np.full(len(m.error), top + _OFF_SCALE_DECADES)
+    y[drawable] = np.log10(ratio[drawable])
     colours = np.array([VERDICT_COLOURS[v] for v in m.verdict], dtype=np.uint8)
     rec.log(f"{_entity(m)}/rows", rr.Points2D(np.column_stack([x, y]), colors=colours,
                                               radii=0.01),
             rr.AnyValues(task=list(m.task_ids), verdict=list(m.verdict),
-                         omegadt=m.omega_dt.astype(float), error=m.error.astype(float)),
+                         omegadt=m.omega_dt.astype(float), error=m.error.astype(float),
+                         tolerance=m.tolerance.astype(float)),
             static=True)
-    grid = np.geomspace(m.omega_dt.min(), m.omega_dt.max(), 60)
-    tol = tolerance_curve(m.engine, m.integrator, grid)
-    if np.isfinite(tol).all():
-        rec.log(f"{_entity(m)}/tolerance",
-                rr.LineStrips2D([np.column_stack([np.log10(grid), np.log10(tol)])],
+    if len(x):
+        rec.log(f"{_entity(m)}/tolerance",  # log10(error / own tolerance) = 0: pass below
+                rr.LineStrips2D([[[float(x.min()), 0.0], [float(x.max()), 0.0]]],
                                 colors=[(0, 0, 0)]), static=True)
 
 
