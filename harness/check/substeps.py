@@ -14,9 +14,10 @@ is taken only for a parameter it brings within reach. The response is sampled on
 scenario's grid, its ``dt`` is the step the engine really took, and its tolerance is the error
 model's at that step.
 
-``derive(model)`` computes the table once per run (``harness.nightly.pipeline``'s ``steps``
-stage) and the units carry it. What it costs, per vehicle, is in the README; it is not cached
-on disk: one exact response per parameter and scenario is seconds against the run's minutes.
+``steps_of(model)`` derives the table once per vehicle and process (the nightly's ``steps``
+stage, before its workers are forked; the units carry it). What it costs, per vehicle, is in
+the README; it is not cached on disk: one exact response per parameter and scenario is
+seconds against the run's minutes.
 ``python -m harness.check.substeps [vehicle]`` prints it.
 """
 
