@@ -1,0 +1,95 @@
+"""Tyre ride metrics from the exact spectra: static loads, dynamic load coefficient, lift share.
+
+The static load of a tyre is its force when the vehicle, unstressed at the described pose,
+settles under gravity on a level road: ``S q_s = f_g`` with ``f_g`` the generalised weights
+(each body's ``-m g`` at its centre of mass, through the one kinematic rule of
+``harness.model.kinematics``), and the tyre's force at ``q_s`` by the same definition the
+time outputs use (``harness.analysis.outputs``). The dynamic load coefficient is the RMS of
+the tyre's dynamic force over its static load; for a Gaussian road the share of time the
+dynamic force unloads the tyre entirely (it would leave the road) is ``Phi(-1 / DLC)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+
+import numpy as np
+
+from harness.analysis.outputs import derived_outputs
+from harness.analysis.spectra import ride_mean_square
+from harness.equations.matrices import Matrices
+from harness.inputs.iso8608 import IsoClass
+from harness.model.description import Model
+from harness.model.kinematics import body_point_motion
+
+__all__ = ["GRAVITY", "TyreRide", "lift_share", "static_loads", "tyre_ride"]
+
+#: Gravity [m/s^2]: the value the engines' models use (MuJoCo, Exudyn and Drake builders).
+GRAVITY = 9.81
+
+
+def _weights(model: Model, gravity: float) -> np.ndarray:
+    """Generalised gravity forces [N, N m]: ``-m g`` at each body's centre of mass."""
+    n = len(model.coordinates)
+    out = np.zeros(n)
+    values = model.values
+    for body in model.bodies:
+        x = model.evaluate(body.cg, values)
+        mass = model.evaluate(body.mass, values)
+        for j in range(n):
+            out[j] += -mass * gravity * float(body_point_motion(
+                model, body.name, x, lambda k, j=j: 1.0 if k == j else 0.0))
+    return out
+
+
+def _tyres(model: Model) -> tuple[str, ...]:
+    return tuple(e.name for e in model.elements
+                 if model.point(e.a).input is not None or model.point(e.b).input is not None)
+
+
+def static_loads(model: Model, matrices: Matrices, *, gravity: float = GRAVITY
+                 ) -> dict[str, float]:
+    """Each tyre's static load [N] (compression positive), by element name."""
+    qs = np.linalg.solve(matrices.S, _weights(model, gravity))
+    m = len(model.inputs)
+    rest = types.SimpleNamespace(t=np.zeros(1), q=qs[None, :], qd=np.zeros((1, len(qs))),
+                                 qdd=np.zeros((1, len(qs))), u=np.zeros((1, m)),
+                                 ud=np.zeros((1, m)))
+    derived = derived_outputs(model, rest)
+    return {name: float(derived.values[0, derived.names.index(f"force_{name}")])
+            for name in _tyres(model)}
+
+
+def lift_share(dlc: float) -> float:
+    """The share of time a Gaussian dynamic load of ``dlc`` times the static one unloads the
+    tyre entirely: ``P(F_dyn < -F_static) = Phi(-1 / DLC)`` [-]."""
+    return 0.5 * math.erfc(1.0 / (math.sqrt(2.0) * dlc)) if dlc > 0 else 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class TyreRide:
+    """One tyre on one road: static load [N], dynamic load RMS [N], DLC and lift share [-]."""
+
+    tyre: str
+    static_load: float
+    dynamic_rms: float
+
+    @property
+    def dlc(self) -> float:
+        return self.dynamic_rms / self.static_load
+
+    @property
+    def lift_share(self) -> float:
+        return lift_share(self.dlc)
+
+
+def tyre_ride(model: Model, matrices: Matrices, road: IsoClass, *, speed: float,
+              gravity: float = GRAVITY) -> tuple[TyreRide, ...]:
+    """Every tyre's ride metrics on an ISO 8608 road at ``speed`` [m/s], from the exact
+    spectra over the road model's band."""
+    loads = static_loads(model, matrices, gravity=gravity)
+    return tuple(TyreRide(name, load, ride_mean_square(model, matrices, f"force_{name}", road,
+                                                       speed=speed).rms)
+                 for name, load in loads.items())
