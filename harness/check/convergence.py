@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
+import time
 
 import numpy as np
 
@@ -17,8 +19,8 @@ from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, respond
 
-__all__ = ["DEFAULT_LADDER", "ConvergenceCheck", "ConvergenceStudy", "check_order",
-           "ladder_reference", "observed_order", "study"]
+__all__ = ["DEFAULT_LADDER", "WORK_REPEATS", "WORK_REPEAT_BELOW", "ConvergenceCheck",
+           "ConvergenceStudy", "check_order", "ladder_reference", "observed_order", "study"]
 
 #: Steps of the ladder [s]: each half the one before, so that every grid is a sub-grid of
 #: the finest and the order is read off one factor of two at a time.
@@ -40,6 +42,10 @@ class ConvergenceStudy:
         Observed order of accuracy: least-squares slope of log(error) over log(dt).
     local_orders : tuple of float
         ``log2(e(2h) / e(h))`` for each halving of the step.
+    seconds : tuple of float
+        CPU time of each step's simulation [s] (``time.process_time``: this process, its one
+        BLAS thread), the best of up to ``WORK_REPEATS`` runs where one is cheaper than
+        ``WORK_REPEAT_BELOW``; the work-precision diagrams read it.
     """
 
     scenario: str
@@ -49,6 +55,20 @@ class ConvergenceStudy:
     errors: tuple[float, ...]
     order: float
     local_orders: tuple[float, ...]
+    seconds: tuple[float, ...] = ()
+
+    def cpu_for(self, error: float) -> tuple[float, bool]:
+        """The CPU time [s] for a peak-normalised ``error`` [-], read off the least-squares
+        line of log(seconds) over log(error), and whether that is an extrapolation beyond the
+        errors measured (NaN where fewer than two points are usable)."""
+        pairs = [(e, s) for e, s in zip(self.errors, self.seconds, strict=False)
+                 if e > 0 and s > 0 and math.isfinite(e) and math.isfinite(s)]
+        if len(pairs) < 2:
+            return math.nan, True
+        e, s = np.log([p[0] for p in pairs]), np.log([p[1] for p in pairs])
+        slope, offset = np.polyfit(e, s, 1)
+        outside = not (min(e) <= math.log(error) <= max(e))
+        return float(math.exp(offset + slope * math.log(error))), outside
 
     def to_json(self) -> dict:
         return dataclasses.asdict(self)
@@ -58,6 +78,14 @@ def observed_order(dts, errors) -> float:
     """Least-squares slope of ``log(error)`` against ``log(dt)``."""
     slope, _ = np.polyfit(np.log(dts), np.log(errors), 1)
     return float(slope)
+
+
+#: Runs of one step's simulation at most, for its CPU time: timings on a shared machine are
+#: noisy, and the cheap points (the coarse steps) are the noisiest relative to themselves.
+WORK_REPEATS = 3
+#: Repeat a simulation for its CPU time only when one run is cheaper than this [s]: the
+#: expensive points are timed once, so the repeats add at most 2 x 0.05 s per point.
+WORK_REPEAT_BELOW = 0.05
 
 
 #: The last reference computed by ``ladder_reference``: (model, excitation, t_end, dt) and it.
@@ -99,10 +127,12 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
     finest = min(ladder)
     if reference is None:
         reference = ladder_reference(model, excitation, t_end=t_end, dt=finest)
-    errors = []
+    errors, seconds = [], []
     for dt in ladder:
         stride = int(round(dt / finest))
-        response = simulate(model, excitation, t_end=t_end, dt=dt, integrator=integrator)
+        response, cpu = _timed(lambda dt=dt: simulate(model, excitation, t_end=t_end, dt=dt,
+                                                      integrator=integrator))
+        seconds.append(cpu)
         coarse_ref = dataclasses.replace(
             reference, t=reference.t[::stride], q=reference.q[::stride],
             qd=reference.qd[::stride], qdd=reference.qdd[::stride],
@@ -110,7 +140,22 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
         errors.append(compare_responses(scenario, response, coarse_ref, None).worst)
     local = tuple(float(np.log2(errors[k] / errors[k + 1])) for k in range(len(errors) - 1))
     return ConvergenceStudy(scenario, name, integrator, tuple(ladder), tuple(errors),
-                            observed_order(ladder, errors), local)
+                            observed_order(ladder, errors), local, tuple(seconds))
+
+
+def _timed(run):
+    """``run()``'s result and its CPU time [s], the best of up to ``WORK_REPEATS`` runs where
+    one costs less than ``WORK_REPEAT_BELOW``."""
+    start = time.process_time()
+    result = run()
+    best = time.process_time() - start
+    for _ in range(WORK_REPEATS - 1):
+        if best >= WORK_REPEAT_BELOW:
+            break
+        start = time.process_time()
+        run()
+        best = min(best, time.process_time() - start)
+    return result, best
 
 
 @dataclasses.dataclass(frozen=True)

@@ -196,6 +196,22 @@ def _convergence(result: RunResult, out: Path) -> str:
     return _save(fig, out, "convergence.png")
 
 
+def _work_precision(result: RunResult, out: Path) -> str:
+    """Error against CPU time per engine and integrator: what accuracy a CPU second buys."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
+    markers = "osD^v<>"
+    for k, c in enumerate(s for s in result.convergence if s.seconds):
+        ax.loglog(np.array(c.seconds) * 1e3, c.errors, marker=markers[k % len(markers)],
+                  mfc="none", color=f"C{k}", lw=1.2, label=f"{c.source} {c.integrator}")
+    ax.set_xlabel("CPU time of the simulation [ms] (one BLAS thread)")
+    ax.set_ylabel("largest peak-normalised coordinate error [-]")
+    ax.set_title("work-precision on the smooth scenario (each point one step of the ladder)",
+                 fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.legend(loc="outside lower center", ncol=3, fontsize=7)
+    return _save(fig, out, "work-precision.png")
+
+
 def _eigenvalues(result: RunResult, out: Path) -> str:
     fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
     for k, (source, table) in enumerate(result.modal.items()):
@@ -310,6 +326,7 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
              for k in range(step)]
     if result.convergence:
         units.append(Plot("convergence", _listed(_convergence), (lean, out)))
+        units.append(Plot("work-precision", _listed(_work_precision), (lean, out)))
     units.append(Plot("eigenvalues", _listed(_eigenvalues), (lean, out)))
     units.append(Plot("history", _listed(_history), (lean, previous, metrics, drifted, out)))
     done = workers.map(units)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from pathlib import Path
 
@@ -111,6 +112,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
     lines += sensitivity_lines(result.sensitivity)
     lines += _steps_lines(result)
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
+    lines += work_precision_lines(result.convergence)
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
               + f": printed `{f.printed}`, derived `{f.derived}`" for f in result.audit
@@ -212,6 +214,33 @@ def _convergence_details(result: RunResult) -> list[str]:
         lines.append(f"| {c.source} | {c.integrator} | "
                      + " | ".join(number_text(error[dt]) if dt in error else "" for dt in steps)
                      + f" | {c.order:.2f} |")
+    return [*lines, ""]
+
+
+#: The errors the work-precision table reads the CPU time for [-].
+WORK_PRECISION_ERRORS = (1e-3, 1e-4, 1e-5)
+
+
+def work_precision_lines(studies) -> list[str]:
+    """CPU time each engine and integrator needs for each of ``WORK_PRECISION_ERRORS``, read
+    off the line through its convergence study's (error, CPU time) points (markdown)."""
+    timed = [c for c in studies if c.seconds]
+    if not timed:
+        return []
+    heads = " | ".join(f"{e:g}" for e in WORK_PRECISION_ERRORS)
+    lines = ["## Work-precision (smooth scenario): CPU seconds for a peak-normalised error", "",
+             "Each simulation's CPU time (`time.process_time`, one BLAS thread; the best of up "
+             "to 3 runs where one is under 0.05 s) against its error; the time for an error is "
+             "read off the least-squares line in log-log, * where that extrapolates beyond the "
+             "errors measured.", "", f"| source | integrator | {heads} |",
+             "|---" * (2 + len(WORK_PRECISION_ERRORS)) + "|"]
+    for c in timed:
+        cells = []
+        for error in WORK_PRECISION_ERRORS:
+            cpu, outside = c.cpu_for(error)
+            cells.append("n/a" if not math.isfinite(cpu) else
+                         f"{cpu:.3g}" + ("*" if outside else ""))
+        lines.append(f"| {c.source} | {c.integrator} | " + " | ".join(cells) + " |")
     return [*lines, ""]
 
 

@@ -1,6 +1,7 @@
 """The nightly job: complete reports, failing engines, exit codes, history and drift."""
 
 import json
+import math
 import multiprocessing
 import os
 import signal
@@ -45,6 +46,12 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert all("printed `" in line and "derived `" in line for line in items)
     assert "| undamped [Hz] |" in markdown and "| verdict |" in markdown
     assert (out / "bump-10.rrd").exists() and (out / "convergence.png").exists()
+    assert (out / "work-precision.png").exists()
+    work = markdown.split("## Work-precision")[1].split("## ")[0]
+    rows = [r for r in work.splitlines() if r.startswith("| ") and "source" not in r]
+    assert len(rows) == len(summary["convergence"]["studies"])
+    cells = [c.strip().rstrip("*") for r in rows for c in r.strip("|").split("|")[2:]]
+    assert cells and all(float(c) > 0 and math.isfinite(float(c)) for c in cells)
     lines = (tmp_path / "history.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["passed"] is True
     assert summary["drift"]["checked"] is False and summary["verdict"] == "PASSED"
