@@ -1,0 +1,223 @@
+"""Each engine's frequency response through its integrator, against the exact transfer.
+
+The drive is a multisine road: ``LINES`` logarithmically spaced lines from 0.5 to 30 Hz, each
+on the grid ``k / PERIOD`` (so the whole drive repeats every ``PERIOD``), Schroeder phases for a
+low crest factor, a small amplitude (``AMPLITUDE`` peak at most: the engines' geometry stays
+linear), faded in over ``FADE`` with a C2 smoothstep so that it starts from rest. An engine
+runs it at its own step (``harness.check.substeps``) for ``SETTLE + PERIOD``; over the last
+``PERIOD``, an integer number of every line's periods, the Fourier coefficient at each line is
+read without a window. Drive one input at a time (the others at zero) for the transfer per
+input, or all of them with the wheelbase delays at a speed for the summed transfer.
+
+The bound is the error model's, carried over from the time domain: where the engine's error
+``e(t)`` on a coordinate is within ``tol * peak`` (``harness.check.error_model``, at the
+engine's step, for this C2 input), Parseval over the window gives, for the complex amplitude
+at every line, ``|E_i| <= sqrt(2) rms(e) <= sqrt(2) tol peak``. So each line's amplitude error
+is judged against ``sqrt(2) tol peak`` of its coordinate: absolute, which also holds where the
+summed transfer has a zero. Gain and phase errors are reported per line, informatively.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from harness.analysis.linear import exact_response, modes
+from harness.analysis.spectra import delays, summed, transfer
+from harness.check.compare import Verdict
+from harness.check.error_model import input_scale, response_tolerance
+from harness.check.substeps import simulate, steps_of
+from harness.equations.deformation import assemble
+from harness.inputs.excitation import Excitation, InputSample
+from harness.inputs.profiles import Smoothness
+from harness.model.description import Model
+
+__all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "SETTLE", "FrequencyCheck", "Multisine",
+           "check_frequency", "multisine"]
+
+#: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
+LINES = 16
+#: Its period [s]: lines on a 0.1 Hz grid; 10 s of 1e-3 s steps is 10,000 samples.
+PERIOD = 10.0
+#: Time before the read-out window [s]: the fade, then the slowest mode's transient decays
+#: (the half car's body mode, zeta omega ~ 2 /s: e^-12 ~ 6e-6 of the start's own size, which
+#: the fade keeps small already).
+SETTLE = 8.0
+#: The fade-in [s].
+FADE = 2.0
+#: The largest road displacement of the drive [m]: 1 mm, where the engines' rotations stay
+#: below 1e-3 rad and their geometric nonlinearity below 1e-6 of the response.
+AMPLITUDE = 1e-3
+
+
+@dataclasses.dataclass(frozen=True)
+class Multisine:
+    """The drive: frequencies [Hz], complex amplitudes [m] (``u = Re sum A_i e^{j w_i t}``
+    once faded in), the inputs it drives with their delays [s], and the speed [m/s] those
+    delays come from (None: one input, undelayed)."""
+
+    frequency_hz: np.ndarray
+    amplitude: np.ndarray
+    driven: tuple[int, ...]
+    delay: np.ndarray
+    speed: float | None = None
+
+    def excitation(self, model: Model) -> Excitation:
+        w = 2 * np.pi * self.frequency_hz
+
+        def sample(t: np.ndarray) -> InputSample:
+            m = len(model.inputs)
+            u, ud, udd = (np.zeros((len(t), m)) for _ in range(3))
+            for k in self.driven:
+                s = t - self.delay[k]
+                phasor = self.amplitude[None, :] * np.exp(1j * w[None, :] * s[:, None])
+                y = np.real(phasor.sum(1))
+                yd = np.real((1j * w * phasor).sum(1))
+                ydd = np.real((-(w**2) * phasor).sum(1))
+                f, fd, fdd = _fade(s)
+                u[:, k], ud[:, k] = f * y, fd * y + f * yd
+                udd[:, k] = fdd * y + 2 * fd * yd + f * ydd
+            return InputSample(u, ud, udd)
+
+        return Excitation(model.input_names, sample, "multisine")
+
+
+def _fade(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The C2 smoothstep ``10x^3 - 15x^4 + 6x^5`` over ``FADE`` and its two derivatives."""
+    x = np.clip(s / FADE, 0.0, 1.0)
+    inside = (s > 0) & (s < FADE)
+    f = x**3 * (10 - 15 * x + 6 * x**2)
+    fd = np.where(inside, 30 * x**2 * (1 - x) ** 2 / FADE, 0.0)
+    fdd = np.where(inside, 60 * x * (1 - x) * (1 - 2 * x) / FADE**2, 0.0)
+    return f, fd, fdd
+
+
+def multisine(model: Model, *, driven: tuple[int, ...] | None = None,
+              speed: float | None = None) -> Multisine:
+    """The drive of one input (``driven``, the others held at zero) or, with ``speed`` [m/s],
+    of every input over one road, each wheel at its delay."""
+    k = np.unique(np.round(np.geomspace(0.5, 30.0, LINES) * PERIOD).astype(int))
+    f = k / PERIOD
+    n = len(k)
+    phase = -np.pi * np.arange(n) * (np.arange(n) - 1) / n  # Schroeder
+    drive = np.exp(1j * phase)
+    peak = np.abs(np.real(drive[None, :] * np.exp(
+        2j * np.pi * f[None, :] * np.arange(0, PERIOD, 1e-3)[:, None])).sum(1)).max()
+    inputs = tuple(range(len(model.inputs))) if driven is None else tuple(driven)
+    lag = delays(model, speed) if speed is not None else np.zeros(len(model.inputs))
+    return Multisine(f, AMPLITUDE / peak * drive, inputs, lag, speed)
+
+
+@dataclasses.dataclass(frozen=True)
+class FrequencyCheck:
+    """One engine's response to one drive, line by line, against the exact transfer.
+
+    Parameters
+    ----------
+    source, integrator : str
+    drive : str
+        ``"u1"`` (one input) or ``"road at 20 m/s"`` (all, delayed).
+    frequency_hz : ndarray, shape (lines,)
+    measured, exact : ndarray, shape (lines, coordinates), complex
+        The coordinates' complex amplitudes per line [m, rad].
+    bound : ndarray, shape (coordinates,)
+        ``sqrt(2) tol peak`` per coordinate [m, rad].
+    tolerance : float
+        The error model's ``tol`` at the engine's step [-].
+    """
+
+    source: str
+    integrator: str
+    drive: str
+    frequency_hz: np.ndarray
+    measured: np.ndarray
+    exact: np.ndarray
+    bound: np.ndarray
+    tolerance: float
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """Each line's amplitude error over its coordinate's bound, (lines, coordinates)."""
+        return np.abs(self.measured - self.exact) / self.bound[None, :]
+
+    @property
+    def verdict(self) -> Verdict:
+        return Verdict.PASS if np.all(self.ratio <= 1.0) else Verdict.FAIL
+
+    @property
+    def gain_error(self) -> np.ndarray:
+        """``|measured| / |exact| - 1`` per line and coordinate [-]."""
+        return np.abs(self.measured) / np.abs(self.exact) - 1.0
+
+    @property
+    def phase_error(self) -> np.ndarray:
+        """``arg(measured / exact)`` per line and coordinate [rad]."""
+        return np.angle(self.measured / self.exact)
+
+
+def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.ndarray:
+    """Complex amplitudes of ``y`` (nt, k) at ``frequency_hz`` over the last ``PERIOD`` of
+    ``t`` (whole periods of every line: no window), shape (lines, k)."""
+    dt = t[1] - t[0]
+    n = int(round(PERIOD / dt))
+    tail, ys = t[-n - 1:-1], y[-n - 1:-1]
+    basis = np.exp(-2j * np.pi * frequency_hz[:, None] * tail[None, :])
+    return 2.0 / n * basis @ ys
+
+
+def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
+                    integrator=None, dt: float = 1e-3) -> FrequencyCheck:
+    """``engine`` (any ``harness.engines.Engine``) over ``drive``, at its own step on the grid
+    ``dt`` [s], against the exact transfer of ``model``'s assembled matrices."""
+    matrices = assemble(model)
+    excitation = drive.excitation(model)
+    t_end = SETTLE + PERIOD
+    response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
+                        integrator=integrator)
+    measured = read_lines(response.t, response.q, drive.frequency_hz)
+    h = transfer(model, matrices, drive.frequency_hz)
+    n = len(model.coordinates)
+    if drive.speed is not None:
+        exact = summed(h, model, drive.speed)[:, :n] * drive.amplitude[:, None]
+    else:
+        exact = sum(h.values[:, :n, k] for k in drive.driven) * drive.amplitude[:, None]
+    reference = exact_response(matrices, excitation, t_end=t_end, dt=dt)
+    omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(matrices).modes)
+    scale = input_scale(model, excitation, reference, Smoothness.C2)
+    tol = response_tolerance(engine.name, response.integrator, response.dt, Smoothness.C2,
+                             omega_max, omega_input=scale.frequency, pitch=scale.pitch).value
+    window = reference.t >= SETTLE
+    peak = np.abs(reference.q[window]).max(axis=0)
+    return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
+                          measured, exact, math.sqrt(2) * tol * peak, tol)
+
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m harness.check.frequency [vehicle]``: every engine's default integrator over
+    each drive (one input, then the road at 20 m/s), the worst line per check."""
+    import sys
+
+    from harness.engines import engine
+    from harness.model.zoo import DEFAULT_VEHICLE, load_vehicle
+
+    args = sys.argv[1:] if argv is None else argv
+    model = load_vehicle(args[0] if args else DEFAULT_VEHICLE)
+    drives = {"u1": multisine(model, driven=(0,)), "road at 20 m/s": multisine(model,
+                                                                               speed=20.0)}
+    failed = False
+    for name in ("mujoco", "exudyn", "drake"):
+        for label, drive in drives.items():
+            c = check_frequency(engine(name), model, drive, label=label)
+            failed |= c.verdict is not Verdict.PASS
+            print(f"{name:<7} {c.integrator:<18} {label:<15} {c.verdict.value:<5} "
+                  f"worst line {c.ratio.max():.3g} of its bound (tol {c.tolerance:.2g}); "
+                  f"gain error <= {np.nanmax(np.abs(c.gain_error)):.2g}, phase error <= "
+                  f"{np.nanmax(np.abs(c.phase_error)):.2g} rad")
+    return int(failed)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,81 @@
+"""Each engine's frequency response through its integrator (``harness.check.frequency``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from harness.check.compare import Tolerance, Verdict
+from harness.check.faults import FaultyEngine, catalogue, find_fault
+from harness.check.frequency import PERIOD, check_frequency, multisine, read_lines
+from harness.engines import engine
+from harness.model.zoo import load_vehicle
+from harness.testing import assert_close
+
+#: The read-out of lines sampled on the grid, over whole periods: a DFT at exact bins, exact
+#: to round-off of 1e4-term sums.
+READ_OUT = Tolerance("LINE_READ_OUT_RTOL", 1e-11, "a DFT at exact bins over whole periods: "
+                     "round-off of 1e4-term sums")
+DRIVES = {"u1": {"driven": (0,)}, "road at 20 m/s": {"speed": 20.0}}
+
+
+def _lines(shift_hz: float = 0.0):
+    model = load_vehicle()
+    drive = multisine(model, driven=(0,))
+    t = np.arange(0.0, 3 * PERIOD + 5e-4, 1e-3)
+    f = drive.frequency_hz + shift_hz
+    y = np.real(drive.amplitude[None, :] * np.exp(2j * np.pi * f[None, :] * t[:, None])).sum(1)
+    got = read_lines(t, y[:, None], drive.frequency_hz)[:, 0]
+    # assert_close compares reals: real and imaginary parts side by side
+    return (np.column_stack([got.real, got.imag]),
+            np.column_stack([drive.amplitude.real, drive.amplitude.imag]))
+
+
+def test_read_out_recovers_every_line():
+    got, want = _lines()
+    assert_close("lines", got, want, READ_OUT)
+
+
+def test_read_out_of_lines_off_the_grid_leaks():
+    """Negative control: lines 0.03 Hz off the window's bins are not whole periods."""
+    got, want = _lines(shift_hz=0.03)
+    with pytest.raises(AssertionError):
+        assert_close("lines off the grid", got, want, READ_OUT)
+
+
+@pytest.fixture(scope="module")
+def half_car():
+    return load_vehicle()
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+@pytest.mark.parametrize("drive", list(DRIVES))
+@pytest.mark.parametrize("name", ["mujoco", "exudyn", "drake"])
+def test_engine_frequency_response_within_its_bound(half_car, name, drive):
+    check = check_frequency(engine(name), half_car, multisine(half_car, **DRIVES[drive]),
+                            label=drive)
+    assert check.verdict is Verdict.PASS, float(check.ratio.max())
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_a_damping_fault_inside_an_engine_fails(half_car):
+    """Negative control: the suspension damping k3 x 1.05 inside Exudyn moves the lines near
+    the body modes by far more than the bound."""
+    fault = find_fault(catalogue(half_car, parameter_size=0.05), "k3")
+    check = check_frequency(FaultyEngine(engine("exudyn"), fault), half_car,
+                            multisine(half_car, driven=(0,)), label="u1")
+    assert check.verdict is Verdict.FAIL
+
+
+@pytest.mark.crosscheck
+def test_a_sign_flipped_phase_fails(half_car):
+    """Negative control: the measured lines with their phase negated (complex conjugate)."""
+    good = check_frequency(engine("mujoco"), half_car, multisine(half_car, driven=(0,)),
+                           label="u1")
+    assert good.verdict is Verdict.PASS
+    flipped = dataclasses.replace(good, measured=np.conj(good.measured))
+    assert flipped.verdict is Verdict.FAIL
