@@ -116,6 +116,19 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_modes)
 
+    p = sub.add_parser("frf", help="each engine's frequency response through its integrator "
+                       "against the exact transfer (multisine road)")
+    _model_options(p)
+    p.add_argument("--sources", nargs="+", default=["mujoco", "exudyn", "drake"],
+                   help="engines: mujoco, exudyn or drake")
+    p.add_argument("--output", default=None,
+                   help="a response column (q1, acc_body_cg, travel_<element>, force_<tyre>); "
+                   "default: every coordinate")
+    p.add_argument("--speed", type=float, default=None,
+                   help="drive the whole road at this speed [m/s] (default: the first input)")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands.cmd_frf)
+
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_audit)

@@ -102,6 +102,26 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- frf ----------------------------------------------------------------------------------
+def cmd_frf(args: argparse.Namespace) -> int:
+    from harness.check.compare import Verdict
+    from harness.check.frequency import frf
+
+    for name in args.sources:
+        if name not in ("mujoco", "exudyn", "drake"):
+            raise BadInput(f"--sources {name}: not an engine (mujoco, exudyn, drake)")
+    checks, lines = frf(model_from_args(args), tuple(args.sources), output=args.output,
+                        speed=args.speed)
+    if Format(args.format) is Format.JSON:
+        print(json.dumps([{"source": c.source, "integrator": c.integrator, "drive": c.drive,
+                           "verdict": c.verdict.value, "frequency_hz": c.frequency_hz.tolist(),
+                           "worst_ratio": float(c.ratio.max()), "tolerance": c.tolerance}
+                          for c in checks], indent=1))
+    else:
+        print("\n".join(lines))
+    return int(any(c.verdict is not Verdict.PASS for c in checks))
+
+
 # -- audit --------------------------------------------------------------------------------
 def cmd_audit(args: argparse.Namespace) -> int:
     from harness.equations.paper import audit

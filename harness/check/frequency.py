@@ -25,11 +25,13 @@ import math
 import numpy as np
 
 from harness.analysis.linear import exact_response, modes
+from harness.analysis.outputs import derived_outputs
 from harness.analysis.spectra import delays, summed, transfer
 from harness.check.compare import Verdict
 from harness.check.error_model import input_scale, response_tolerance
 from harness.check.substeps import simulate, steps_of
 from harness.equations.deformation import assemble
+from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
@@ -126,6 +128,8 @@ class FrequencyCheck:
         ``sqrt(2) tol peak`` per coordinate [m, rad].
     tolerance : float
         The error model's ``tol`` at the engine's step [-].
+    amplitude : ndarray, shape (lines,), complex
+        The drive's road amplitude per line [m]: measured / amplitude is the gain.
     """
 
     source: str
@@ -136,6 +140,7 @@ class FrequencyCheck:
     exact: np.ndarray
     bound: np.ndarray
     tolerance: float
+    amplitude: np.ndarray
 
     @property
     def ratio(self) -> np.ndarray:
@@ -167,32 +172,81 @@ def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.nda
     return 2.0 / n * basis @ ys
 
 
+def _columns(model: Model, response, outputs: tuple[str, ...] | None) -> np.ndarray:
+    """The coordinates (None) or the named outputs of ``response``, shape (nt, k): ``q<j>``,
+    ``acc_q<j>`` and the derived outputs, by the definitions ``spectra.transfer`` uses."""
+    if outputs is None:
+        return response.q
+    names = model.coordinate_names
+    derived = derived_outputs(model, response)
+    table = {**{c: response.q[:, j] for j, c in enumerate(names)},
+             **{f"acc_{c}": response.qdd[:, j] for j, c in enumerate(names)},
+             **{n: derived.values[:, k] for k, n in enumerate(derived.names)}}
+    unknown = [o for o in outputs if o not in table]
+    if unknown:
+        raise BadInput(f"output {unknown[0]!r}: unknown (known: {' '.join(table)})")
+    return np.column_stack([table[o] for o in outputs])
+
+
 def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
-                    integrator=None, dt: float = 1e-3) -> FrequencyCheck:
+                    integrator=None, dt: float = 1e-3,
+                    outputs: tuple[str, ...] | None = None) -> FrequencyCheck:
     """``engine`` (any ``harness.engines.Engine``) over ``drive``, at its own step on the grid
-    ``dt`` [s], against the exact transfer of ``model``'s assembled matrices."""
+    ``dt`` [s], against the exact transfer of ``model``'s assembled matrices; on the
+    coordinates, or on ``outputs`` (names of ``harness.analysis.spectra.Transfer.outputs``).
+    """
     matrices = assemble(model)
     excitation = drive.excitation(model)
     t_end = SETTLE + PERIOD
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
-    measured = read_lines(response.t, response.q, drive.frequency_hz)
+    measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
     h = transfer(model, matrices, drive.frequency_hz)
-    n = len(model.coordinates)
+    chosen = [h.outputs.index(o) for o in (outputs or model.coordinate_names)]
     if drive.speed is not None:
-        exact = summed(h, model, drive.speed)[:, :n] * drive.amplitude[:, None]
+        exact = summed(h, model, drive.speed)[:, chosen] * drive.amplitude[:, None]
     else:
-        exact = sum(h.values[:, :n, k] for k in drive.driven) * drive.amplitude[:, None]
+        exact = sum(h.values[:, chosen, k] for k in drive.driven) * drive.amplitude[:, None]
     reference = exact_response(matrices, excitation, t_end=t_end, dt=dt)
     omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(matrices).modes)
     scale = input_scale(model, excitation, reference, Smoothness.C2)
     tol = response_tolerance(engine.name, response.integrator, response.dt, Smoothness.C2,
                              omega_max, omega_input=scale.frequency, pitch=scale.pitch).value
     window = reference.t >= SETTLE
-    peak = np.abs(reference.q[window]).max(axis=0)
+    peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
-                          measured, exact, math.sqrt(2) * tol * peak, tol)
+                          measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude)
 
+
+
+
+def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,
+        speed: float | None = None) -> tuple[list[FrequencyCheck], list[str]]:
+    """Every source's check over one drive (the first input, or the road at ``speed``
+    [m/s]) on the coordinates or on ``output``, and its table (text lines: per line the exact
+    and measured gain and phase, and the amplitude error over its bound)."""
+    from harness.engines import engine
+
+    drive = multisine(model, driven=None if speed is not None else (0,), speed=speed)
+    label = f"road at {speed:g} m/s" if speed is not None else model.input_names[0]
+    outputs = (output,) if output else None
+    names = outputs or model.coordinate_names
+    checks = [check_frequency(engine(s), model, drive, label=label, outputs=outputs)
+              for s in sources]
+    lines = []
+    for c in checks:
+        lines.append(f"# {c.source} {c.integrator}, {c.drive}: {c.verdict.value} (worst line "
+                     f"{c.ratio.max():.3g} of its bound, tol {c.tolerance:.2g})")
+        lines.append(f"{'f [Hz]':>7} {'output':<24} {'exact gain':>11} {'gain':>11} "
+                     f"{'exact deg':>9} {'deg':>9} {'err/bound':>9}")
+        for i, f in enumerate(c.frequency_hz):
+            for j, name in enumerate(names):
+                road = c.amplitude[i]  # gains per metre of road
+                h, g = c.exact[i, j] / road, c.measured[i, j] / road
+                lines.append(f"{f:7.2f} {name:<24} {abs(h):11.4g} {abs(g):11.4g} "
+                             f"{np.degrees(np.angle(h)):9.2f} {np.degrees(np.angle(g)):9.2f} "
+                             f"{c.ratio[i, j]:9.3g}")
+    return checks, lines
 
 
 def main(argv: list[str] | None = None) -> int:
