@@ -126,6 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "default: every coordinate")
     p.add_argument("--speed", type=float, default=None,
                    help="drive the whole road at this speed [m/s] (default: the first input)")
+    p.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="also plot gain and phase error against frequency")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_frf)
 

@@ -112,6 +112,10 @@ def cmd_frf(args: argparse.Namespace) -> int:
             raise BadInput(f"--sources {name}: not an engine (mujoco, exudyn, drake)")
     checks, lines = frf(model_from_args(args), tuple(args.sources), output=args.output,
                         speed=args.speed)
+    if args.plot:
+        from harness.nightly.plots import frequency_errors
+
+        frequency_errors(checks, args.plot)
     if Format(args.format) is Format.JSON:
         print(json.dumps([{"source": c.source, "integrator": c.integrator, "drive": c.drive,
                            "verdict": c.verdict.value, "frequency_hz": c.frequency_hz.tolist(),

@@ -30,7 +30,7 @@ from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 from harness.nightly.units import display_unit  # noqa: E402
 from harness.nightly.workers import Lost, Workers  # noqa: E402
 
-__all__ = ["DPI", "Plot", "Plots", "write_plots"]
+__all__ = ["DPI", "Plot", "Plots", "frequency_errors", "write_plots"]
 
 #: Resolution of the PNGs [dots per inch]: 80 keeps 7-point labels legible at the sizes below.
 DPI = 80
@@ -210,6 +210,32 @@ def _work_precision(result: RunResult, out: Path) -> str:
     ax.grid(True, which="both", alpha=0.3)
     fig.legend(loc="outside lower center", ncol=3, fontsize=7)
     return _save(fig, out, "work-precision.png")
+
+
+def frequency_errors(checks, path: Path) -> Path:
+    """Gain and phase error against frequency of each ``harness.check.frequency`` check, the
+    worst coordinate (or output) per line: where an integrator's dispersion shows."""
+    fig, (gain, phase) = plt.subplots(2, 1, figsize=(7.5, 6), sharex=True,
+                                      layout="constrained")
+    for k, c in enumerate(checks):
+        label = f"{c.source} {c.integrator}, {c.drive}"
+        gain.loglog(c.frequency_hz, np.nanmax(np.abs(c.gain_error), axis=1), marker="o",
+                    mfc="none", color=f"C{k}", label=label)
+        phase.loglog(c.frequency_hz, np.nanmax(np.abs(c.phase_error), axis=1), marker="o",
+                     mfc="none", color=f"C{k}")
+    gain.set_ylabel("|gain error| [-]")
+    phase.set_ylabel("|phase error| [rad]")
+    phase.set_xlabel("frequency [Hz]")
+    for ax in (gain, phase):
+        ax.grid(True, which="both", alpha=0.3)
+    gain.set_title("each engine's frequency response against the exact transfer", fontsize=9)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=7)
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=DPI)
+    finally:
+        plt.close(fig)
+    return path
 
 
 def _eigenvalues(result: RunResult, out: Path) -> str:

@@ -32,3 +32,10 @@ def test_frf_bad_input_is_one_line_and_exit_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err and "\n" not in err
+
+
+@pytest.mark.crosscheck
+def test_frf_plot_is_written(tmp_path, capsys):
+    png = tmp_path / "frf.png"
+    assert main(["frf", "--sources", "mujoco", "--plot", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
