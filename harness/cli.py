@@ -192,6 +192,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-convergence", action="store_true", help="skip the convergence study")
     p.add_argument("--no-sensitivity", action="store_true",
                    help="skip the detection study (the fault catalogue at nominal sizes)")
+    p.add_argument("--no-frequency", action="store_true",
+                   help="skip the engines' frequency responses (the multisine road)")
     p.add_argument("--no-record", action="store_true", help="write no rerun recordings")
     _model_options(p, many=True)
     p.set_defaults(func=commands.cmd_run)

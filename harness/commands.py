@@ -313,7 +313,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     args = argparse.Namespace(**{**vars(args), "vehicle": None if many else (names or [None])[0]})
     config = _config(args, scenarios=tuple(args.scenarios or ()), seed=args.seed,
                      jobs=args.jobs, convergence=not args.no_convergence,
-                     sensitivity=not args.no_sensitivity)
+                     sensitivity=not args.no_sensitivity, frequency=not args.no_frequency)
     if many:
         return zoo.zoo_job(zoo.zoo_configs(config, names), out=args.out,
                            record=not args.no_record, history=args.history)
@@ -340,7 +340,8 @@ def cmd_versions(args: argparse.Namespace) -> int:
 def cmd_record(args: argparse.Namespace) -> int:
     from harness.nightly.job import record_one
 
-    config = _config(args, scenarios=(args.scenario,), convergence=False, sensitivity=False)
+    config = _config(args, scenarios=(args.scenario,), convergence=False, sensitivity=False,
+                     frequency=False)
     return record_one(config, out=args.out)
 
 

@@ -36,8 +36,8 @@ from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 
-__all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "SETTLE", "FrequencyCheck", "Multisine",
-           "check_frequency", "multisine"]
+__all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE", "FrequencyCheck",
+           "Multisine", "check_frequency", "frf", "multisine", "read_lines"]
 
 #: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
 LINES = 16
@@ -49,6 +49,8 @@ PERIOD = 10.0
 SETTLE = 8.0
 #: The fade-in [s].
 FADE = 2.0
+#: The speed of the nightly's road drive [m/s]: 72 km/h, every wheel at its delay.
+ROAD_SPEED = 20.0
 #: The largest road displacement of the drive [m]: 1 mm, where the engines' rotations stay
 #: below 1e-3 rad and their geometric nonlinearity below 1e-6 of the response.
 AMPLITUDE = 1e-3
@@ -150,6 +152,16 @@ class FrequencyCheck:
     @property
     def verdict(self) -> Verdict:
         return Verdict.PASS if np.all(self.ratio <= 1.0) else Verdict.FAIL
+
+    def to_json(self) -> dict:
+        """Per line: the worst amplitude error over its bound, gain and phase errors."""
+        return {"source": self.source, "integrator": self.integrator, "drive": self.drive,
+                "verdict": self.verdict.value, "tolerance": self.tolerance,
+                "worst_ratio": float(self.ratio.max()),
+                "frequency_hz": self.frequency_hz.tolist(),
+                "ratio": self.ratio.max(axis=1).tolist(),
+                "gain_error": np.nanmax(np.abs(self.gain_error), axis=1).tolist(),
+                "phase_error_rad": np.nanmax(np.abs(self.phase_error), axis=1).tolist()}
 
     @property
     def gain_error(self) -> np.ndarray:

@@ -43,6 +43,9 @@ class RunConfig:
         Whether to run the convergence study.
     sensitivity : bool
         Whether to run the detection study (``harness.check.sensitivity.nightly``).
+    frequency : bool
+        Whether to check each engine's frequency response (``harness.check.frequency``: the
+        multisine road at ``harness.check.frequency.ROAD_SPEED``, every wheel at its delay).
     """
 
     engines: tuple[Source, ...] = ENGINES
@@ -54,6 +57,7 @@ class RunConfig:
     jobs: int = 1
     convergence: bool = True
     sensitivity: bool = True
+    frequency: bool = True
 
     def model(self) -> Model:
         if self.model_file:

@@ -29,6 +29,7 @@ from harness.check.convergence import (
     check_order,
     ladder_reference,
 )
+from harness.check.frequency import ROAD_SPEED
 from harness.check.sensitivity import SensitivityReport, nightly_plan
 from harness.check.substeps import Steps, steps_of
 from harness.check.tolerances import EXACT_TOLERANCE, EXPECTED_ORDERS
@@ -44,6 +45,7 @@ from harness.nightly.provenance import new_run_id, provenance
 from harness.nightly.tasks import (
     EngineRun,
     Failure,
+    FrequencyTask,
     JudgeTask,
     ResponseTask,
     ScenarioResult,
@@ -80,6 +82,7 @@ class RunResult:
     votes: tuple[Vote, ...] = ()
     sensitivity: SensitivityReport | None = None
     steps: Steps | None = None
+    frequency: tuple = ()
 
     @property
     def passed(self) -> bool:
@@ -87,6 +90,7 @@ class RunResult:
         for s in self.scenarios:
             checks += list(s.comparisons)
         detection = self.sensitivity is None or self.sensitivity.targets.met
+        checks += list(self.frequency)
         return not self.failures and detection and all(c.verdict is Verdict.PASS
                                                        for c in checks)
 
@@ -206,6 +210,22 @@ def _sensitivity_stage(model: Model, engines: tuple[str, ...], scenarios: tuple[
     return None if done is None else done[0].report(done[1], time.perf_counter() - start)
 
 
+def _frequency_stage(model: Model, config: RunConfig, failures: list, workers: Workers,
+                     progress: Progress) -> tuple:
+    """Each engine over the multisine road (``harness.check.frequency``), a unit per engine;
+    one that raised or whose worker died is that engine's failure."""
+    tasks = [FrequencyTask(model, engine, ROAD_SPEED) for engine in config.engines]
+    out = []
+    for task, result in zip(tasks, workers.map(tasks, progress), strict=True):
+        if isinstance(result, Lost):
+            result = Failure(task.engine.value, "frequency", result.message)
+        if isinstance(result, Failure):
+            failures.append(result)
+        else:
+            out.append(result)
+    return tuple(out)
+
+
 def _run_of(task: ResponseTask, result) -> EngineRun:
     """An engine run whose worker died: a failure of that engine on that scenario only."""
     if isinstance(result, Lost):
@@ -266,6 +286,8 @@ def run(config: RunConfig, *, run_id: str | None = None,
     studies, conv_checks = _studied(study_tasks, study_results, study_failures)
     failures.extend(study_failures)
     engines = [e.value for e in config.engines if e.value in mats]
+    frequency = stage("frequency", lambda: _frequency_stage(
+        model, config, failures, workers, progress)) if config.frequency else ()
     detection = stage("sensitivity", lambda: _sensitivity_stage(
         model, tuple(engines), tuple(scenarios), failures, workers, progress)) \
         if config.sensitivity and engines else None
@@ -274,4 +296,4 @@ def run(config: RunConfig, *, run_id: str | None = None,
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
                      tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
-                     detection, steps)
+                     detection, steps, frequency)

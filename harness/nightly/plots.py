@@ -215,6 +215,20 @@ def _work_precision(result: RunResult, out: Path) -> str:
 def frequency_errors(checks, path: Path) -> Path:
     """Gain and phase error against frequency of each ``harness.check.frequency`` check, the
     worst coordinate (or output) per line: where an integrator's dispersion shows."""
+    fig = _frequency_figure(checks)
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=DPI)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def _frequency(result: RunResult, out: Path) -> str:
+    return _save(_frequency_figure(result.frequency), out, "frequency.png")
+
+
+def _frequency_figure(checks):
     fig, (gain, phase) = plt.subplots(2, 1, figsize=(7.5, 6), sharex=True,
                                       layout="constrained")
     for k, c in enumerate(checks):
@@ -230,12 +244,7 @@ def frequency_errors(checks, path: Path) -> Path:
         ax.grid(True, which="both", alpha=0.3)
     gain.set_title("each engine's frequency response against the exact transfer", fontsize=9)
     fig.legend(loc="outside lower center", ncol=2, fontsize=7)
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=DPI)
-    finally:
-        plt.close(fig)
-    return path
+    return fig
 
 
 def _eigenvalues(result: RunResult, out: Path) -> str:
@@ -353,6 +362,8 @@ def write_plots(result: RunResult, out: Path, previous: list[dict], *,
     if result.convergence:
         units.append(Plot("convergence", _listed(_convergence), (lean, out)))
         units.append(Plot("work-precision", _listed(_work_precision), (lean, out)))
+    if result.frequency:
+        units.append(Plot("frequency", _listed(_frequency), (lean, out)))
     units.append(Plot("eigenvalues", _listed(_eigenvalues), (lean, out)))
     units.append(Plot("history", _listed(_history), (lean, previous, metrics, drifted, out)))
     done = workers.map(units)

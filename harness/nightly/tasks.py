@@ -203,6 +203,29 @@ class StudyTask:
 
 
 @dataclasses.dataclass(frozen=True)
+class FrequencyTask:
+    """One engine's frequency response on the multisine road at ``speed`` [m/s]
+    (``harness.check.frequency``)."""
+
+    model: Model
+    engine: Source
+    speed: float
+
+    @property
+    def label(self) -> str:
+        return f"frequency {self.engine.value}"
+
+    def run(self):
+        from harness.check.frequency import check_frequency, multisine
+
+        failures: list[Failure] = []
+        result = guard(self.engine.value, "frequency", failures, lambda: check_frequency(
+            sources.engine_of(self.engine), self.model, multisine(self.model, speed=self.speed),
+            label=f"road at {self.speed:g} m/s"))
+        return result if result is not None else failures[0]
+
+
+@dataclasses.dataclass(frozen=True)
 class SensitivityTask:
     """One unit of the detection study (``harness.check.sensitivity.Plan.units``): its
     result, or the ``Failure`` of its engine if it raised outside the checks (a check's own

@@ -43,6 +43,7 @@ class Check(enum.Enum):
     STAGE = "stage"  # a source or stage that raised: no check could be made
     THREE_WAY = "three-way"  # the sources disagree: which one is the outlier (informative)
     SENSITIVITY = "sensitivity"  # the fault catalogue on one engine: every fault caught
+    FREQUENCY = "frequency"  # an engine's lines on the multisine road within their bounds
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,6 +148,15 @@ def convergence_row(c: ConvergenceCheck) -> VerdictRow:
                       bound_name="EXPECTED_ORDERS", verdict=c.verdict)
 
 
+def frequency_row(c) -> VerdictRow:
+    """One engine's frequency check (``harness.check.frequency.FrequencyCheck``): the worst
+    line's amplitude error over its bound."""
+    return VerdictRow(Check.FREQUENCY, c.source, scenario=c.drive, integrator=c.integrator,
+                      measured=float(c.ratio.max()), bound="1 (sqrt(2) tol peak per line)",
+                      bound_name="FREQUENCY_LINE_BOUND", verdict=c.verdict,
+                      message=f"{len(c.frequency_hz)} lines, tol {c.tolerance:.2g}")
+
+
 def drift_row(d: Drift) -> VerdictRow:
     return VerdictRow(Check.DRIFT, d.metric, measured=d.factor, bound=f"x{DRIFT_FACTOR:g}",
                       bound_name="DRIFT_FACTOR", verdict=Verdict.FAIL,
@@ -230,6 +240,7 @@ def verdict_rows(result: RunResult, drifted: Iterable[Drift] = ()) -> tuple[Verd
     for s in result.scenarios:
         rows += [response_row(c) for c in s.comparisons + s.cross]
     rows += [convergence_row(c) for c in result.convergence_checks]
+    rows += [frequency_row(c) for c in result.frequency]
     rows += sensitivity_rows(result.sensitivity)
     rows += _vote_rows(result.votes)
     rows += [failure_row(f) for f in result.failures]
