@@ -4,7 +4,8 @@ The drive is a multisine road: ``LINES`` logarithmically spaced lines from 0.5 t
 on the grid ``k / PERIOD`` (so the whole drive repeats every ``PERIOD``), Schroeder phases for a
 low crest factor, a small amplitude (``AMPLITUDE`` peak at most: the engines' geometry stays
 linear), faded in over ``FADE`` with a C2 smoothstep so that it starts from rest. An engine
-runs it at its own step (``harness.check.substeps``) for ``SETTLE + PERIOD``; over the last
+runs it at its own step (``harness.check.substeps``) for ``settle_time + PERIOD`` (the
+fade and then ``SETTLE_DECADES`` of the slowest mode's decay); over the last
 ``PERIOD``, an integer number of every line's periods, the Fourier coefficient at each line is
 read without a window. Drive one input at a time (the others at zero) for the transfer per
 input, or all of them with the wheelbase delays at a speed for the summed transfer.
@@ -36,17 +37,20 @@ from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 
-__all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE", "FrequencyCheck",
+__all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
+           "FrequencyCheck",
            "Multisine", "check_frequency", "frf", "multisine", "read_lines"]
 
 #: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
 LINES = 16
 #: Its period [s]: lines on a 0.1 Hz grid; 10 s of 1e-3 s steps is 10,000 samples.
 PERIOD = 10.0
-#: Time before the read-out window [s]: the fade, then the slowest mode's transient decays
-#: (the half car's body mode, zeta omega ~ 2 /s: e^-12 ~ 6e-6 of the start's own size, which
-#: the fade keeps small already).
-SETTLE = 8.0
+#: Decades the start's transient must decay before the read-out window [-]: it begins at most
+#: about the response's peak (3e-2 of it measured on the tractor after the fade), so 7 decades
+#: leave it far below the tightest line bound (MuJoCo RK4: sqrt(2) 1e-6 of the peak). An
+#: 8 s settle, fixed, left 1e-4 of the peak on the tractor (slowest mode decaying at 0.96 /s)
+#: and failed every engine alike there.
+SETTLE_DECADES = 7.0
 #: The fade-in [s].
 FADE = 2.0
 #: The speed of the nightly's road drive [m/s]: 72 km/h, every wheel at its delay.
@@ -200,6 +204,15 @@ def _columns(model: Model, response, outputs: tuple[str, ...] | None) -> np.ndar
     return np.column_stack([table[o] for o in outputs])
 
 
+def settle_time(matrices, dt: float) -> float:
+    """The fade and then ``SETTLE_DECADES`` of the slowest mode's decay ``zeta omega_n``
+    [s], on the grid ``dt``."""
+    rate = min(m.damping_ratio * 2 * math.pi * m.frequency_hz for m in modes(matrices).modes)
+    if not rate > 0:
+        raise BadInput("frequency check: a mode without damping never settles")
+    return math.ceil((FADE + SETTLE_DECADES * math.log(10) / rate) / dt) * dt
+
+
 def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                     integrator=None, dt: float = 1e-3,
                     outputs: tuple[str, ...] | None = None) -> FrequencyCheck:
@@ -209,7 +222,8 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     """
     matrices = assemble(model)
     excitation = drive.excitation(model)
-    t_end = SETTLE + PERIOD
+    settle = settle_time(matrices, dt)
+    t_end = settle + PERIOD
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
@@ -224,7 +238,7 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     scale = input_scale(model, excitation, reference, Smoothness.C2)
     tol = response_tolerance(engine.name, response.integrator, response.dt, Smoothness.C2,
                              omega_max, omega_input=scale.frequency, pitch=scale.pitch).value
-    window = reference.t >= SETTLE
+    window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
                           measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude)

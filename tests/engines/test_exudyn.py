@@ -386,3 +386,20 @@ def test_benchmark_times_the_same_solve_both_ways(model):
     same_final_state(response.q[-1], response.q[-1].copy())
     with pytest.raises(RuntimeError, match="same state"):
         same_final_state(response.q[-1], response.q[-2])
+
+
+def test_a_round_off_step_at_the_end_is_dropped_and_nothing_else():
+    """Exudyn records one more sample where its accumulated time falls a round-off short of
+    the end (461,600 steps of 62.5 us: a step of 2.5e-10 s). That record is dropped; a
+    record a whole step later is not (negative control: the length check then refuses)."""
+    from harness.engines.exudyn.integrate import _without_repeated_end, time_slack
+
+    n, dt = 461_601, 6.25e-5
+    t = np.arange(n) * dt
+    slack = time_slack(t)
+    data = np.column_stack([t, np.sin(t)])
+    extra = np.vstack([data, [t[-1] + 2.5e-10, 0.0]])
+    assert _without_repeated_end(extra, n, slack).shape[0] == n
+    late = np.vstack([data, [t[-1] + dt, 0.0]])
+    assert _without_repeated_end(late, n, slack).shape[0] == n + 1
+    assert 2.5e-10 < slack < dt / 1000  # the long run's round-off, far below a step

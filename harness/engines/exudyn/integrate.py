@@ -128,6 +128,26 @@ def integration_settings(integrator: Integrator, steps: int, dt: float, *,
     return settings
 
 
+def time_slack(t: np.ndarray) -> float:
+    """How far Exudyn's sensor times may be off the grid ``t`` [s]: ``GRID_TIME_RTOL`` of a
+    step, or the round-off its time accumulates over the steps (``t += h``: up to one ulp of
+    the time per step, four times ``n eps t_end``) where that is larger (long runs)."""
+    dt = t[1] - t[0]
+    return max(GRID_TIME_RTOL * dt, 4 * len(t) * np.finfo(float).eps * abs(t[-1]))
+
+
+def _without_repeated_end(data: np.ndarray, samples: int, slack: float) -> np.ndarray:
+    """``data`` without the record of a round-off step at the end: where the accumulated time
+    of ``numberOfSteps`` steps falls a round-off short of ``endTime``, Exudyn takes one more
+    step of that round-off and records it (seen on 461,600 steps of 62.5 us: a step of
+    2.5e-10 s). The record of the last whole step is the grid's sample; the extra one is
+    dropped only when it is within ``slack`` [s] (``time_slack``) of the one before, otherwise
+    it stays and the length check refuses the run."""
+    if data.shape[0] == samples + 1 and abs(data[-1, 0] - data[-2, 0]) <= slack:
+        return data[:-1]
+    return data
+
+
 class _Recorder:
     """Sensors (stored in memory) of the coordinates, rates and accelerations of the nodes.
 
@@ -156,15 +176,16 @@ class _Recorder:
     def _states(self, kind: str, t: np.ndarray) -> np.ndarray:
         """The recorded ODE2 coordinates (rates, accelerations) on the grid, (nt, size)."""
         out = np.zeros((len(t), self._cmap.size))
-        worst = 0.0
+        worst, slack = 0.0, time_slack(t)
         for name, ltg, sensor in self._sensors[kind]:
-            data = np.asarray(self._mbs.GetSensorStoredData(sensor))
+            data = _without_repeated_end(np.asarray(self._mbs.GetSensorStoredData(sensor)),
+                                         len(t), slack)
             if data.shape[0] != len(t):
                 raise RuntimeError(f"exudyn: sensor of {name} {kind} recorded "
                                    f"{data.shape[0]} samples, the grid has {len(t)}")
             worst = max(worst, float(np.max(np.abs(data[:, 0] - t))))
             out[:, ltg] = data[:, 1:1 + len(ltg)]
-        if worst > GRID_TIME_RTOL * (t[1] - t[0]):
+        if worst > slack:
             raise RuntimeError(f"exudyn: {kind} sensors recorded off the grid by {worst:.3g} s")
         return out
 
