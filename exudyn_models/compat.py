@@ -22,6 +22,7 @@ can use it as well as the adapter (``harness.engines.exudyn``):
 from __future__ import annotations
 
 import inspect
+import re
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -31,11 +32,8 @@ __all__ = ["VERSION", "mass_parameters", "set_console_output", "set_setting",
 
 
 def _version(text: str) -> tuple[int, ...]:
-    parts = []
-    for piece in text.split(".")[:3]:
-        digits = "".join(ch for ch in piece if ch.isdigit())
-        parts.append(int(digits) if digits else 0)
-    return tuple(parts)
+    """``"3.2.4"`` -> (3, 2, 4); suffixes such as ``rc1`` or ``.dev0`` are ignored."""
+    return tuple(int(part) for part in re.findall(r"\d+", text)[:3])
 
 
 #: The installed Exudyn release, e.g. (1, 13, 6).

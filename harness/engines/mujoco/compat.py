@@ -29,6 +29,8 @@ The adapter calls these instead of the differing API:
 
 from __future__ import annotations
 
+import re
+
 import mujoco
 import numpy as np
 
@@ -37,11 +39,8 @@ __all__ = ["VERSION", "compiler", "defaults", "disable_springs", "element", "ful
 
 
 def _version(text: str) -> tuple[int, ...]:
-    parts = []
-    for piece in text.split(".")[:3]:
-        digits = "".join(ch for ch in piece if ch.isdigit())
-        parts.append(int(digits) if digits else 0)
-    return tuple(parts)
+    """``"3.2.4"`` -> (3, 2, 4); suffixes such as ``rc1`` or ``.dev0`` are ignored."""
+    return tuple(int(part) for part in re.findall(r"\d+", text)[:3])
 
 
 #: The installed MuJoCo release, e.g. (4, 2, 0).
