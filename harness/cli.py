@@ -131,6 +131,14 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_frf)
 
+    p = sub.add_parser("ride", help="exact ride metrics on an ISO 8608 road: ISO 2631-1 a_w, "
+                       "suspension travel, dynamic tyre load")
+    _model_options(p)
+    p.add_argument("--road", required=True, help="ISO 8608 class A..H")
+    p.add_argument("--speed", type=float, required=True, help="forward speed [m/s]")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands.cmd_ride)
+
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_audit)

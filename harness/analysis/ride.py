@@ -24,7 +24,8 @@ from harness.inputs.iso8608 import IsoClass
 from harness.model.description import Model
 from harness.model.kinematics import body_point_motion
 
-__all__ = ["GRAVITY", "TyreRide", "lift_share", "static_loads", "tyre_ride"]
+__all__ = ["GRAVITY", "RideMetric", "TyreRide", "lift_share", "ride_metrics", "static_loads",
+           "tyre_ride"]
 
 #: Gravity [m/s^2]: the value the engines' models use (MuJoCo, Exudyn and Drake builders).
 GRAVITY = 9.81
@@ -93,3 +94,45 @@ def tyre_ride(model: Model, matrices: Matrices, road: IsoClass, *, speed: float,
     return tuple(TyreRide(name, load, ride_mean_square(model, matrices, f"force_{name}", road,
                                                        speed=speed).rms)
                  for name, load in loads.items())
+
+
+@dataclasses.dataclass(frozen=True)
+class RideMetric:
+    """One exact ride metric: what, of which output, its value and unit, its quadrature
+    error bound (same unit; 0 where it is a ratio of bounded quantities)."""
+
+    metric: str
+    output: str
+    value: float
+    unit: str
+    error: float = 0.0
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: float
+                 ) -> tuple[RideMetric, ...]:
+    """The exact ride metrics on an ISO 8608 road at ``speed`` [m/s] over the road band:
+    ISO 2631-1 a_w (Wk) of every vertical body acceleration, the RMS of every suspension
+    travel, and each tyre's dynamic load RMS, DLC and lift share."""
+    from harness.analysis.comfort import ride_aw
+    from harness.analysis.spectra import transfer
+
+    outputs = transfer(model, matrices, [1.0]).outputs
+    out = []
+    for name in outputs:
+        if name.startswith("acc_") and not name.startswith("acc_q"):
+            aw = ride_aw(model, matrices, name, road, speed=speed)
+            out.append(RideMetric("a_w (Wk)", name, aw.rms, "m/s^2",
+                                  aw.error / (2 * aw.rms) if aw.rms else 0.0))
+        elif name.startswith("travel_"):
+            ms = ride_mean_square(model, matrices, name, road, speed=speed)
+            out.append(RideMetric("RMS", name, ms.rms, "m",
+                                  ms.error / (2 * ms.rms) if ms.rms else 0.0))
+    for tyre in tyre_ride(model, matrices, road, speed=speed):
+        out += [RideMetric("dynamic load RMS", f"force_{tyre.tyre}", tyre.dynamic_rms, "N"),
+                RideMetric("static load", f"force_{tyre.tyre}", tyre.static_load, "N"),
+                RideMetric("DLC", f"force_{tyre.tyre}", tyre.dlc, "-"),
+                RideMetric("lift share", f"force_{tyre.tyre}", tyre.lift_share, "-")]
+    return tuple(out)
