@@ -111,6 +111,21 @@ class RideMetric:
         return dataclasses.asdict(self)
 
 
+def _sprung_point_mass_heaves(model: Model) -> tuple[str, ...]:
+    """``acc_<coordinate>`` of each point mass no element ties to a road input (a quarter
+    car's body, a seat): a rigid body's accelerations are outputs of their own."""
+    unsprung = set()
+    for e in model.elements:
+        a, b = model.point(e.a), model.point(e.b)
+        if a.input is not None and b.body is not None:
+            unsprung.add(b.body)
+        if b.input is not None and a.body is not None:
+            unsprung.add(a.body)
+    heaves = {c.body: c.name for c in model.coordinates if c.motion.value == "heave"}
+    return tuple(f"acc_{heaves[b.name]}" for b in model.bodies
+                 if b.kind.value == "point_mass" and b.name not in unsprung)
+
+
 def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: float
                  ) -> tuple[RideMetric, ...]:
     """The exact ride metrics on an ISO 8608 road at ``speed`` [m/s] over the road band:
@@ -120,9 +135,10 @@ def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: flo
     from harness.analysis.spectra import transfer
 
     outputs = transfer(model, matrices, [1.0]).outputs
+    sprung = set(_sprung_point_mass_heaves(model))
     out = []
     for name in outputs:
-        if name.startswith("acc_") and not name.startswith("acc_q"):
+        if name.startswith("acc_") and (not name.startswith("acc_q") or name in sprung):
             aw = ride_aw(model, matrices, name, road, speed=speed)
             out.append(RideMetric("a_w (Wk)", name, aw.rms, "m/s^2",
                                   aw.error / (2 * aw.rms) if aw.rms else 0.0))

@@ -42,3 +42,13 @@ def test_ride_bad_input_is_one_line_and_exit_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err and "\n" not in err
+
+
+def test_a_sprung_point_mass_is_rated_and_a_wheel_is_not(capsys):
+    """The quarter car's body (q2) is a point mass: its a_w is listed; the wheel (q1), tied to
+    the road by the tyre, is not (negative control)."""
+    assert main(["ride", "--vehicle", "quarter_car", "--road", "C", "--speed", "20",
+                 "--format", "json"]) == 0
+    rated = {r["output"] for r in json.loads(capsys.readouterr().out)
+             if r["metric"] == "a_w (Wk)"}
+    assert rated == {"acc_q2"}
