@@ -9,7 +9,7 @@ jobs:
   # The zoo on the lock: what CI passed with.
   crosscheck:
     runs-on: ubuntu-latest
-    timeout-minutes: 30    # the zoo took 6 min 42 s (2-core Xeon, 2026-12-23, README) plus ~3 min of install: 3x
+    timeout-minutes: 30    # the zoo took 7 min 23 s (2-core Xeon, 2026-12-23, README) plus ~3 min of install: 3x
     steps:
       - uses: actions/checkout@v4
       - uses: actions/setup-python@v5
