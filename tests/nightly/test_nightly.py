@@ -76,7 +76,9 @@ def test_failing_engine_still_writes_report(tmp_path, monkeypatch, capsys):
     comps = summary["scenarios"][0]["comparisons"]
     assert [c["source"] for c in comps] == ["exudyn", "drake"]
     assert all(c["verdict"] == "pass" for c in comps)
-    assert "FAILED: 1 failure (response smooth-bump-10 mujoco (error))" in capsys.readouterr().out
+    # every stage that runs the broken engine fails alone: the response and the frequency drive
+    assert ("FAILED: 2 failures (response smooth-bump-10 mujoco (error); frequency mujoco "
+            "(error))") in capsys.readouterr().out
 
 
 @pytest.mark.slow  # a whole (short) nightly run

@@ -158,5 +158,6 @@ def test_a_really_failing_vehicle_fails_the_zoo_and_keeps_the_other(tmp_path, mo
     summary = _summary(out)
     assert [v["exit_status"] for v in summary["vehicles"]] == [1, 0]
     assert summary["verdict"] == "FAILED: 1 of 2 vehicle(s) (quarter_car)"
-    assert _summary(out / "quarter_car")["verdict_counts"]["error"] == 1
+    # the broken engine's response and its frequency drive, each its own error
+    assert _summary(out / "quarter_car")["verdict_counts"]["error"] == 2
     assert _summary(out / "half_car")["verdict"] == "PASSED"
