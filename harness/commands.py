@@ -117,10 +117,7 @@ def cmd_frf(args: argparse.Namespace) -> int:
 
         frequency_errors(checks, args.plot)
     if Format(args.format) is Format.JSON:
-        print(json.dumps([{"source": c.source, "integrator": c.integrator, "drive": c.drive,
-                           "verdict": c.verdict.value, "frequency_hz": c.frequency_hz.tolist(),
-                           "worst_ratio": float(c.ratio.max()), "tolerance": c.tolerance}
-                          for c in checks], indent=1))
+        print(json.dumps([c.to_json() for c in checks], indent=1))
     else:
         print("\n".join(lines))
     return int(any(c.verdict is not Verdict.PASS for c in checks))
