@@ -20,6 +20,7 @@ import numpy as np
 from harness.analysis.outputs import derived_outputs
 from harness.analysis.spectra import ride_mean_square
 from harness.equations.matrices import Matrices
+from harness.errors import BadInput
 from harness.inputs.iso8608 import IsoClass
 from harness.model.description import Model
 from harness.model.kinematics import body_point_motion
@@ -91,6 +92,9 @@ def tyre_ride(model: Model, matrices: Matrices, road: IsoClass, *, speed: float,
     """Every tyre's ride metrics on an ISO 8608 road at ``speed`` [m/s], from the exact
     spectra over the road model's band."""
     loads = static_loads(model, matrices, gravity=gravity)
+    for name, load in loads.items():
+        if not load > 0:
+            raise BadInput(f"tyre {name}: carries no static load ({load:.3g} N): no DLC")
     return tuple(TyreRide(name, load, ride_mean_square(model, matrices, f"force_{name}", road,
                                                        speed=speed).rms)
                  for name, load in loads.items())
@@ -98,8 +102,9 @@ def tyre_ride(model: Model, matrices: Matrices, road: IsoClass, *, speed: float,
 
 @dataclasses.dataclass(frozen=True)
 class RideMetric:
-    """One exact ride metric: what, of which output, its value and unit, its quadrature
-    error bound (same unit; 0 where it is a ratio of bounded quantities)."""
+    """One exact ride metric: what, of which output, its value and unit, and its quadrature
+    error bound (same unit) where carried: a_w and travel RMS carry quad's; the tyre metrics
+    report 0 (their quadrature is the same kind, its bound is not carried yet)."""
 
     metric: str
     output: str
@@ -123,7 +128,8 @@ def _sprung_point_mass_heaves(model: Model) -> tuple[str, ...]:
             unsprung.add(a.body)
     heaves = {c.body: c.name for c in model.coordinates if c.motion.value == "heave"}
     return tuple(f"acc_{heaves[b.name]}" for b in model.bodies
-                 if b.kind.value == "point_mass" and b.name not in unsprung)
+                 if b.kind.value == "point_mass" and b.name not in unsprung
+                 and b.name in heaves)
 
 
 def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: float
@@ -136,9 +142,10 @@ def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: flo
 
     outputs = transfer(model, matrices, [1.0]).outputs
     sprung = set(_sprung_point_mass_heaves(model))
+    coordinates = {f"acc_{c}" for c in model.coordinate_names}
     out = []
     for name in outputs:
-        if name.startswith("acc_") and (not name.startswith("acc_q") or name in sprung):
+        if name.startswith("acc_") and (name not in coordinates or name in sprung):
             aw = ride_aw(model, matrices, name, road, speed=speed)
             out.append(RideMetric("a_w (Wk)", name, aw.rms, "m/s^2",
                                   aw.error / (2 * aw.rms) if aw.rms else 0.0))

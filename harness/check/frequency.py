@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from harness.analysis.linear import exact_response, modes
+from harness.analysis.linear import exact_response, modes, state_space
 from harness.analysis.outputs import derived_outputs
 from harness.analysis.spectra import delays, summed, transfer
 from harness.check.compare import Verdict
@@ -150,8 +150,12 @@ class FrequencyCheck:
 
     @property
     def ratio(self) -> np.ndarray:
-        """Each line's amplitude error over its coordinate's bound, (lines, coordinates)."""
-        return np.abs(self.measured - self.exact) / self.bound[None, :]
+        """Each line's amplitude error over its coordinate's bound, (lines, coordinates); an
+        output the drive leaves at rest (bound 0) scores 0 if it stays at rest, else inf."""
+        error = np.abs(self.measured - self.exact)
+        bound = np.broadcast_to(self.bound[None, :], error.shape)
+        return np.where(bound > 0, error / np.where(bound > 0, bound, 1.0),
+                        np.where(error == 0, 0.0, np.inf))
 
     @property
     def verdict(self) -> Verdict:
@@ -169,13 +173,16 @@ class FrequencyCheck:
 
     @property
     def gain_error(self) -> np.ndarray:
-        """``|measured| / |exact| - 1`` per line and coordinate [-]."""
-        return np.abs(self.measured) / np.abs(self.exact) - 1.0
+        """``|measured| / |exact| - 1`` per line and coordinate [-] (NaN at a zero of the
+        exact transfer, where only the absolute error means something)."""
+        exact = np.where(self.exact != 0, self.exact, np.nan)
+        return np.abs(self.measured) / np.abs(exact) - 1.0
 
     @property
     def phase_error(self) -> np.ndarray:
-        """``arg(measured / exact)`` per line and coordinate [rad]."""
-        return np.angle(self.measured / self.exact)
+        """``arg(measured / exact)`` per line and coordinate [rad] (NaN at a zero)."""
+        exact = np.where(self.exact != 0, self.exact, np.nan)
+        return np.angle(self.measured / exact)
 
 
 def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.ndarray:
@@ -204,13 +211,14 @@ def _columns(model: Model, response, outputs: tuple[str, ...] | None) -> np.ndar
     return np.column_stack([table[o] for o in outputs])
 
 
-def settle_time(matrices, dt: float) -> float:
-    """The fade and then ``SETTLE_DECADES`` of the slowest mode's decay ``zeta omega_n``
-    [s], on the grid ``dt``."""
-    rate = min(m.damping_ratio * 2 * math.pi * m.frequency_hz for m in modes(matrices).modes)
+def settle_time(matrices, dt: float, *, delay: float = 0.0) -> float:
+    """The last wheel's fade (``delay`` [s] after the first's) and then ``SETTLE_DECADES`` of
+    the slowest decay ``min(-Re lambda)`` of the state matrix (an overdamped pair decays at
+    its slower root, not at the mean that ``zeta omega_n`` gives) [s], on the grid ``dt``."""
+    rate = float(np.min(-np.linalg.eigvals(state_space(matrices).A).real))
     if not rate > 0:
         raise BadInput("frequency check: a mode without damping never settles")
-    return math.ceil((FADE + SETTLE_DECADES * math.log(10) / rate) / dt) * dt
+    return math.ceil((delay + FADE + SETTLE_DECADES * math.log(10) / rate) / dt) * dt
 
 
 def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
@@ -222,7 +230,7 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     """
     matrices = assemble(model)
     excitation = drive.excitation(model)
-    settle = settle_time(matrices, dt)
+    settle = settle_time(matrices, dt, delay=float(np.max(drive.delay[list(drive.driven)])))
     t_end = settle + PERIOD
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)

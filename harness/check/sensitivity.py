@@ -320,7 +320,9 @@ def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None,
     roads = tuple(detection.Road.of(shared, random[k % len(random)], seed)
                   for k, seed in enumerate(config.seeds if random else ()))
     studies = [shared.for_engine(engine) for engine in engines]
-    names = [s.name for s in scenarios]
+    # a bisected threshold is measured on BISECTION_SCENARIOS only: predict reach there
+    names = [s.name for s in scenarios
+             if not config.bisection or s.name in BISECTION_SCENARIOS]
     reach = {f"{e.name} {f.name}": shared.steps.reach(e.name, e.default_integrator,
                                                      f.target[0], scenarios=names)
              for e in engines for f in faults if f.kind is FaultKind.PARAMETER}

@@ -61,3 +61,13 @@ def test_dlc_grows_with_road_class_as_its_square_root():
         assert_close(f"{tyre} DLC D/C", d[tyre].dlc / c[tyre].dlc, 2.0, ratio)
         with pytest.raises(AssertionError):
             assert_close(f"{tyre} DLC C/C", c[tyre].dlc / c[tyre].dlc, 2.0, ratio)
+
+
+def test_a_tyre_without_static_load_has_no_dlc(monkeypatch):
+    """A tyre carrying nothing (here: gravity switched off) is refused in one line."""
+    from harness.errors import BadInput
+
+    model = load_vehicle("quarter_car")
+    with pytest.raises(BadInput) as info:
+        tyre_ride(model, assemble(model), IsoClass.C, speed=20.0, gravity=0.0)
+    assert "\n" not in str(info.value) and "tyre" in str(info.value)

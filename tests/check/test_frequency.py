@@ -79,3 +79,36 @@ def test_a_sign_flipped_phase_fails(half_car):
     assert good.verdict is Verdict.PASS
     flipped = dataclasses.replace(good, measured=np.conj(good.measured))
     assert flipped.verdict is Verdict.FAIL
+
+
+def test_settle_counts_the_slower_root_of_an_overdamped_mode_and_the_last_wheel():
+    """A quarter car with a very stiff suspension damper has an overdamped pair: its slow root
+    decays slower than the pair's zeta omega_n (the mean of the two). The settle counts the
+    slow root, and the last wheel's delay. Negative control: zeta omega_n would settle sooner."""
+    import math
+
+    from harness.analysis.linear import modes, state_space
+    from harness.check.frequency import FADE, SETTLE_DECADES, settle_time
+    from harness.equations.deformation import assemble
+
+    model = load_vehicle("quarter_car")
+    stiff = model.with_values({"ks": model.values["ks"] * 200})
+    mat = assemble(stiff)
+    slow = float(np.min(-np.linalg.eigvals(state_space(mat).A).real))
+    mean = min(m.damping_ratio * 2 * math.pi * m.frequency_hz for m in modes(mat).modes)
+    assert slow < mean  # the overdamped pair: the case this guards
+    got = settle_time(mat, 1e-3, delay=0.5)
+    assert got >= 0.5 + FADE + SETTLE_DECADES * math.log(10) / slow - 1e-3
+    assert got > FADE + SETTLE_DECADES * math.log(10) / mean
+
+
+def test_an_output_at_rest_scores_zero_and_a_moving_one_inf():
+    from harness.check.frequency import FrequencyCheck
+
+    f = np.array([1.0, 2.0])
+    base = FrequencyCheck("x", "y", "u1", f, np.zeros((2, 2), complex), np.zeros((2, 2), complex),
+                          np.array([1.0, 0.0]), 1e-6, np.ones(2, complex))
+    assert np.all(base.ratio == 0.0) and base.verdict is Verdict.PASS
+    moved = dataclasses.replace(base, measured=np.array([[0, 1e-3], [0, 0]], complex))
+    assert np.isinf(moved.ratio[0, 1]) and moved.verdict is Verdict.FAIL
+    assert np.all(np.isnan(base.gain_error))  # a zero of the exact transfer: no relative error
