@@ -105,6 +105,9 @@ def weighted(w: Weighting, t: np.ndarray, a: np.ndarray) -> np.ndarray:
     t, a = np.asarray(t, dtype=float), np.asarray(a, dtype=float)
     if t.ndim != 1 or a.shape != t.shape or len(t) < 2 or not np.all(np.isfinite(a)):
         raise BadInput("weighted: needs finite samples a(t) on one time grid")
+    step = np.diff(t)
+    if not (step[0] > 0 and np.allclose(step, step[0], rtol=1e-9, atol=0.0)):
+        raise BadInput("weighted: the time grid must be evenly spaced and increasing")
     num, den = _polynomials(w)
     return scipy.signal.lsim((num, den), a, t)[1]
 

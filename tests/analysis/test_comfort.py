@@ -93,6 +93,8 @@ def test_comfort_bands_overlap_as_the_standards():
         comfort.comfort(float("nan"))
     with pytest.raises(BadInput):
         weighted(Weighting.WK, np.arange(3.0), np.array([0.0, np.nan, 1.0]))
+    with pytest.raises(BadInput):
+        weighted(Weighting.WK, np.array([0.0, 1.0, 3.0]), np.zeros(3))
 
 
 def test_weighted_rms_of_an_exact_spectrum_equals_the_augmented_lyapunov_equation():
