@@ -31,8 +31,9 @@ import scipy.integrate
 from harness.analysis.linear import frequency_response, modes
 from harness.analysis.outputs import derived_outputs
 from harness.equations.matrices import Matrices
-from harness.errors import BadInput
+from harness.errors import BadInput, positive_number
 from harness.inputs.iso8608 import N0, WAVINESS, IsoClass
+from harness.inputs.road import wheel_lags
 from harness.model.description import Model
 
 __all__ = ["BAND_CYCLES_PER_M", "QUAD_RTOL", "MeanSquare", "Transfer", "delays",
@@ -114,11 +115,9 @@ _PER_METRE = {"m/s^2": "1/s^2", "m": "m/m", "N": "N/m"}
 
 
 def delays(model: Model, speed: float) -> np.ndarray:
-    """Each input's delay behind the leading wheel at ``speed`` [m/s], in seconds."""
-    if not (math.isfinite(speed) and speed > 0):
-        raise BadInput(f"speed: must be finite and > 0 [m/s], got {speed!r}")
-    x = np.array([float(model.evaluate(i.x, model.values)) for i in model.inputs])
-    return (x - x.min()) / speed
+    """Each input's delay behind the leading wheel at ``speed`` [m/s], in seconds: the road's
+    own lags (``harness.inputs.road.wheel_lags``) over the speed."""
+    return wheel_lags(model) / positive_number("speed", speed, "m/s")
 
 
 def summed(h: Transfer, model: Model, speed: float) -> np.ndarray:

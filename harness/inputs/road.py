@@ -19,7 +19,7 @@ from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Profile, ProfileSample, Smoothness, ramp
 from harness.model.description import Model
 
-__all__ = ["FadeIn", "excitation", "load_histories"]
+__all__ = ["FadeIn", "excitation", "load_histories", "wheel_lags"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,6 +91,13 @@ class FadeIn(Profile):
 
 
 # -- the road under a moving vehicle --------------------------------------------------------
+def wheel_lags(model: Model) -> np.ndarray:
+    """How far each input's wheel runs behind the leading one along the road [m]: its delay
+    at speed v is ``lag / v`` (``excitation``; the spectra's summed transfer uses the same)."""
+    x = np.array([float(model.evaluate(i.x, model.values)) for i in model.inputs])
+    return x - x.min()
+
+
 def excitation(profile: Profile, model: Model, speed: float, *,
                start_offset: float = 0.0) -> Excitation:
     """The road input of every wheel of ``model`` driving over ``profile`` at ``speed``.
@@ -127,8 +134,7 @@ def excitation(profile: Profile, model: Model, speed: float, *,
         raise BadInput(f"profile: must be a road Profile, got {profile!r}")
     if not model.inputs:
         raise BadInput(f"model {model.name}: has no road input to excite")
-    x = np.array([float(model.evaluate(i.x, model.values)) for i in model.inputs])
-    lag = x - x.min()
+    lag = wheel_lags(model)
     loads = load_histories(model)
 
     def function(t: np.ndarray) -> InputSample:
