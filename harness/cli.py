@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from harness import commands
+from harness import commands, commands_ride
 from harness.commands import Format
 from harness.errors import BadInput
 from harness.model.zoo import DEFAULT_VEHICLE
@@ -136,8 +136,12 @@ def build_parser() -> argparse.ArgumentParser:
     _model_options(p)
     p.add_argument("--road", required=True, help="ISO 8608 class A..H")
     p.add_argument("--speed", type=float, required=True, help="forward speed [m/s]")
+    p.add_argument("--engines", nargs="*", default=None, metavar="NAME",
+                   help="also run these engines (mujoco, exudyn, drake; none named: all) on "
+                   "the harness's ISO road and print their metrics beside the exact, with "
+                   "error, bound and verdict")
     _format_option(p, (Format.TEXT, Format.JSON))
-    p.set_defaults(func=commands.cmd_ride)
+    p.set_defaults(func=commands_ride.cmd_ride)
 
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))

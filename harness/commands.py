@@ -123,28 +123,6 @@ def cmd_frf(args: argparse.Namespace) -> int:
     return int(any(c.verdict is not Verdict.PASS for c in checks))
 
 
-# -- ride ---------------------------------------------------------------------------------
-def cmd_ride(args: argparse.Namespace) -> int:
-    from harness.analysis.comfort import comfort
-    from harness.analysis.ride import ride_metrics
-    from harness.equations.deformation import assemble
-    from harness.errors import positive_number
-    from harness.inputs.iso8608 import IsoClass
-
-    road, speed = IsoClass.from_name(args.road), positive_number("--speed", args.speed, "m/s")
-    model = model_from_args(args)
-    metrics = ride_metrics(model, assemble(model), road, speed=speed)
-    if Format(args.format) is Format.JSON:
-        print(json.dumps([m.to_json() for m in metrics], indent=1))
-        return 0
-    print(f"{model.name} on an ISO 8608 class {road.name} road at {speed:g} m/s (exact, "
-          "the road band 0.01..5 cycles/m)")
-    for m in metrics:
-        band = f"  ({', '.join(comfort(m.value))})" if m.metric.startswith("a_w") else ""
-        print(f"{m.metric:<18} {m.output:<28} {m.value:12.5g} {m.unit}{band}")
-    return 0
-
-
 # -- audit --------------------------------------------------------------------------------
 def cmd_audit(args: argparse.Namespace) -> int:
     from harness.equations.paper import audit
