@@ -35,7 +35,7 @@ def cmd_ride(args: argparse.Namespace) -> int:
     print(f"{model.name} on an ISO 8608 class {road.name} road at {speed:g} m/s (exact, "
           "the road band 0.01..5 cycles/m)")
     for m in metrics:
-        band = f"  ({', '.join(comfort(m.value))})" if m.metric.startswith("a_w") else ""
+        band = f"  ({', '.join(comfort(m.value))})" if m.metric == "a_w (Wk)" else ""
         print(f"{m.metric:<18} {m.output:<28} {m.value:12.5g} {m.unit}{band}")
     return 0
 

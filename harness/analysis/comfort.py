@@ -1,5 +1,6 @@
-"""Ride comfort as ISO 2631-1 reads it: the frequency weighting Wk of vertical acceleration,
-the weighted RMS a_w, the vibration dose value, the crest factor and the comfort bands.
+"""Ride comfort as ISO 2631-1 reads it: the frequency weightings Wk of vertical acceleration
+and We of rotational acceleration, the weighted RMS a_w, the vibration dose value, the crest
+factor and the comfort bands.
 
 Wk is built from the standard's filter definition (ISO 2631-1:1997, Annex A): a band limit
 (a second-order high-pass at f1 and low-pass at f2, both Butterworth), an
@@ -12,7 +13,13 @@ acceleration-velocity transition (f3, f4, Q4) and an upward step (f5, Q5, f6, Q6
 
 The same filter weights an exact spectrum (``gain``) and a time signal (``weighted``: the
 analogue filter, simulated exactly for a piecewise-linear input by ``scipy.signal.lsim``).
-We (rotational) is not implemented: its table was not available here to test it against.
+
+We (rotational: roll, pitch, yaw on the seat, in rad/s^2) has the band limits of Wk, an
+acceleration-velocity transition at f3 = f4 = 1 Hz with Q4 = 0.63, and no upward step: ISO
+8041's parameters as the Larson Davis HVM200 Reference Manual prints them (Table 3.1, "source:
+ISO 8041"). Its one-third-octave table (ISO 2631-1 Table 3) was not found in a citable source;
+the test holds it to its value at ISO 8041's reference frequency (100 rad/s: 0.06287) as
+ZETLAB's page on its weighting filters prints it.
 """
 
 from __future__ import annotations
@@ -54,6 +61,8 @@ class Weighting(enum.Enum):
 
     #: Vertical (z) acceleration, seated, standing or recumbent: health, comfort, perception.
     WK = _Filter(0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91)
+    #: Rotational acceleration (roll, pitch, yaw) of a seated person [rad/s^2]: comfort.
+    WE = _Filter(0.4, 100.0, 1.0, 1.0, 0.63)
 
 
 def _polynomials(w: Weighting) -> tuple[np.ndarray, np.ndarray]:

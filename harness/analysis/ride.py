@@ -135,19 +135,25 @@ def _sprung_point_mass_heaves(model: Model) -> tuple[str, ...]:
 def ride_metrics(model: Model, matrices: Matrices, road: IsoClass, *, speed: float
                  ) -> tuple[RideMetric, ...]:
     """The exact ride metrics on an ISO 8608 road at ``speed`` [m/s] over the road band:
-    ISO 2631-1 a_w (Wk) of every vertical body acceleration, the RMS of every suspension
-    travel, and each tyre's dynamic load RMS, DLC and lift share."""
-    from harness.analysis.comfort import ride_aw
+    ISO 2631-1 a_w (Wk) of every vertical body acceleration and (We) of every pitch
+    acceleration, the RMS of every suspension travel, and each tyre's dynamic load RMS, DLC and
+    lift share."""
+    from harness.analysis.comfort import Weighting, ride_aw
     from harness.analysis.spectra import transfer
 
     outputs = transfer(model, matrices, [1.0]).outputs
     sprung = set(_sprung_point_mass_heaves(model))
     coordinates = {f"acc_{c}" for c in model.coordinate_names}
+    pitch = {f"acc_{c.name}" for c in model.coordinates if c.motion.value == "pitch"}
     out = []
     for name in outputs:
         if name.startswith("acc_") and (name not in coordinates or name in sprung):
             aw = ride_aw(model, matrices, name, road, speed=speed)
             out.append(RideMetric("a_w (Wk)", name, aw.rms, "m/s^2",
+                                  aw.error / (2 * aw.rms) if aw.rms else 0.0))
+        elif name in pitch:
+            aw = ride_aw(model, matrices, name, road, speed=speed, weighting=Weighting.WE)
+            out.append(RideMetric("a_w (We)", name, aw.rms, "rad/s^2",
                                   aw.error / (2 * aw.rms) if aw.rms else 0.0))
         elif name.startswith("travel_"):
             ms = ride_mean_square(model, matrices, name, road, speed=speed)

@@ -75,7 +75,8 @@ def _line_metric(metric: RideMetric, check: RideCheck, static: dict[str, float]
     k = check.outputs.index(metric.output)
     s = check.scale
     if metric.metric.startswith("a_w"):
-        w = np.abs(gain(Weighting.WK, check.frequency_hz))
+        weighting = Weighting.WE if "(We)" in metric.metric else Weighting.WK
+        w = np.abs(gain(weighting, check.frequency_hz))
         rms = [math.sqrt(0.5 * float(np.sum(w**2 * np.abs(y[:, k]) ** 2))) / s
                for y in (check.exact, check.measured)]
         return rms[0], rms[1], float(w.max()) * check.rms_bound[k] / s

@@ -73,6 +73,10 @@ CLASSES = (IsoClass.A, IsoClass.B, IsoClass.C, IsoClass.D, IsoClass.E)
 #: Read-out grid [s]: the engines' judged grid. The top line at 30 m/s (150 Hz) has 6.7
 #: samples per period.
 GRID = 1e-3
+#: The most the RMS bound may exceed an orthogonal read-out's (``tol peak``) [-]: a window that
+#: does not resolve the lines (the Gram matrix near singular) is refused rather than judged
+#: with a bound it cannot compute. 1200 m gives 1.25.
+RESOLVED_WITHIN = 2.0
 #: Rows of the basis built at once [-]: bounds its memory to 4096 x 2 lines float64.
 _CHUNK = 4096
 
@@ -145,14 +149,19 @@ def _fit(t: np.ndarray, f: np.ndarray) -> _Fit:
     for i in range(0, len(t), _CHUNK):
         b = _basis(t[i:i + _CHUNK], f)
         gram += b.T @ b
+    eigen = np.linalg.eigvalsh(gram)
+    rms_norm = math.sqrt(len(t) / 2 / eigen[0]) if eigen[0] > 0 else math.inf
+    if not rms_norm <= RESOLVED_WITHIN:
+        raise BadInput(f"read-out window of {t[-1] - t[0]:.3g} s: does not resolve the road's "
+                       f"{len(f)} lines (RMS bound {rms_norm:.3g} > {RESOLVED_WITHIN:g} of an "
+                       "orthogonal read-out's)")
     inverse = np.linalg.inv(gram)
     m = len(f)
     blocks = np.array([[[inverse[i, i], inverse[i, i + m]], [inverse[i + m, i],
                                                                inverse[i + m, i + m]]]
                        for i in range(m)])
     line = np.sqrt(np.linalg.eigvalsh(blocks)[:, -1] * len(t))
-    sigma_min = math.sqrt(float(np.linalg.eigvalsh(gram)[0]))
-    return _Fit(inverse, line, math.sqrt(len(t)) / (math.sqrt(2) * sigma_min), len(t))
+    return _Fit(inverse, line, rms_norm, len(t))
 
 
 def _read(fit: _Fit, t: np.ndarray, f: np.ndarray, y: np.ndarray) -> np.ndarray:

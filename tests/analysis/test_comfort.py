@@ -136,3 +136,25 @@ def test_weighted_rms_of_an_exact_spectrum_equals_the_augmented_lyapunov_equatio
     unweighted = float(a[3] @ (t @ p @ t.T)[:4, :4] @ a[3])
     with pytest.raises(AssertionError):
         assert_close("unweighted", unweighted, want, WEIGHTED_ANCHOR)
+
+
+#: We at ISO 8041's reference frequency for it, 100 rad/s (15.915 Hz), to the four digits
+#: ZETLAB's page on its weighting filters prints (ISO 8041's reference values): We 0.06287.
+#: (Wd 0.1261 and Wc 0.5145 there follow from the same table's parameters as well.)
+WE_REFERENCE = (100 / (2 * np.pi), 0.06287)
+#: Half a unit of the fourth significant digit: the printed value's rounding.
+WE_DIGITS = 0.5e-5
+
+
+def test_we_equals_its_value_at_the_reference_frequency():
+    f, want = WE_REFERENCE
+    assert abs(abs(gain(Weighting.WE, f)) - want) <= WE_DIGITS
+
+
+def test_a_wrong_we_transition_misses_its_reference_value(monkeypatch):
+    """Negative control: the a-v transition at 2 Hz (Wd's) instead of 1 Hz."""
+    wrong = dataclasses.replace(Weighting.WE.value, f3=2.0, f4=2.0)
+    monkeypatch.setattr(comfort, "_polynomials", lambda w, real=comfort._polynomials:
+                        real(type("W", (), {"value": wrong})()))
+    f, want = WE_REFERENCE
+    assert abs(abs(gain(Weighting.WE, f)) - want) > WE_DIGITS

@@ -52,3 +52,22 @@ def test_a_sprung_point_mass_is_rated_and_a_wheel_is_not(capsys):
     rated = {r["output"] for r in json.loads(capsys.readouterr().out)
              if r["metric"] == "a_w (Wk)"}
     assert rated == {"acc_q2"}
+
+
+@pytest.mark.crosscheck
+def test_ride_with_an_engine_prints_it_beside_the_exact(capsys):
+    """``--engines mujoco``: every judged metric has MuJoCo's value, error, bound and verdict;
+    exit 0 when all pass."""
+    assert main(["ride", "--road", "B", "--speed", "30", "--engines", "mujoco",
+                 "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    judged = [r for r in out["rows"] if r["engines"]]
+    assert judged and all(r["engines"][0]["source"] == "mujoco"
+                          and r["engines"][0]["verdict"] == "pass" for r in judged)
+    assert out["checks"][0]["verdict"] == "pass"
+
+
+def test_ride_with_an_unknown_engine_is_one_line_and_exit_2(capsys):
+    assert main(["ride", "--road", "B", "--speed", "30", "--engines", "bullet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "bullet" in err and "\n" not in err
