@@ -38,6 +38,9 @@ TIME = Tolerance("TIME_RTOL", 1.5e-9 / 3.0, "one nanosecond quantum of the timel
 #: Signals the test forms on its own (heave'' + x pitch'', engine - reference) may differ from
 #: the recorder's by the round-off of one multiply-add and one interpolation.
 DERIVED = Tolerance("DERIVED_RTOL", 1e-12, "a few float64 roundings of the same arithmetic")
+#: Series are stored as float32: half a unit in the last place is 2^-24 (6e-8) of a value, so
+#: of the peak; twice that covers the derived round-off above as well.
+STORED = Tolerance("STORED_RTOL", 2.0 ** -23, "float32 storage of each series")
 
 @pytest.fixture(scope="module")
 def case(tmp_path_factory) -> Case:
@@ -64,20 +67,30 @@ def _acceleration_points(model) -> dict[str, dict[str, float]]:
 
 def _expected_entities(case: Case) -> set[str]:
     model = case.model
-    signals = [*model.coordinate_names, *_acceleration_points(model)]
     engines = [s for s in case.responses if s != "linear"]
-    out = {"/report", "/provenance", "/vehicle"}
+    out = {"/report", "/provenance", "/vehicle", "/vehicle/road", "/series"}
+    out |= {f"/series/{engines[0]}"} if engines else set()  # the engines' coarser grid
     for source in case.responses:
-        out |= {f"/timeseries/{s}/{source}" for s in signals}
-        out |= {f"/inputs/{u}/{source}" for u in model.input_names}
         root = f"/vehicle/{source}"
-        out |= {root, f"{root}/road", f"{root}/elements", f"{root}/points", f"{root}/axles",
+        out |= {root, f"{root}/elements", f"{root}/points", f"{root}/axles",
                 f"{root}/body", f"{root}/body/box"}
-    out |= {f"/errors/{q}/{e}" for q in model.coordinate_names for e in engines}
-    out |= {f"/errors/{q}/tolerance/{e}" for q in model.coordinate_names for e in engines}
     out |= {f"/matrices/{m}/{n}" for m in case.matrices for n in [*MATRIX_NAMES, "values"]}
     out |= {f"/matrix_errors/{m}/{n}" for m in engines for n in [*MATRIX_NAMES, "values"]}
     return out
+
+
+def _line(case: Case, field: str, name: str):
+    """The stored series of the line ``name`` in ``field`` (``signals.q1``...), whichever grid
+    holds it: (its Series, its values)."""
+    found = [s for k, s in case.contents.series.items()
+             if k.split(":", 1)[1] == field and name in s.names]
+    assert len(found) == 1, f"{field} {name}: {len(found)} series"
+    return found[0], found[0].line(name)
+
+
+def _stored(values) -> np.ndarray:
+    """What float32 storage makes of ``values``."""
+    return np.asarray(values).astype(np.float32).astype(np.float64)
 
 
 def _signal(response, weights: dict[str, float], field: str) -> np.ndarray:
@@ -109,8 +122,7 @@ def test_recording_recording_holds_every_expected_entity(case):
     assert not missing, f"missing entities: {sorted(missing)}"
     assert set(case.info.entity_paths) == case.contents.entity_paths
     assert not any(p.startswith("/matrix_errors/deformation") for p in case.info.entity_paths)
-    assert not any(p.startswith("/errors/") and p.endswith("/linear")
-                   for p in case.info.entity_paths)
+    assert not any("linear - linear" in s.names for s in case.contents.series.values())
 
 
 # -- the series -------------------------------------------------------------------------------
@@ -127,17 +139,18 @@ def test_display_units_read_between_one_and_a_thousand():
 def test_recording_coordinates_and_inputs_read_back_exactly(case):
     for source, response in case.responses.items():
         for j, q in enumerate(response.coordinates):
-            series = case.contents.series[f"/timeseries/{q}/{source}"]
+            series, values = _line(case, f"signals.{q}", source)
             assert_close(f"{source} {q} time", series.t, response.t, TIME)
             peak = max(np.abs(r.q[:, j]).max() for r in case.responses.values())
             unit = case.model.coordinates[j].unit
             assert (series.unit, series.factor) == dataclasses.astuple(display_unit(unit, peak))
-            np.testing.assert_array_equal(series.values, series.factor * response.q[:, j],
+            np.testing.assert_array_equal(values, _stored(series.factor * response.q[:, j]),
                                           err_msg=f"{source} {q}")
+            assert_close(f"{source} {q}", values / series.factor, response.q[:, j], STORED)
         for k, u in enumerate(response.inputs):
-            series = case.contents.series[f"/inputs/{u}/{source}"]
+            series, values = _line(case, f"inputs.{u}", source)
             assert series.unit == "mm" and series.factor == 1e3  # a 50 mm bump
-            np.testing.assert_array_equal(series.values, 1e3 * response.u[:, k],
+            np.testing.assert_array_equal(values, _stored(1e3 * response.u[:, k]),
                                           err_msg=f"{source} {u}")
 
 
@@ -147,9 +160,9 @@ def test_recording_body_accelerations_read_back(case):
             "acceleration/body/body_rear", "acceleration/front_axle/cg"} <= set(points)
     for source, response in case.responses.items():
         for suffix, weights in points.items():
-            series = case.contents.series[f"/timeseries/{suffix}/{source}"]
-            assert_close(f"{source} {suffix}", series.values / series.factor,
-                         _signal(response, weights, "qdd"), DERIVED)
+            series, values = _line(case, f"signals.{suffix.replace('/', '_')}", source)
+            assert_close(f"{source} {suffix}", values / series.factor,
+                         _signal(response, weights, "qdd"), STORED)
 
 
 def test_recording_errors_are_the_comparisons_on_the_reference_grid(case):
@@ -158,35 +171,39 @@ def test_recording_errors_are_the_comparisons_on_the_reference_grid(case):
         response = case.responses[c.source]
         assert len(response.t) < len(ref.t)  # the fake engine's grid is coarser
         for j, q in enumerate(ref.coordinates):
-            series = case.contents.series[f"/errors/{q}/{c.source}"]
+            series, values = _line(case, f"errors.{q}", f"{c.source} - linear")
             assert_close(f"{c.source} {q} error time", series.t, ref.t, TIME)
-            np.testing.assert_array_equal(series.values, series.factor * c.errors[:, j])
+            np.testing.assert_array_equal(values, _stored(series.factor * c.errors[:, j]))
             # and the comparison's error is engine - reference, formed here independently
             expected = np.interp(ref.t, response.t, response.q[:, j]) - ref.q[:, j]
-            assert_close(f"{c.source} - linear, {q}", series.values / series.factor,
-                         expected, DERIVED)
-            assert 1.0 <= np.abs(series.values).max() < 1000.0, series.unit
+            assert_close(f"{c.source} - linear, {q}", values / series.factor, expected, STORED)
+            assert 1.0 <= np.abs(values).max() < 1000.0, series.unit
 
 
 def test_recording_tolerance_lines_are_the_bound_on_the_error(case):
     for c in case.comparisons:
         for j, q in enumerate(case.model.coordinate_names):
-            lines = case.contents.series[f"/errors/{q}/tolerance/{c.source}"]
-            error = case.contents.series[f"/errors/{q}/{c.source}"]
+            lines, upper = _line(case, f"tolerance.errors.{q}", f"{c.source} +tolerance")
+            lower = lines.line(f"{c.source} -tolerance")
+            error, _ = _line(case, f"errors.{q}", f"{c.source} - linear")
             bound = c.tolerance.value * np.abs(case.responses["linear"].q[:, j]).max()
             assert lines.unit == error.unit
-            assert_close(f"{c.source} {q} tolerance", lines.values / lines.factor,
-                         np.array([[bound, -bound], [bound, -bound]]), DERIVED)
+            np.testing.assert_array_equal(lines.t, error.t[[0, -1]])
+            assert_close(f"{c.source} {q} tolerance", np.column_stack([upper, lower])
+                         / lines.factor, np.array([[bound, -bound], [bound, -bound]]), STORED)
 
 
-def test_recording_animation_is_decimated_to_100_hz(case):
+def test_recording_animation_is_decimated_to_the_display_rate(case):
+    assert record.ANIMATION_RATE_HZ == 50.0  # the README states it
     for source, response in case.responses.items():
         duration = response.t[-1] - response.t[0]
         frames = case.contents.rows[f"/vehicle/{source}/axles"]
         assert frames <= duration * record.ANIMATION_RATE_HZ + 1
         assert frames >= duration * record.ANIMATION_RATE_HZ / 2
-        for part in ("road", "elements", "points", "body"):
+        for part in ("elements", "points", "body"):
             assert case.contents.rows[f"/vehicle/{source}/{part}"] == frames, part
+        if source == "linear":  # the road is drawn once, from the reference
+            assert case.contents.rows["/vehicle/road"] == frames
 
 
 # -- the 3D drawing ---------------------------------------------------------------------------
@@ -274,8 +291,7 @@ def test_recording_properties_say_what_produced_the_file(case):
 
 def test_recording_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
-    want = {"/vehicle", "/report", "/provenance", "/inputs/u1", "/timeseries/q1", "/errors/q1",
-            "/timeseries/acceleration/body/cg", "/matrices/deformation/M",
+    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/deformation/M",
             "/matrices/deformation/values", "/matrix_errors/mujoco/H",
             "/matrix_errors/mujoco/values"}
     want |= {f"/vehicle/{s}" for s in case.responses}

@@ -20,12 +20,14 @@ import rerun.blueprint as rrb
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Model
 from harness.nightly.record.signals import Signal, join
-from harness.nightly.record.vehicle import BODY_HEIGHT, view_span
+from harness.nightly.record.vehicle import BODY_HEIGHT, ROAD_ENTITY, view_span
 
-__all__ = ["TIMELINE", "Layout", "without_properties"]
+__all__ = ["SERIES_ROOT", "TIMELINE", "Layout", "without_properties"]
 
 #: The timeline: simulation time as a duration.
 TIMELINE = "sim_time"
+#: The entity of the reference's time grid (``series``); a source on its own grid is a child.
+SERIES_ROOT = "/series"
 _LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)
 #: Colour maps of the heatmaps: diverging for signed entries (zero in the middle of a
 #: symmetric range), sequential for log10 errors.
@@ -52,6 +54,9 @@ class Layout:
         Display unit of each ``/timeseries/...`` and ``/inputs/{u}`` view.
     scale : float
         Vertical exaggeration of the 3D views [-].
+    plots : mapping of str to tuple of Plot
+        What each time-series view draws, by the key of its units (``/timeseries/...``,
+        ``/inputs/{u}``, ``/errors/{q}``): one ``series.Plot`` per time grid.
     """
 
     model: Model
@@ -63,6 +68,7 @@ class Layout:
     error_units: Mapping[str, str]
     units: Mapping[str, str]
     scale: float
+    plots: Mapping[str, tuple] = dataclasses.field(default_factory=dict)
 
     def blueprint(self) -> rrb.Blueprint:
         """The tabs, with the blueprint and selection panels collapsed."""
@@ -73,10 +79,9 @@ class Layout:
                          name="Accelerations")]
         if self.error_units:
             tabs.append(rrb.Grid(*self._error_views(), name=f"Errors vs {self.reference}"))
-        tabs += [rrb.Grid(*[rrb.TimeSeriesView(
-                     origin=join("inputs", i.name), plot_legend=_LEGEND,
-                     name=f"road input {i.name} {i.description or ''} "
-                          f"[{self.units.get(join('inputs', i.name), 'm')}]")
+        tabs += [rrb.Grid(*[self._plot(
+                     join("inputs", i.name), f"road input {i.name} {i.description or ''} "
+                     f"[{self.units.get(join('inputs', i.name), 'm')}]")
                      for i in self.model.inputs], name="Road inputs"),
                  self._vehicle(), *self._matrix_tabs(),
                  rrb.Horizontal(rrb.TextDocumentView(origin="/report", name="Report"),
@@ -87,19 +92,25 @@ class Layout:
                              rrb.SelectionPanel(state=rrb.PanelState.Collapsed),
                              rrb.TimePanel(timeline=TIMELINE, state=rrb.PanelState.Collapsed))
 
+    def _plot(self, view: str, name: str) -> rrb.TimeSeriesView:
+        """A time-series view of the plots of ``view``, each drawn from its field."""
+        overrides: dict[str, list] = {}
+        for plot in self.plots.get(view, ()):
+            overrides.setdefault(plot.entity, []).append(plot.visualizer())
+        return rrb.TimeSeriesView(origin=SERIES_ROOT, plot_legend=_LEGEND, name=name,
+                                  overrides=overrides)
+
     def _series(self, signal: Signal) -> rrb.TimeSeriesView:
         unit = self.units.get(signal.path, signal.unit)
-        return rrb.TimeSeriesView(origin=signal.path, plot_legend=_LEGEND,
-                                  name=f"{signal.label} [{unit}]")
+        return self._plot(signal.path, f"{signal.label} [{unit}]")
 
     def _error_views(self) -> list[rrb.TimeSeriesView]:
         out = []
         for s in self.signals:
             path = s.path.replace("/timeseries", "/errors", 1)
             if path in self.error_units:
-                out.append(rrb.TimeSeriesView(
-                    origin=path, plot_legend=_LEGEND,
-                    name=f"ERROR of {s.label} vs {self.reference} [{self.error_units[path]}]"))
+                out.append(self._plot(path, f"ERROR of {s.label} vs {self.reference} "
+                                            f"[{self.error_units[path]}]"))
         return out
 
     def _eye(self) -> rrb.EyeControls3D:
@@ -112,6 +123,7 @@ class Layout:
 
     def _vehicle_views(self) -> list[rrb.Spatial3DView]:
         return [rrb.Spatial3DView(origin=join("vehicle", s), eye_controls=self._eye(),
+                                  contents=["$origin/**", ROAD_ENTITY],
                                   name=f"{s}: 3D, x to the front, vertical x{self.scale:g}")
                 for s in self.responses]
 

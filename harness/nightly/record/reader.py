@@ -14,9 +14,11 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 
 from harness.nightly.record.layout import TIMELINE, without_properties
+from harness.nightly.record.series import COMPONENT, TOLERANCE_COMPONENT
 
 __all__ = ["RecordingContents", "Series", "ViewerOpen", "open_as_viewer", "read_back"]
 
@@ -29,8 +31,8 @@ class Series:
     ----------
     t : ndarray, shape (nt,)
         Values of the ``sim_time`` timeline [s], sorted.
-    values : ndarray, shape (nt,) or (nt, k)
-        The scalars as stored (float64), in the display unit.
+    values : ndarray, shape (nt, k)
+        The field's lines as stored (float32 widened to float64), in the display unit.
     unit : str
         The display unit (``"mm"``...).
     factor : float
@@ -41,6 +43,11 @@ class Series:
     values: np.ndarray
     unit: str
     factor: float
+    names: tuple[str, ...] = ()
+
+    def line(self, name: str) -> np.ndarray:
+        """The values of the line ``name`` (its legend entry), shape (nt,)."""
+        return self.values[:, self.names.index(name)]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,7 +60,9 @@ class RecordingContents:
     entity_paths : frozenset of str
         Every entity with data, recording properties excluded.
     series : mapping of str to Series
-        Every entity with ``Scalars`` on ``sim_time``.
+        Every stored field by entity and name, ``{entity}:{group}.{field}``
+        (``/series:signals.q1``, ``/series:errors.q1``, ``/series:inputs.u1``, the tolerance
+        lines ``/series:tolerance.errors.q1``), its lines named by their legend entries.
     properties : mapping of str to mapping of str to object
         Recording properties by name (``crosscheck``, ``scenario``, ``recorder``), each a
         mapping of field to value (one-element lists unwrapped).
@@ -62,7 +71,7 @@ class RecordingContents:
     tensors : mapping of str to ndarray
         Every ``Tensor`` by entity.
     rows : mapping of str to int
-        Rows on ``sim_time`` by entity (samples of a series, frames of an animation).
+        Rows on ``sim_time`` by entity (samples of a grid, frames of an animation).
     view_origins : frozenset of str
         The origin of every view of the file's blueprint (empty without one).
     view_names : frozenset of str
@@ -79,6 +88,11 @@ class RecordingContents:
     rows: Mapping[str, int]
     view_origins: frozenset[str]
     view_names: frozenset[str]
+
+
+def _last(batch, name: str) -> list:
+    """The last row of a column that holds one (the batcher may merge static rows)."""
+    return [v for v in batch.column(name).to_pylist() if v is not None][-1]
 
 
 def _first(batch, name: str):
@@ -121,29 +135,45 @@ def read_back(path: str | Path) -> RecordingContents:
         entities.add(entity)
         if TIMELINE in names:
             rows[entity] = rows.get(entity, 0) + batch.num_rows
-        if "Scalars:scalars" in names and TIMELINE in names:
-            t = batch.column(TIMELINE).cast("int64").to_numpy() * 1e-9
-            column = batch.column("Scalars:scalars").to_pylist()
-            pieces.setdefault(entity, []).append((t, np.array(column, dtype=float)))
-        if "display_unit" in names:
-            units[entity] = (_first(batch, "display_unit"), _first(batch, "display_factor"))
+        for component in (COMPONENT, TOLERANCE_COMPONENT):
+            archetype = component.split(":")[0]
+            prefix = f"{entity}:" + ("" if component == COMPONENT else f"{archetype}.")
+            if component in names and TIMELINE in names:
+                t = batch.column(TIMELINE).cast("int64").to_numpy() * 1e-9
+                for field, values in _leaves(batch.column(component).flatten(), prefix):
+                    pieces.setdefault(field, []).append((t, values))
+            if f"{archetype}:field" in names:
+                columns = [_last(batch, f"{archetype}:{c}")
+                           for c in ("field", "lines", "display_unit", "display_factor")]
+                for field, lines, unit, factor in zip(*columns, strict=True):
+                    units[prefix + field] = (unit, factor, tuple(lines.split("\t")))
         if "TextDocument:text" in names:
             texts[entity] = _first(batch, "TextDocument:text")
         if "Tensor:data" in names:
             data = _first(batch, "Tensor:data")
             tensors[entity] = np.array(data["buffer"]).reshape(data["shape"])
     series = {}
-    for entity, parts in pieces.items():
+    for field, parts in pieces.items():
         t = np.concatenate([p[0] for p in parts])
         v = np.concatenate([p[1] for p in parts])
         order = np.argsort(t, kind="stable")
-        v = v[order]
-        series[entity] = Series(t[order], v[:, 0] if v.shape[1] == 1 else v,
-                                *units.get(entity, ("", 1.0)))
+        series[field] = Series(t[order], v[order], *units.get(field, ("", 1.0, ())))
     origins, titles = _views(reader)
     return RecordingContents(store.application_id, store.recording_id,
                              without_properties(entities), series, properties, texts, tensors,
                              rows, origins, titles)
+
+
+def _leaves(array: pa.StructArray, prefix: str):
+    """(dotted field name, values (nt, k) as float64) of every fixed-size-list leaf of a
+    nested struct."""
+    for k, name in enumerate(array.type.names):
+        child = array.field(k)
+        if pa.types.is_struct(child.type):
+            yield from _leaves(child, f"{prefix}{name}.")
+        else:
+            flat = child.flatten().to_numpy(zero_copy_only=False).astype(np.float64)
+            yield f"{prefix}{name}", flat.reshape(len(child), child.type.list_size)
 
 
 def _views(reader) -> tuple[frozenset[str], frozenset[str]]:

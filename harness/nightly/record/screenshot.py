@@ -210,7 +210,8 @@ def _connect(mcp: _Mcp, viewer: subprocess.Popen) -> str:
             raise RuntimeError(f"the viewer exited with status {viewer.returncode}")
         try:
             mcp.call("rerun_connect")
-            state = json.loads(mcp.call("rerun_get_state"))
+            # the state's JSON may be followed by further text (the viewer's notes on views)
+            state, _ = json.JSONDecoder().raw_decode(mcp.call("rerun_get_state"))
             recordings = [r for r in state.get("recordings", []) if r.get("timelines")]
             if recordings and state.get("views"):
                 return recordings[0]["store_id"]

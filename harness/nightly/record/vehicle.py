@@ -20,12 +20,17 @@ from harness.model.description import BodyKind, Model, Motion
 from harness.model.kinematics import point_motion
 from harness.nightly.record.signals import join
 
-__all__ = ["ANIMATION_RATE_HZ", "AXLE_HEIGHT", "BODY_HEIGHT", "drawable", "frames",
-           "log_vehicle", "pitch_quaternion", "road_surface", "view_span"]
+__all__ = ["ANIMATION_RATE_HZ", "AXLE_HEIGHT", "BODY_HEIGHT", "ROAD_ENTITY", "drawable",
+           "frames", "log_road", "log_vehicle", "pitch_quaternion", "road_surface",
+           "view_span"]
 
-#: Largest frame rate of the 3D animation [1/s]: enough to follow wheel hop (~12 Hz) by eye,
-#: a tenth of the frames of a 1 kHz response.
-ANIMATION_RATE_HZ = 100.0
+#: Largest frame rate of the 3D animation [1/s]: a display rate (one frame per 20 ms, a 50 Hz
+#: screen's refresh), four frames per cycle of wheel hop (~12 Hz), a twentieth of the frames of a
+#: 1 kHz response; the series keep every sample.
+ANIMATION_RATE_HZ = 50.0
+#: The road's entity: drawn once, from the reference (the sources' road inputs agree to
+#: 1e-7 of their peak, and the Road inputs tab shows each as its source applied it).
+ROAD_ENTITY = "/vehicle/road"
 #: Nominal drawing heights [m] (not model data): hubs of point-mass bodies and rigid bodies.
 AXLE_HEIGHT = 0.35
 BODY_HEIGHT = 0.9
@@ -159,13 +164,6 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
         rec.log(entity, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         written.add(entity)
 
-    road = road_surface(model, response, at, scale, speed)
-    rec.send_columns(root + "/road", indexes=times,
-                     columns=rr.LineStrips3D.columns(strips=road))  # (nf, k, 3): one array
-    rec.log(root + "/road", rr.LineStrips3D.from_fields(colors=[_ROAD_COLOUR], radii=[0.012]),
-            static=True)
-    written.add(root + "/road")
-
     if model.elements:
         a = np.stack([geo.point(e.a) for e in model.elements], axis=1)  # (nf, ne, 3)
         b = np.stack([geo.point(e.b) for e in model.elements], axis=1)
@@ -203,6 +201,21 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
     for body in model.bodies:
         if body.kind is BodyKind.RIGID:
             _log_rigid_body(rec, model, root, body, geo, times, source, colour, scale, written)
+
+
+def log_road(rec: rr.RecordingStream, model: Model, response: Response, scale: float,
+             speed: float | None, written: set[str]) -> None:
+    """The road under the vehicle at ``ROAD_ENTITY``, one frame per animation step, from
+    ``response`` (the reference's inputs)."""
+    if not drawable(model, response):
+        return
+    at = frames(response.t)
+    road = road_surface(model, response, at, scale, speed)
+    rec.send_columns(ROAD_ENTITY, indexes=[rr.TimeColumn("sim_time", duration=response.t[at])],
+                     columns=rr.LineStrips3D.columns(strips=road))  # (nf, k, 3): one array
+    rec.log(ROAD_ENTITY, rr.LineStrips3D.from_fields(colors=[_ROAD_COLOUR], radii=[0.012]),
+            static=True)
+    written.add(ROAD_ENTITY)
 
 
 def pitch_quaternion(pitch: np.ndarray) -> np.ndarray:

@@ -23,11 +23,12 @@ from harness.check.compare import MatrixComparison, ResponseComparison
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.errors import BadInput
 from harness.model.description import Model
-from harness.nightly.record.layout import TIMELINE, Layout
+from harness.nightly.record.layout import SERIES_ROOT, TIMELINE, Layout
 from harness.nightly.record.properties import log_properties, provenance_markdown
+from harness.nightly.record.series import TOLERANCE_COMPONENT, Plot, Table
 from harness.nightly.record.signals import Signal, colour, join, signals
 from harness.nightly.record.tables import matrix_values, report_markdown
-from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, log_vehicle
+from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, drawable, log_road, log_vehicle
 from harness.nightly.units import DisplayUnit, display_unit
 from harness.releases.lock import engine_versions
 
@@ -42,6 +43,10 @@ DEFAULT_VERTICAL_SCALE = 5.0
 #: Line width of the reference's series [points]: wider than the engines' 1.5, so that it shows
 #: around an engine that agrees with it to the line width instead of vanishing beneath it.
 REFERENCE_WIDTH = 4.0
+#: Line width of the engines' series and errors [points].
+ENGINE_WIDTH = 1.5
+#: Line width of the tolerance lines [points]: thinner than the errors they bound.
+TOLERANCE_WIDTH = 0.75
 #: Matrix error maps are drawn as log10 of the relative error; an exact entry (0) is drawn at
 #: this floor, just below float64's relative resolution (2.2e-16).
 ERROR_LOG_FLOOR = -16.0
@@ -79,19 +84,6 @@ class _Writer:
     rec: rr.RecordingStream
     order: Sequence[str]
     written: set[str] = dataclasses.field(default_factory=set)
-
-    def scalars(self, entity: str, t: np.ndarray, values: np.ndarray, names: Sequence[str],
-                colours: Sequence, unit: DisplayUnit, *, widths: Sequence[float] = (1.5,),
-                visible: Sequence[bool] | None = None) -> None:
-        """A series (or several, ``values`` of shape (nt, k)) shown in ``unit``."""
-        shown = unit.factor * np.asarray(values, dtype=np.float64)
-        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=t)],
-                              columns=rr.Scalars.columns(scalars=shown))
-        self.rec.log(entity, rr.SeriesLines(colors=colours, names=names, widths=widths,
-                                            visible_series=visible), static=True)
-        self.rec.log(entity, rr.AnyValues(display_unit=unit.label,
-                                          display_factor=unit.factor), static=True)
-        self.written.add(entity)
 
     def text(self, entity: str, text: str) -> None:
         self.rec.log(entity, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN),
@@ -188,12 +180,17 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     sigs = signals(model)
     against = [c for c in comparisons
                if c.reference == reference and c.errors.size and c.source in responses]
-    grid = responses[reference].t if reference in responses else np.empty(0)
     units = _units(sigs, responses, model)
     error_units = _error_units(sigs, against)
+    order = list(dict.fromkeys([*responses, *matrices]))
+    tables = _series(sigs, responses, units, reference, order)
+    tolerances = _errors(tables[0] if reference in responses else None, sigs, against,
+                         error_units, order)
+    tables += [tolerances] if tolerances is not None else []
     layout = Layout(model, tuple(responses), tuple(matrices), reference, matrix_reference,
                     sigs, {p: u.label for p, u in error_units.items()},
-                    {p: u.label for p, u in units.items()}, vertical_scale)
+                    {p: u.label for p, u in units.items()}, vertical_scale,
+                    _plots(tables, sigs, model))
     recorder = {"rerun_version": rr.__version__, "engine_versions": engine_versions(),
                 "timeline": TIMELINE,
                 "vertical_scale": vertical_scale, "animation_rate_hz": ANIMATION_RATE_HZ,
@@ -205,16 +202,21 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     strict = rr.strict_mode()
     rr.set_strict_mode(True)  # a rerun misuse raises here instead of dropping data
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
-    out = _Writer(rec, list(dict.fromkeys([*responses, *matrices])))
+    out = _Writer(rec, order)
     try:
         rec.save(path, default_blueprint=layout.blueprint())
         rec.send_recording_name(f"crosscheck {scenario_name}")
         log_properties(rec, groups)
+        for table in tables:
+            table.send(rec)
+            out.written.add(table.entity)
+        drawn = [r for r in responses.values() if drawable(model, r)]
+        if drawn:
+            log_road(rec, model, responses.get(reference, drawn[0]), vertical_scale, speed,
+                     out.written)
         for source, response in responses.items():
-            _log_series(out, sigs, source, response, units, reference)
             log_vehicle(rec, model, source, response, colour(source, out.order),
                         vertical_scale, speed, out.written)
-        _log_errors(out, sigs, grid, against, error_units)
         _log_matrices(out, matrices, [c for c in matrix_checks
                                       if c.reference == matrix_reference])
         out.text("/report", report_markdown(
@@ -264,44 +266,75 @@ def _column(c: ResponseComparison, coordinate: str | None) -> int | None:
     return names.index(coordinate) if coordinate in names else None
 
 
-def _log_series(out: _Writer, sigs: Sequence[Signal], source: str, response: Response,
-                units: Mapping[str, DisplayUnit], reference: str) -> None:
-    """Every signal of one source under ``/timeseries``, its inputs under ``/inputs``."""
-    c = colour(source, out.order)
-    width = (REFERENCE_WIDTH,) if source == reference else (1.5,)
-    for s in sigs:
-        values = s.of(response)
-        if values is not None:
-            out.scalars(s.path + join(source), response.t, values, [source], [c], units[s.path],
-                        widths=width)
-    for k, name in enumerate(response.inputs):
-        entity = join("inputs", name)
-        out.scalars(entity + join(source), response.t, response.u[:, k], [source], [c],
-                    units.get(entity, DisplayUnit("m", 1.0)), widths=width)
+def _series(sigs: Sequence[Signal], responses: Mapping[str, Response],
+            units: Mapping[str, DisplayUnit], reference: str, order: Sequence[str]
+            ) -> list[Table]:
+    """Every source's signals and inputs, one table per time grid: the reference's first, at
+    ``/series``; a source on another grid at ``/series/{source}``."""
+    first = responses[reference] if reference in responses else next(iter(responses.values()))
+    tables = [Table(SERIES_ROOT, first.t)]
+    for source, response in responses.items():
+        table = next((tb for tb in tables if np.array_equal(tb.t, response.t)), None)
+        if table is None:
+            table = Table(SERIES_ROOT + join(source), response.t)
+            tables.append(table)
+        style = {"name": source, "colour": colour(source, order),
+                 "width": REFERENCE_WIDTH if source == reference else ENGINE_WIDTH}
+        for s in sigs:
+            values = s.of(response)
+            if values is not None:
+                table.add("signals", _field(s.path), values, units[s.path], **style)
+        for k, name in enumerate(response.inputs):
+            table.add("inputs", name, response.u[:, k],
+                      units.get(join("inputs", name), DisplayUnit("m", 1.0)), **style)
+    return tables
 
 
-def _log_errors(out: _Writer, sigs: Sequence[Signal], grid: np.ndarray,
-                against: Sequence[ResponseComparison], units: Mapping[str, DisplayUnit]) -> None:
-    """Each engine's error per coordinate on the reference's grid ``grid`` [s], and its
-    tolerance as hidden +-lines."""
+def _field(path: str) -> str:
+    """The field of a signal or error view: its path below ``/timeseries`` or ``/errors``."""
+    return path.split("/", 2)[2]
+
+
+def _errors(table: Table | None, sigs: Sequence[Signal], against: Sequence[ResponseComparison],
+            units: Mapping[str, DisplayUnit], order: Sequence[str]) -> Table | None:
+    """Each engine's error per coordinate into the reference's ``table`` (the comparisons
+    hold them on its grid), and the tolerance lines (hidden +-bounds) at its ends."""
+    if table is None:
+        return None
+    lines = Table(table.entity, table.t[[0, -1]], TOLERANCE_COMPONENT)
     for s in sigs:
-        path = s.path.replace("/timeseries", "/errors", 1)
-        if path not in units:
+        view = s.path.replace("/timeseries", "/errors", 1)
+        if view not in units:
             continue
         for c in against:
             j = _column(c, s.coordinate)
             if j is None:
                 continue
-            rgb = colour(c.source, out.order)
-            out.scalars(path + join(c.source), grid, c.errors[:, j],
-                        [f"{c.source} - {c.reference}"], [rgb], units[path])
+            rgb = colour(c.source, order)
+            table.add("errors", s.coordinate, c.errors[:, j], units[view],
+                      name=f"{c.source} - {c.reference}", colour=rgb)
             if c.tolerance is not None and math.isfinite(c.tolerance.value):
                 bound = c.tolerance.value * c.metrics[j].reference_peak
-                t = np.array([grid[0], grid[-1]])
-                out.scalars(join("errors", s.coordinate, "tolerance", c.source), t,
-                            np.array([[bound, -bound], [bound, -bound]]),
-                            [f"{c.source} +tolerance", f"{c.source} -tolerance"], [rgb, rgb],
-                            units[path], widths=(0.75, 0.75), visible=(False, False))
+                for sign in (1.0, -1.0):
+                    lines.add("errors", s.coordinate, np.full(2, sign * bound), units[view],
+                              name=f"{c.source} {'+' if sign > 0 else '-'}tolerance",
+                              colour=rgb, width=TOLERANCE_WIDTH, visible=False)
+    return lines
+
+
+def _plots(tables: Sequence[Table], sigs: Sequence[Signal],
+           model: Model) -> dict[str, tuple[Plot, ...]]:
+    """What each time-series view draws (keyed like the units), one ``Plot`` per table."""
+    views = {s.path: ("signals", _field(s.path)) for s in sigs}
+    views |= {join("inputs", u): ("inputs", u) for u in model.input_names}
+    views |= {s.path.replace("/timeseries", "/errors", 1): ("errors", s.coordinate)
+              for s in sigs if s.coordinate is not None}
+    out = {}
+    for view, (group, field) in views.items():
+        plots = tuple(p for tb in tables if (p := tb.plot(group, field)) is not None)
+        if plots:
+            out[view] = plots
+    return out
 
 
 def _log_matrices(out: _Writer, matrices: Mapping[str, Matrices],
