@@ -66,7 +66,6 @@ def _acceleration_points(model) -> dict[str, dict[str, float]]:
 
 
 def _expected_entities(case: Case) -> set[str]:
-    model = case.model
     engines = [s for s in case.responses if s != "linear"]
     out = {"/report", "/provenance", "/vehicle", "/vehicle/road", "/series"}
     out |= {f"/series/{engines[0]}"} if engines else set()  # the engines' coarser grid

@@ -8,9 +8,10 @@ opens ready to read. It draws what the comparisons hold and computes no metric.
 the way the viewer does (its catalog route); ``crosscheck screenshot`` photographs every tab in
 the real viewer (``screenshot``).
 
-Modules: ``writer`` (``record_scenario``), ``signals`` (what is plotted, colours, display
-units), ``vehicle`` (the 3D drawing), ``layout`` (the blueprint), ``tables`` (the Report's
-markdown), ``properties`` (recording properties), ``reader``, ``screenshot``.
+Modules: ``writer`` (``record_scenario``), ``series`` (the series as float32 columns, one
+struct per time grid), ``signals`` (what is plotted, colours, display units), ``vehicle`` (the 3D
+drawing), ``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
+(recording properties), ``reader``, ``screenshot``.
 
 Timeline
 --------
@@ -21,23 +22,32 @@ Entity layout
 -------------
 ``{source}`` is a key of ``responses`` (``linear``, ``mujoco``, ``exudyn``, ...) or of
 ``matrices`` (``deformation``, ``mujoco``, ...); ``{engine}`` a source compared against the
-reference. Only the sources given are recorded. Every series is stored in the display unit
-its view title names (a static ``display_unit``/``display_factor`` on the entity says which).
+reference. Only the sources given are recorded. Every series is stored in float32 in the display
+unit its view title names (the static ``series:field``/``display_unit``/``display_factor``
+rows say which, ``series:lines`` names each field's lines).
 
 ==============================================  ================================================
 entity                                          content
 ==============================================  ================================================
-``/timeseries/{q}/{source}``                    coordinate ``q`` (``q1..qn``)
-``/timeseries/acceleration/{body}/{where}/``    vertical acceleration of ``body`` at ``cg`` or
-``{source}``                                    at an attachment point: ``heave'' + x pitch''``
-``/errors/{q}/{engine}``                        ``engine - reference`` of coordinate ``q`` on the
-                                                reference's grid, as the comparison holds it
-``/errors/{q}/tolerance/{engine}``              +- the engine's tolerance x the reference's
-                                                peak (hidden until its legend entry is clicked)
-``/inputs/{u}/{source}``                        road input ``u`` as the source applied it
-``/vehicle/{source}/...``                       3D vehicle at <= 100 frames/s: ``road``,
-                                                ``elements`` (springs), ``axles``, ``points``,
-                                                ``{body}`` (``Transform3D``) and its ``box``
+``/series``                                     ``series:values``, every series on the
+                                                reference's grid, one row per sample: the
+                                                fields ``.signals.{q}`` (coordinate ``q``),
+                                                ``.signals.acceleration_{body}_{where}``
+                                                (``heave'' + x pitch''`` at ``cg`` or an
+                                                attachment point), ``.inputs.{u}`` (road input
+                                                as each source applied it), each a fixed-size
+                                                list of one value per source, and
+                                                ``.errors.{q}`` (``engine - reference`` per
+                                                engine, as the comparison holds it);
+                                                ``tolerance:values``: ``.errors.{q}`` +- each
+                                                engine's tolerance x the reference's peak at
+                                                the grid's ends (hidden until clicked)
+``/series/{source}``                            the same for sources on another grid (named by
+                                                the first of them)
+``/vehicle/road``                               the road, from the reference, <= 50 frames/s
+``/vehicle/{source}/...``                       3D vehicle at <= 50 frames/s: ``elements``
+                                                (springs), ``axles``, ``points``, ``{body}``
+                                                (``Transform3D``) and its ``box``
 ``/matrices/{source}/{M,K,S,G,H}``              the matrices as tensors, range +-max|A| [SI]
 ``/matrices/{source}/values``                   markdown: their values
 ``/matrix_errors/{engine}/{M,K,S,G,H}``         ``log10(|A - A_ref| / max|A_ref|)`` from the
