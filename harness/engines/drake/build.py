@@ -16,9 +16,9 @@ world with the vehicle facing +x (the paper's x, positive rearwards, is Drake's 
 * an **element** is a ``LinearSpringDamper`` between its two sites on its vertical line
   (``harness.engines.geometry.element_lines``, the rule MuJoCo and Exudyn follow too).
 
-Heights: the roads are at z = 0 and the bodies at ``LEVEL_HEIGHT`` times their rank by
-distance from the road in the element graph (distinct for every body), so every element has a
-positive length. All points of a body lie at its pitch axis' height, so the pitch moves them
+Heights: the roads are at z = 0 and the bodies at the levels ``geometry.layout`` gives
+(as in MuJoCo, Exudyn and the nonlinear reference), so every element has a positive length.
+All points of a body lie at its pitch axis' height, so the pitch moves them
 horizontally only at second order and neither a preload nor gravity adds a stiffness
 (the gravity-free test shows it).
 
@@ -40,7 +40,6 @@ the roads is returned as ``road_static`` for the drive to cancel.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import enum
 
@@ -59,21 +58,18 @@ from pydrake.multibody.tree import (
 )
 
 from harness.arrays import frozen
-from harness.engines.geometry import ElementEnd, element_lines
+from harness.engines.geometry import ElementEnd, element_lines, layout
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 
 from .coordinates import Axis, CoordinateMap
 
-__all__ = ["LEVEL_HEIGHT", "ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build", "point_frame"]
+__all__ = ["ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build", "point_frame"]
 
 #: Mass of every road body [kg]: the largest tyre force (a truck's static load, ~5e4 N, is
 #: cancelled by the drive; the dynamic part is < 1e4 N) moves it by F / m < 1e-16 m/s^2, below
 #: the round-off of the road accelerations it is driven with, so the road follows u''(t).
 ROAD_MASS = 1e20
-#: Vertical spacing of the bodies' reference points [m]; any positive value gives the same
-#: linearisation (the elements are vertical), 0.5 m is a car's.
-LEVEL_HEIGHT = 0.5
 #: Relative residual of the preload solve above which the springs cannot hold the pose.
 PRELOAD_RTOL = 1e-10
 
@@ -169,25 +165,10 @@ def _value(model: Model, text: str | None) -> float:
 
 
 def _heights(model: Model) -> dict[str, float]:
-    """Height [m] of each body's reference point: rank by graph distance from the roads."""
-    owner = {p.name: (p.body if p.body is not None else None) for p in model.points}
-    neighbours: dict[str | None, set[str | None]] = {}
-    for e in model.elements:
-        a, b = owner[e.a], owner[e.b]
-        neighbours.setdefault(a, set()).add(b)
-        neighbours.setdefault(b, set()).add(a)
-    distance: dict[str | None, int] = {None: 0}
-    queue = collections.deque([None])
-    while queue:
-        node = queue.popleft()
-        for other in sorted(neighbours.get(node, ()), key=str):
-            if other not in distance:
-                distance[other] = distance[node] + 1
-                queue.append(other)
-    far = 1 + max(distance.values())
-    order = sorted(model.bodies, key=lambda b: (distance.get(b.name, far),
-                                                model.bodies.index(b)))
-    return {b.name: LEVEL_HEIGHT * (rank + 1) for rank, b in enumerate(order)}
+    """Height [m] of each body's reference point: the level ``geometry.layout`` gives it, the
+    same as MuJoCo's and Exudyn's and the nonlinear reference's (the heights enter the
+    engines' geometric nonlinearity, at third order in the pitch through the preloads)."""
+    return {b.name: b.z for b in layout(model, "drake").bodies}
 
 
 # -- the plant -----------------------------------------------------------------------------
