@@ -1,0 +1,53 @@
+"""Engines on large roads against the nonlinear reference, by the integrator terms alone."""
+
+import pytest
+
+from harness.check.compare import Verdict
+from harness.check.faults import FaultyEngine, catalogue, find_fault
+from harness.check.large_roads import LARGE_ROADS, check_large_road, large_road
+from harness.engines import engine
+from harness.errors import BadInput
+from harness.model.zoo import load_vehicle
+
+ENGINES = ("mujoco", "exudyn", "drake")
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+@pytest.mark.parametrize("road", ["bump-100", "kerb-150"])
+def test_every_engine_follows_the_exact_nonlinear_motion(road):
+    check = check_large_road(load_vehicle("half_car"), large_road(road),
+                             [engine(n) for n in ENGINES])
+    assert check.error_bar_ok
+    assert check.verdict is Verdict.PASS, [(c.source, c.worst, c.tolerance.value)
+                                           for c in check.comparisons]
+    # no geometric floor: each bound is the step's alone, far below the linear gap on the kerb
+    assert all("no geometric floor" in c.tolerance.reason for c in check.comparisons)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_control_a_damping_fault_inside_exudyn_fails_the_large_bump():
+    model = load_vehicle("half_car")
+    fault = find_fault(catalogue(model, parameter_size=0.05), "k3")
+    check = check_large_road(model, large_road("bump-100"),
+                             [FaultyEngine(engine("exudyn"), fault)])
+    assert check.verdict is Verdict.FAIL
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_control_the_linear_reference_would_fail_the_kerb():
+    """The linear reference is 3e-3 of the peak from the exact motion on a 150 mm kerb, above
+    every engine's integrator-only bound: only the nonlinear reference can judge there."""
+    check = check_large_road(load_vehicle("half_car"), large_road("kerb-150"),
+                             [engine("mujoco")])
+    assert check.linear_gap > check.comparisons[0].tolerance.value
+
+
+def test_the_large_roads_are_large_and_a_wrong_name_is_one_line():
+    for scenario in LARGE_ROADS[:3]:
+        peak = abs(scenario.profile.evaluate(scenario.profile.breakpoints[0] + 0.4).z)
+        assert peak >= 0.05, scenario.name
+    with pytest.raises(BadInput, match="not a large road"):
+        large_road("bump-10")
