@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from harness import commands, commands_ride
+from harness import commands, commands_nonlinear, commands_ride
 from harness.commands import Format
 from harness.errors import BadInput
 from harness.model.zoo import DEFAULT_VEHICLE
@@ -63,7 +63,8 @@ def _format_option(parser: argparse.ArgumentParser, formats: tuple[Format, ...])
 
 def _response_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", required=True, help="a name from 'crosscheck scenarios'")
-    p.add_argument("--source", default="linear", help="linear, mujoco, exudyn or drake")
+    p.add_argument("--source", default="linear",
+                   help="linear, nonlinear (the exact equations), mujoco, exudyn or drake")
     p.add_argument("--integrator", default=None, help="the engine's integrator by name")
     p.add_argument("--dt", type=float, default=None, help="step [s] (default: the scenario's)")
     p.add_argument("--seed", type=int, default=None, help="seed of a random road")
@@ -104,7 +105,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("matrices", help="print M, K, S, G, H of one source")
     p.add_argument("--source", default="deformation",
-                   help="deformation, newton, lagrange, mujoco, exudyn or drake")
+                   help="deformation, newton, lagrange, nonlinear (the exact equations "
+                   "linearised), mujoco, exudyn or drake")
     p.add_argument("--symbolic", action="store_true", help="closed form (sympy)")
     _model_options(p)
     _format_option(p, (Format.TEXT, Format.JSON, Format.LATEX))
@@ -142,6 +144,26 @@ def build_parser() -> argparse.ArgumentParser:
                    "error, bound and verdict")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands_ride.cmd_ride)
+
+    p = sub.add_parser("validity", help="where the linear equations stop being good enough: "
+                       "their error against the exact nonlinear motion over road amplitudes")
+    _model_options(p)
+    p.add_argument("--roads", nargs="+", default=["bump", "iso"], metavar="ROAD",
+                   help="the ladders: bump (1..150 mm), iso (class A/100 .. F) (default both)")
+    p.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="also plot the error against the amplitude")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands_nonlinear.cmd_validity)
+
+    p = sub.add_parser("large-roads", help="each engine on 100-150 mm obstacles and ISO D/E "
+                       "roads against the exact nonlinear reference")
+    _model_options(p)
+    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
+                   help="engines: mujoco, exudyn or drake (default all)")
+    p.add_argument("--scenarios", nargs="+", default=None,
+                   help="bump-100 pothole-100-15 kerb-150 iso-d-20 iso-e-10 (default all)")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands_nonlinear.cmd_large_roads)
 
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))

@@ -188,9 +188,12 @@ def _scenario_response(args: argparse.Namespace):
     scenario = get_scenario(args.scenario)
     if args.seed is not None:
         scenario = scenario.with_seed(args.seed)
+    from harness.nonlinear.kinks import kink_times
+
     dt = args.dt if args.dt is not None else scenario.dt
     response = respond(Source.parse(args.source), model, scenario.excitation(model),
-                       t_end=scenario.duration, dt=dt, integrator=args.integrator)
+                       t_end=scenario.duration, dt=dt, integrator=args.integrator,
+                       kinks=kink_times(scenario, model))
     return model, scenario, response
 
 

@@ -38,6 +38,7 @@ class Source(enum.Enum):
     NEWTON = "newton"
     LAGRANGE = "lagrange"
     LINEAR = "linear"
+    NONLINEAR = "nonlinear"
     MUJOCO = "mujoco"
     EXUDYN = "exudyn"
     DRAKE = "drake"
@@ -87,11 +88,15 @@ def matrices_of(source: Source, model: Model) -> Matrices:
         return _from_method(model, Method.NEWTON)
     if source is Source.LAGRANGE:
         return _from_method(model, Method.LAGRANGE)
+    if source is Source.NONLINEAR:
+        from harness.nonlinear.linearise import linearise
+
+        return linearise(model)
     return engine_of(source).matrices(model)
 
 
 def respond(source: Source, model: Model, excitation: Excitation, *, t_end: float, dt: float,
-            integrator: str | None = None) -> Response:
+            integrator: str | None = None, kinks: tuple[float, ...] = ()) -> Response:
     """The time response of a model to a road input from one source.
 
     Parameters
@@ -104,6 +109,9 @@ def respond(source: Source, model: Model, excitation: Excitation, *, t_end: floa
         Step [s]; the response is on the grid ``t = k dt``.
     integrator : str, optional
         The engine's integrator by name (its default if None).
+    kinks : tuple of float
+        Times [s] where the road input or a derivative jumps: the nonlinear reference
+        restarts its integrators there (``harness.nonlinear.kinks``).
     """
     dt = positive_number("--dt", dt, "s")
     if source is Source.LINEAR:
@@ -113,6 +121,13 @@ def respond(source: Source, model: Model, excitation: Excitation, *, t_end: floa
         from harness.equations.deformation import assemble
 
         return exact_response(assemble(model), excitation, t_end=t_end, dt=dt)
+    if source is Source.NONLINEAR:
+        if integrator not in (None, "dop853"):
+            raise BadInput(f"--integrator {integrator}: the nonlinear source integrates by "
+                           "DOP853, checked by Radau (dop853)")
+        from harness.nonlinear.integrate import respond as nonlinear
+
+        return nonlinear(model, excitation, t_end=t_end, dt=dt, kinks=kinks).response
     if source not in ENGINES:
         raise BadInput(f"--source {source.value}: gives matrices only, no time response")
     return engine_of(source).simulate(model, excitation, t_end=t_end, dt=dt,

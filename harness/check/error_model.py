@@ -137,11 +137,13 @@ def input_scale(model: Model, excitation: Excitation, exact: Response,
 
 
 def scaled_excitation(excitation: Excitation, factor: float) -> Excitation:
-    """The same road with every input multiplied by ``factor`` [-]."""
+    """The same road with every input multiplied by ``factor`` [-]; the loads' histories
+    are the excitation's own (a load is not the road)."""
     def function(t: np.ndarray) -> InputSample:
         s = excitation(t)
-        return InputSample(factor * s.u, factor * s.ud, factor * s.udd)
-    return Excitation(excitation.inputs, function, f"{excitation.description} x {factor:g}")
+        return InputSample(factor * s.u, factor * s.ud, factor * s.udd, s.w)
+    return Excitation(excitation.inputs, function, f"{excitation.description} x {factor:g}",
+                      excitation.loads)
 
 
 def response_tolerance(source: str, integrator: str, dt: float, smoothness,

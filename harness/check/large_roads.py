@@ -17,9 +17,10 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from harness.analysis.linear import exact_response, modes
+from harness.analysis.linear import modes
 from harness.check.compare import ResponseComparison, Verdict, compare_responses
 from harness.check.error_model import input_scale, response_tolerance
+from harness.check.reference import reference as linear_reference
 from harness.check.substeps import simulate
 from harness.check.tolerances import Tolerance
 from harness.equations.deformation import assemble
@@ -38,6 +39,10 @@ __all__ = ["ERROR_BAR_MARGIN", "LARGE_ROADS", "LargeRoadCheck", "check_large_roa
 #: The reference's error bar must lie this far below the tightest bound it serves (the issue:
 #: a tenth), so that the reference's own error never decides a verdict.
 ERROR_BAR_MARGIN = 10.0
+#: The accuracy the linear reference is refined to for the reported gap [-, of the peak]: the
+#: gap is 1e-4 .. 1e-2 on these roads, and the unrefined first-order hold errs by 4.7e-4 on a
+#: half-sine bump at 1 ms (``check.reference``).
+LINEAR_TARGET = 1e-9
 #: Where each obstacle begins [m]: 0.1 s of flat road at 10 m/s, as the shipped scenarios.
 _LEAD_IN = 1.0
 
@@ -148,7 +153,7 @@ def check_large_road(model: Model, scenario: Scenario, engines: Iterable) -> Lar
         comparisons.append(compare_responses(scenario.name, response, exact, bound))
     finite = [c.tolerance.value for c in comparisons if math.isfinite(c.tolerance.value)]
     ok = reference.worst_error_bar * ERROR_BAR_MARGIN <= min(finite, default=math.inf)
-    linear = exact_response(assemble(model), excitation, t_end=scenario.duration,
-                            dt=scenario.dt)
+    linear = linear_reference(assemble(model), excitation, t_end=scenario.duration, dt=scenario.dt,
+                       target=LINEAR_TARGET).response
     return LargeRoadCheck(scenario.name, reference, tuple(comparisons),
                           _peak_gap(linear.q, exact.q), ok)

@@ -1,0 +1,67 @@
+"""The validity ladder: its threshold reading, what its errors measure, and its command."""
+
+import json
+
+import pytest
+
+from harness.cli import main
+from harness.model.zoo import load_vehicle
+from harness.nonlinear import validity as v
+
+
+def _ladder(errors, amplitudes=(0.001, 0.01, 0.1)):
+    return v.Ladder(v.Road.BUMP, "synthetic", tuple(
+        v.Rung(f"{a}", a, e, 0.0, 0.0) for a, e in zip(amplitudes, errors, strict=True)))
+
+
+def test_a_threshold_is_read_on_the_log_log_line_between_rungs():
+    """Errors growing as the amplitude squared, 1e-4 at 10 mm: 1 % is crossed at 100 mm."""
+    ladder = _ladder([1e-6, 1e-4, 1e-2 * 4], amplitudes=(0.001, 0.01, 0.2))
+    assert ladder.threshold(0.01) == pytest.approx(0.1, rel=1e-12)
+
+
+def test_control_a_ladder_below_the_level_has_no_threshold():
+    assert _ladder([1e-6, 1e-5, 1e-3]).threshold(0.01) is None
+
+
+@pytest.mark.slow
+def test_the_ladder_measures_the_geometry_growing_as_the_amplitude_squared(monkeypatch):
+    """Half car, bumps of 30 and 100 mm: the error grows 11x for 3.3x the height (the pitch's
+    geometric nonlinearity, amplitude squared), far above the references' own errors.
+    Control: the unrefined linear reference (its first-order hold's own error, 4.7e-4 on this
+    bump) would make the error the same on both rungs."""
+    monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.03, 0.1))
+    model = load_vehicle("half_car")
+    small, large = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
+    assert large.error / small.error == pytest.approx((0.1 / 0.03) ** 2, rel=0.1)
+    assert small.error > 10 * max(small.linear_error, small.error_bar)
+
+    from harness.analysis import linear
+
+    def unrefined(matrices, excitation, *, t_end, dt, target, coarse=None):
+        from harness.check.reference import Reference
+
+        return Reference(linear.exact_response(matrices, excitation, t_end=t_end, dt=dt), 1,
+                         0.0, target)
+
+    monkeypatch.setattr(v, "reference", unrefined)
+    small, large = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
+    assert large.error / small.error < 2
+
+
+def test_a_vehicle_without_rotation_is_linear_and_the_command_says_so(monkeypatch, capsys):
+    """The quarter car only translates along vertical lines: its exact equations are linear,
+    so every rung's error is the references' own."""
+    monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.01, 0.15))
+    assert main(["validity", "--vehicle", "quarter_car", "--roads", "bump",
+                 "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    (ladder,) = out["ladders"]
+    for rung in ladder["rungs"]:
+        assert rung["error"] < 1e-5, rung
+    assert ladder["thresholds_m"]["0.01"] is None
+
+
+def test_an_unknown_road_is_one_line(capsys):
+    assert main(["validity", "--roads", "cobbles"]) == 2
+    assert "--roads cobbles: unknown road" in capsys.readouterr().err
