@@ -28,7 +28,8 @@ if TYPE_CHECKING:
 
     from harness.equations.classical import Method
 
-__all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_of", "matrices_of", "respond"]
+__all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_of", "matrices_of",
+           "reference_matrices", "respond"]
 
 
 class Source(enum.Enum):
@@ -93,6 +94,23 @@ def matrices_of(source: Source, model: Model) -> Matrices:
 
         return linearise(model)
     return engine_of(source).matrices(model)
+
+
+def on_pitch_axes(model: Model) -> bool:
+    """Whether every point sits at its body's pitch-axis height (the paper's assumption)."""
+    return all(model.parsed(p.z, f"points.{p.name}.z").is_zero for p in model.points)
+
+
+def reference_matrices(model: Model) -> Matrices:
+    """The matrices the engines are judged against: the deformation method's when every point
+    is on its body's pitch axis (there they equal the exact equations' linearisation, a
+    symbolic test), else the exact equations' linearisation (``Source.NONLINEAR``), since off
+    the axis the preloads and gravity add a stiffness the paper's method leaves out."""
+    from harness.equations.deformation import assemble
+
+    if on_pitch_axes(model):
+        return assemble(model)
+    return matrices_of(Source.NONLINEAR, model)
 
 
 def respond(source: Source, model: Model, excitation: Excitation, *, t_end: float, dt: float,

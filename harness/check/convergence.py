@@ -14,10 +14,9 @@ from harness.analysis.response import Response
 from harness.check.compare import Verdict, compare_responses
 from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS, OrderRange
 from harness.engines import Engine
-from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
-from harness.sources import Source, respond
+from harness.sources import Source, on_pitch_axes, reference_matrices, respond
 
 __all__ = ["DEFAULT_LADDER", "WORK_REPEATS", "WORK_REPEAT_BELOW", "ConvergenceCheck",
            "ConvergenceStudy", "check_order", "ladder_reference", "observed_order", "study"]
@@ -94,7 +93,8 @@ _LAST: list = []
 
 def ladder_reference(model: Model, excitation: Excitation, *, t_end: float, dt: float
                      ) -> Response:
-    """The exact response at ``CONVERGENCE_REFERENCE_SUBSTEPS`` on the finest step ``dt`` [s].
+    """The exact response at ``CONVERGENCE_REFERENCE_SUBSTEPS`` on the finest step ``dt`` [s]
+    (the exact nonlinear motion for a vehicle whose points leave the pitch axes).
 
     Every study of one run shares it: the last one is kept and given again for the same
     model and excitation objects (identity, not equality: nothing else is assumed about them),
@@ -105,8 +105,14 @@ def ladder_reference(model: Model, excitation: Excitation, *, t_end: float, dt: 
         (kept_model, kept_excitation, *grid), kept = _LAST
         if kept_model is model and kept_excitation is excitation and grid == [*key[2:]]:
             return kept
-    response = exact_response(assemble(model), excitation, t_end=t_end, dt=dt,
-                              substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
+    if on_pitch_axes(model):
+        response = exact_response(reference_matrices(model), excitation, t_end=t_end, dt=dt,
+                                  substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
+    else:  # off the pitch axes the linear response leaves the motion at first order in the
+        # road's amplitude, above the finest steps' errors: the orders are measured on it
+        from harness.nonlinear.integrate import exact_motion
+
+        response = exact_motion(model, excitation, np.arange(round(t_end / dt) + 1) * dt)
     _LAST[:] = [key, response]
     return response
 

@@ -114,15 +114,21 @@ class InputScale:
         ``sqrt(max|u''| / max|u|)`` over the inputs [rad/s] (0 for no input).
     pitch : float
         Peak rotation of the exact response [rad] (0 for a model without rotations).
+    geometry : float or None
+        The computed geometric floor [-]: the exact nonlinear response's peak-normalised
+        distance from the linear one, for a vehicle whose points leave the pitch axes (there
+        the geometric error grows as the amplitude, not its square, and the fitted
+        ``G theta^2`` does not hold); None: the fitted floor.
     """
 
     smoothness: Smoothness
     frequency: float
     pitch: float
+    geometry: float | None = None
 
     def to_json(self) -> dict:
         return {"smoothness": self.smoothness.name, "frequency_rad_s": self.frequency,
-                "pitch_rad": self.pitch}
+                "pitch_rad": self.pitch, "geometry": self.geometry}
 
 
 def input_scale(model: Model, excitation: Excitation, exact: Response,
@@ -148,7 +154,7 @@ def scaled_excitation(excitation: Excitation, factor: float) -> Excitation:
 
 def response_tolerance(source: str, integrator: str, dt: float, smoothness,
                        omega_max: float, *, omega_input: float = 0.0,
-                       pitch: float = 0.0) -> Tolerance:
+                       pitch: float = 0.0, geometry: float | None = None) -> Tolerance:
     """The bound on an engine's peak-normalised error against the exact linear response.
 
     Parameters
@@ -164,6 +170,8 @@ def response_tolerance(source: str, integrator: str, dt: float, smoothness,
         The input's rate, ``InputScale.frequency`` [rad/s].
     pitch : float
         Peak rotation of the exact response, ``InputScale.pitch`` [rad].
+    geometry : float, optional
+        A computed geometric floor (``InputScale.geometry``) [-], replacing ``G theta^2``.
     """
     name = f"RESPONSE_{source.upper()}_{integrator.upper().replace('-', '_')}"
     step = ORDERS.get((source, integrator), {}).get(Smoothness(smoothness))
@@ -171,10 +179,12 @@ def response_tolerance(source: str, integrator: str, dt: float, smoothness,
         return Tolerance(name, float("nan"), f"no error model for {source} {integrator}",
                          integrator, dt)
     model = step.error(omega_max, omega_input, dt)
-    floor = GEOMETRIC_COEFFICIENT * pitch ** 2
+    floor = GEOMETRIC_COEFFICIENT * pitch ** 2 if geometry is None else geometry
+    shape = (f"geometry {GEOMETRIC_COEFFICIENT:.3g} theta^2 at theta = {pitch:.2e} rad"
+             if geometry is None else f"the computed geometry {geometry:.3g} (exact nonlinear "
+             "against linear)")
     reason = (f"{SAFETY_FACTOR:g} x (order-{step.order:g} step error on "
               f"{Smoothness(smoothness).name}: {step.c_vehicle:.3g} (omega_max dt)^p + "
               f"{step.c_input:.3g} (omega_in dt)^p with omega_max = {omega_max:.1f}, omega_in "
-              f"= {omega_input:.1f} rad/s, plus geometry {GEOMETRIC_COEFFICIENT:.3g} "
-              f"theta^2 at theta = {pitch:.2e} rad)")
+              f"= {omega_input:.1f} rad/s, plus {shape})")
     return Tolerance(name, SAFETY_FACTOR * (model + floor), reason, integrator, dt)

@@ -31,11 +31,11 @@ from harness.analysis.spectra import delays, summed, transfer
 from harness.check.compare import Verdict
 from harness.check.error_model import input_scale, response_tolerance
 from harness.check.substeps import simulate, steps_of
-from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
+from harness.sources import on_pitch_axes, reference_matrices
 
 __all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
            "FrequencyCheck",
@@ -225,33 +225,47 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                     integrator=None, dt: float = 1e-3,
                     outputs: tuple[str, ...] | None = None) -> FrequencyCheck:
     """``engine`` (any ``harness.engines.Engine``) over ``drive``, at its own step on the grid
-    ``dt`` [s], against the exact transfer of ``model``'s assembled matrices; on the
-    coordinates, or on ``outputs`` (names of ``harness.analysis.spectra.Transfer.outputs``).
+    ``dt`` [s], against the exact transfer of ``model``'s matrices (for a vehicle whose
+    points leave the pitch axes, against the lines of its exact nonlinear motion, judged by
+    the step's error alone); on the coordinates, or on ``outputs`` (names of
+    ``harness.analysis.spectra.Transfer.outputs``).
     """
-    matrices = assemble(model)
+    matrices = reference_matrices(model)
     excitation = drive.excitation(model)
     settle = settle_time(matrices, dt, delay=float(np.max(drive.delay[list(drive.driven)])))
     t_end = settle + PERIOD
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
-    h = transfer(model, matrices, drive.frequency_hz)
-    chosen = [h.outputs.index(o) for o in (outputs or model.coordinate_names)]
-    if drive.speed is not None:
-        exact = summed(h, model, drive.speed)[:, chosen] * drive.amplitude[:, None]
-    else:
-        exact = sum(h.values[:, chosen, k] for k in drive.driven) * drive.amplitude[:, None]
-    reference = exact_response(matrices, excitation, t_end=t_end, dt=dt)
+    if on_pitch_axes(model):
+        exact = _exact_lines(model, matrices, drive, outputs)
+        reference, geometry = exact_response(matrices, excitation, t_end=t_end, dt=dt), None
+    else:  # the lines of the exact motion, whose geometry leaves the linear one at first order
+        from harness.nonlinear.integrate import exact_motion
+
+        reference, geometry = exact_motion(model, excitation, response.t), 0.0
+        exact = read_lines(reference.t, _columns(model, reference, outputs),
+                           drive.frequency_hz)
     omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(matrices).modes)
     scale = input_scale(model, excitation, reference, Smoothness.C2)
     tol = response_tolerance(engine.name, response.integrator, response.dt, Smoothness.C2,
-                             omega_max, omega_input=scale.frequency, pitch=scale.pitch).value
+                             omega_max, omega_input=scale.frequency, pitch=scale.pitch,
+                             geometry=geometry).value
     window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
                           measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude)
 
 
+
+
+def _exact_lines(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
+    """Each line's complex amplitude from the exact transfer, per chosen output."""
+    h = transfer(model, matrices, drive.frequency_hz)
+    chosen = [h.outputs.index(o) for o in (outputs or model.coordinate_names)]
+    if drive.speed is not None:
+        return summed(h, model, drive.speed)[:, chosen] * drive.amplitude[:, None]
+    return sum(h.values[:, chosen, k] for k in drive.driven) * drive.amplitude[:, None]
 
 
 def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,

@@ -23,8 +23,15 @@ from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
+from harness.sources import on_pitch_axes
 
-__all__ = ["Judgement", "ScenarioReference", "judge_responses", "scenario_reference"]
+__all__ = ["GEOMETRY_TARGET", "Judgement", "ScenarioReference", "judge_responses",
+           "scenario_reference"]
+
+#: How finely the linear reference is refined for a computed geometric floor [-, of the peak]:
+#: a floor is 1e-4 .. 1e-2 of the peak, so 1e-7 leaves it three digits, and its own estimate
+#: is added to the floor.
+GEOMETRY_TARGET = 1e-7
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,12 +89,26 @@ class ScenarioReference:
 def _bound(source: str, integrator: str, dt: float, scale: InputScale,
            omega_max: float) -> Tolerance:
     return response_tolerance(source, integrator, dt, scale.smoothness, omega_max,
-                              omega_input=scale.frequency, pitch=scale.pitch)
+                              omega_input=scale.frequency, pitch=scale.pitch,
+                              geometry=scale.geometry)
+
+
+def _computed_geometry(model: Model, excitation: Excitation, *, t_end: float, dt: float,
+                       kinks: tuple[float, ...], linear: Reference) -> float:
+    """The exact nonlinear response's peak-normalised distance from the linear one [-], by
+    DOP853 alone: a floor needs a percent of itself, DOP853 at rtol 1e-12 gives eleven digits,
+    and its Radau check costs minutes on a random road."""
+    from harness.nonlinear.integrate import exact_motion
+
+    exact = exact_motion(model, excitation, linear.response.t, kinks=kinks)
+    return compare_responses("geometry", linear.response, exact, None).worst + \
+        linear.error_estimate
 
 
 def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation, *,
                        smoothness: Smoothness, t_end: float, dt: float,
-                       bounds: Iterable[tuple[str, str, float]]) -> ScenarioReference:
+                       bounds: Iterable[tuple[str, str, float]],
+                       kinks: tuple[float, ...] = ()) -> ScenarioReference:
     """The exact reference, accurate to ``REFERENCE_MARGIN`` below the tightest bound it serves.
 
     Parameters
@@ -98,9 +119,17 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
         The engines and integrators it will judge, each with the step it integrates at [s]
         (``dt``, or ``dt / k`` of ``harness.check.substeps``) and its highest natural
         frequency [rad/s].
+    kinks : tuple of float
+        Times [s] where the road or a derivative jumps (for the nonlinear reference of a
+        vehicle whose points leave the pitch axes).
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     scale = input_scale(model, excitation, coarse, smoothness)
+    if not on_pitch_axes(model):
+        floor = reference(matrices, excitation, t_end=t_end, dt=dt, target=GEOMETRY_TARGET,
+                          coarse=coarse)
+        scale = dataclasses.replace(scale, geometry=_computed_geometry(
+            model, excitation, t_end=t_end, dt=dt, kinks=kinks, linear=floor))
     values = [_bound(source, integrator, step, scale, omega).value
               for source, integrator, step, omega in bounds]
     target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
@@ -111,7 +140,8 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
 def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Excitation, *,
                     smoothness: Smoothness, t_end: float, dt: float,
                     responses: Mapping[str, Response],
-                    omega_max: Mapping[str, float], pairs: bool = True) -> Judgement:
+                    omega_max: Mapping[str, float], pairs: bool = True,
+                    kinks: tuple[float, ...] = ()) -> Judgement:
     """Compare every engine's response with the exact one, each within its own bound.
 
     Parameters
@@ -135,11 +165,13 @@ def judge_responses(name: str, model: Model, matrices: Matrices, excitation: Exc
         the assembler).
     pairs : bool
         Whether to compare each pair of responses too.
+    kinks : tuple of float
+        As for ``scenario_reference``.
     """
     omegas = {label: omega_max.get(r.source, math.nan) for label, r in responses.items()}
     ref = scenario_reference(model, matrices, excitation, smoothness=smoothness, t_end=t_end,
                              dt=dt, bounds=[(r.source, r.integrator, r.dt, omegas[label])
-                                            for label, r in responses.items()])
+                                            for label, r in responses.items()], kinks=kinks)
     comparisons = tuple(compare_responses(name, r, ref.response,
                                           ref.tolerance(r, omegas[label]))
                         for label, r in responses.items())

@@ -24,9 +24,12 @@ every engine, Drake's included, the one rule for where an element acts:
 - heights: roads at z = 0; each body at a level one more than the lowest level it is joined
   to (BFS from the roads), ``FIRST_LEVEL + LEVEL_STEP * (level - 1)``; bodies joined to each
   other on one level are separated by a fraction of a step. All sites of a body are at the
-  height of its reference point, so a pitch moves them vertically to first order. Heights do
-  not enter the linear matrices (vertical lines), only the drawing and the engine's
-  geometric nonlinearity.
+  height of its reference point plus the point's own height ``z`` above the pitch axis (0 by
+  default, the paper's assumption), so a pitch moves them vertically to first order. At the
+  default heights they do not enter the linear matrices (vertical lines), only the drawing and
+  the engine's geometric nonlinearity; a point off the pitch axis moves horizontally as the
+  body pitches, and the tilting element adds a stiffness the deformation method leaves out
+  (``harness.nonlinear.linearise.paper_gap``).
 
 The engines never recognise a model by its name: whatever passes ``layout`` they build.
 """
@@ -111,7 +114,8 @@ class PointPlace:
 class SitePlace:
     """Where an engine attaches something: on ``body`` or road ``input``, at (``x``, ``z``) [m].
 
-    ``offset`` [m] is its x from the body's reference point or from the input's position;
+    ``offset`` [m] is its x from the body's reference point or from the input's position,
+    ``height`` [m] its z above the body's pitch axis (0 on a translating body or a road);
     ``point`` the description point it stands for (its own name for a point's own site).
     """
 
@@ -122,6 +126,7 @@ class SitePlace:
     x: float
     z: float
     offset: float
+    height: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -142,6 +147,9 @@ class ElementEnd:
     site : str
         The site's name: the point's own when the site is at the point, else
         ``<element>.a`` or ``<element>.b``.
+    height : float
+        The site's height above its body's pitch axis [m]: the point's ``z`` (0 unless it
+        pitches).
     """
 
     point: str
@@ -150,6 +158,7 @@ class ElementEnd:
     pitches: bool
     offset: float
     site: str
+    height: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -321,7 +330,8 @@ def _line(model: Model, engine: str, e: Element, bodies, inputs, number) -> Elem
         at_point = _same_x(offset, number(point.x))
         return ElementEnd(point.name, point.body, point.input, pitches(point),
                           number(point.x) if at_point else offset,
-                          point.name if at_point else f"{e.name}.{label}")
+                          point.name if at_point else f"{e.name}.{label}",
+                          number(point.z) if pitches(point) else 0.0)
     return ElementLine(e.name, line, end(a, "a"), end(b, "b"))
 
 
@@ -347,23 +357,29 @@ def layout(model: Model, engine: str) -> Layout:
     at_input = {i.name: i for i in inputs}
 
     def site(name: str, point: str, body: str | None, input: str | None,
-             offset: float) -> SitePlace:
+             offset: float, height: float = 0.0) -> SitePlace:
         if body is not None:
             return SitePlace(name, point, body, None, places[body].x + offset,
-                             places[body].z, offset)
+                             places[body].z + height, offset, height)
         return SitePlace(name, point, None, input, at_input[input].x + offset, 0.0, offset)
 
     points, sites = {}, {}
     for p in model.points:
-        s = site(p.name, p.name, p.body, p.input, number(p.x))
+        s = site(p.name, p.name, p.body, p.input, number(p.x), number(p.z))
         points[p.name] = PointPlace(p.name, p.body, p.input, s.x, s.z, s.offset)
         sites[p.name] = s
     for line in lines:
         for end in (line.a, line.b):
             if end.site not in sites:
-                sites[end.site] = site(end.site, end.point, end.body, end.input, end.offset)
+                sites[end.site] = site(end.site, end.point, end.body, end.input, end.offset,
+                                       end.height)
     elements = tuple(ElementPlace(e.name, ln.a.site, ln.b.site, number(e.stiffness),
                                   number(e.damping),
                                   abs(sites[ln.b.site].z - sites[ln.a.site].z))
                      for e, ln in zip(model.elements, lines, strict=True))
+    for element in elements:
+        if element.length <= VERTICAL_ATOL:
+            raise BadInput(f"--source {engine}: {model.name}: elements.{element.name}: its "
+                           "ends are at one height at the reference pose (the points' z put "
+                           "them there); an element needs a length")
     return Layout(model.name, bodies, inputs, points, sites, elements)

@@ -125,12 +125,20 @@ class Input:
 
 @dataclasses.dataclass(frozen=True)
 class Point:
-    """An attachment point: on a body at offset ``x`` [m] from its reference, or on an input."""
+    """An attachment point: on a body at offset ``x`` [m] from its reference, or on an input.
+
+    ``z`` [m] is its height above its body's pitch axis (rigid bodies only). The default 0 is
+    the paper's assumption, under which neither preloads nor gravity add a stiffness; a point
+    above or below the axis moves horizontally as the body pitches, which the exact
+    equations (``harness.nonlinear``) and the engines see and the deformation method leaves
+    out.
+    """
 
     name: str
     body: str | None
     input: str | None
     x: str = "0"
+    z: str = "0"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -315,6 +323,7 @@ class Model:
             add("inputs", i, "x", "length")
         for p in self.points:
             add("points", p, "x", "length")
+            add("points", p, "z", "length")
         for e in self.elements:
             add("elements", e, "stiffness", "stiffness")
             add("elements", e, "damping", "damping")

@@ -41,7 +41,7 @@ _TABLE_KEYS = {
     "bodies": ({"name", "kind", "mass", "x"}, {"inertia", "cg"}),
     "coordinates": ({"name", "body", "motion"}, {"description"}),
     "inputs": ({"name", "x"}, {"description"}),
-    "points": ({"name"}, {"body", "input", "x"}),
+    "points": ({"name"}, {"body", "input", "x", "z"}),
     "elements": ({"name", "a", "b"}, {"stiffness", "damping"}),
     "loads": ({"name", "point"}, {"magnitude", "time"}),
 }
@@ -119,7 +119,8 @@ def model_from_dict(data: Mapping, origin: str) -> Model:
     inputs = tuple(Input(s(r, "inputs", "name"), s(r, "inputs", "x", True),
                          s(r, "inputs", "description") or "") for r in rows("inputs"))
     points = tuple(Point(s(r, "points", "name"), s(r, "points", "body"),
-                         s(r, "points", "input"), s(r, "points", "x", True) or "0")
+                         s(r, "points", "input"), s(r, "points", "x", True) or "0",
+                         s(r, "points", "z", True) or "0")
                    for r in rows("points"))
     elements = tuple(Element(s(r, "elements", "name"), s(r, "elements", "a"),
                              s(r, "elements", "b"), s(r, "elements", "stiffness", True),

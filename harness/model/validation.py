@@ -120,6 +120,10 @@ def _check_points(model: Model) -> None:
             owner = f"input {p.input}" if p.input else f"point mass {p.body}"
             raise BadInput(f"{where}.x: a point on {owner} has no offset (it moves with its "
                            f"owner's x), got {p.x!r}")
+        if not on_rigid and not model.parsed(p.z, f"points.{p.name}.z").is_zero:
+            owner = f"input {p.input}" if p.input else f"point mass {p.body}"
+            raise BadInput(f"{where}.z: a point on {owner} has no height above a pitch axis "
+                           f"(it only translates), got {p.z!r}")
 
 
 def _owner(model: Model, point_name: str) -> str:

@@ -55,7 +55,7 @@ from harness.nightly.tasks import (
     ladder,
 )
 from harness.nightly.workers import Lost, Workers
-from harness.sources import Source, engine_of, matrices_of
+from harness.sources import Source, engine_of, matrices_of, reference_matrices
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -105,12 +105,19 @@ def _omega_max(modal: Mapping[str, ModalTable]) -> dict[str, float]:
 
 
 def _matrices_stage(model: Model, config: RunConfig, failures: list):
-    reference = assemble(model)
-    mats = {"deformation": reference}
+    """Every source's matrices and their checks: the paper's derivations against the
+    deformation method exactly, the engines against the reference (``reference_matrices``:
+    the deformation method, or the exact equations' linearisation for points off the pitch
+    axes)."""
+    paper = assemble(model)
+    reference = reference_matrices(model)
+    mats = {"deformation": paper}
     checks = []
     for method in (Source.NEWTON, Source.LAGRANGE):
         mats[method.value] = matrices_of(method, model)
-        checks.append(compare_matrices(mats[method.value], reference, EXACT_TOLERANCE))
+        checks.append(compare_matrices(mats[method.value], paper, EXACT_TOLERANCE))
+    if reference is not paper:
+        mats[reference.source] = reference
     for engine in config.engines:
         mat = guard(engine.value, "matrices", failures, lambda e=engine: matrices_of(e, model))
         if mat is not None:
@@ -270,8 +277,8 @@ def run(config: RunConfig, *, run_id: str | None = None,
     reference, mats, checks = stage("matrices", lambda: _matrices_stage(model, config, failures))
     findings = stage("audit", audit)
     modal = stage("modes", lambda: _modes_stage(mats, failures))
-    modal_checks = [compare_modes(modal[e.value], modal["deformation"]) for e in config.engines
-                    if e.value in modal]
+    modal_checks = [compare_modes(modal[e.value], modal[reference.source])
+                    for e in config.engines if e.value in modal]
     omegas = _omega_max(modal)
     # a vehicle whose steps cannot be derived keeps its matrices and modes: each engine run
     # then fails alone (simulate derives them again), never the whole job

@@ -31,6 +31,7 @@ from harness.check.vote import Vote, response_vote
 from harness.equations.matrices import Matrices
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
+from harness.nonlinear.kinks import kink_times
 from harness.sources import Source
 
 __all__ = ["EngineRun", "Failure", "JudgeTask", "ResponseTask", "ScenarioResult",
@@ -163,7 +164,8 @@ class JudgeTask:
         judged = judge_responses(self.scenario, self.model, self.reference,
                                  scenario.excitation(self.model),
                                  smoothness=scenario.smoothness, t_end=scenario.duration,
-                                 dt=scenario.dt, responses=engines, omega_max=self.omega_max)
+                                 dt=scenario.dt, responses=engines, omega_max=self.omega_max,
+                                 kinks=kink_times(scenario, self.model))
         definition = {**scenario.to_json(), "reference": judged.reference.to_json(),
                       "input_scale": judged.scale.to_json()}
         seconds = time.perf_counter() - start + math.fsum(r.seconds for r in self.runs)

@@ -138,14 +138,16 @@ class _Placer:
         self.inputs = {i.name: (model.expression(i.x), u[j], ud[j])
                        for j, i in enumerate(model.inputs)}
 
-    def on_body(self, name: str, body: str, offset) -> me.Point:
-        """The point at ``offset`` [m] along ``body`` from its reference point."""
+    def on_body(self, name: str, body: str, offset, height=0) -> me.Point:
+        """The point at ``offset`` [m] along ``body`` and ``height`` [m] above its pitch axis
+        from its reference point."""
         ref = self.refs[body]
         if body not in self.frames:  # a point mass translates: every point moves with it
             point = ref.locatenew(name, offset * self.N.x)
             point.set_vel(self.N, ref.vel(self.N))
             return point
-        point = ref.locatenew(name, offset * self.frames[body].x)
+        frame = self.frames[body]
+        point = ref.locatenew(name, offset * frame.x + height * frame.z)
         point.v2pt_theory(ref, self.N, self.frames[body])
         return point
 
@@ -173,7 +175,8 @@ def _sites(placer: _Placer, model: Model, element, line) -> tuple[me.Point, me.P
         name = f"{element.name}.{label}"
         offset = model.expression(point.x) if end.pitches else line_x - placer.origin(point)
         if point.body is not None:
-            return placer.on_body(name, point.body, offset)
+            height = model.expression(point.z) if end.pitches else 0
+            return placer.on_body(name, point.body, offset, height)
         return placer.on_road(name, point.input, offset)
     return site(a, line.a, "a"), site(b, line.b, "b")
 
@@ -220,7 +223,8 @@ def _derive(model: Model) -> Equations:
         forces.extend(pair)
     for ld, history in zip(model.loads, w, strict=True):
         point = model.point(ld.point)
-        at = placer.on_body(f"{ld.name}.at", point.body, model.expression(point.x))
+        at = placer.on_body(f"{ld.name}.at", point.body, model.expression(point.x),
+                            model.expression(point.z))
         forces.append((at, model.expression(ld.magnitude) * history * placer.N.z))
     method = me.LagrangesMethod(me.Lagrangian(placer.N, *masses), list(q), forcelist=forces,
                                 frame=placer.N)

@@ -23,14 +23,17 @@ from harness.nonlinear.compiled import Compiled, compiled
 from harness.nonlinear.equations import derive
 from harness.nonlinear.statics import Statics, statics
 
-__all__ = ["ATOL", "METHODS", "RTOL", "STANDARD_GRAVITY", "NonlinearResponse", "respond",
-           "trajectory"]
+__all__ = ["ATOL", "METHODS", "RTOL", "STANDARD_GRAVITY", "NonlinearResponse", "exact_motion",
+           "respond", "trajectory"]
 
 #: Relative tolerance of both integrators [-]: the issue's 1e-12, well above the 100 eps below
 #: which scipy refuses, and two decades above the round-off of one step of these states.
 RTOL = 1e-12
-#: Absolute tolerance [m, rad, m/s, rad/s]: 1e-15 is 1e-12 of a 1 mm response, the smallest
-#: road of the validity ladder, so the relative tolerance governs every response it serves.
+#: The absolute tolerance is ``RTOL`` times the motion's size [m, rad, m/s, rad/s]: the
+#: largest road input or initial state (every coordinate moves about as much as the road does,
+#: a pitch about that over a metre of wheelbase, a rate that times the modes' 1..100 rad/s),
+#: and never below ``ATOL``. A fixed 1e-15 instead took twice the Radau steps on a 50 mm bump
+#: (states crossing zero held to 1e-15 m) for no change in the error bar.
 ATOL = 1e-15
 #: The integrators, the first giving the response, the second its check.
 METHODS = ("DOP853", "Radau")
@@ -112,11 +115,14 @@ def _integrate(system: _System, method: str, t: np.ndarray, kinks: Sequence[floa
     states = np.empty((len(t), len(x0)))
     states[0], x = x0, x0
     extra = {"jac": system.jacobian} if method == "Radau" else {}
+    size = max(float(np.max(np.abs(system.excitation(t).u), initial=0.0)),
+               float(np.max(np.abs(x0), initial=0.0)))
+    atol = max(RTOL * size, ATOL)
     for a, b in _pieces(t, kinks):
         inside = np.flatnonzero((t > a) & (t <= b))
         times = np.unique(np.concatenate([t[inside], [b]]))
         sol = scipy.integrate.solve_ivp(system.rate, (a, b), x, method=method, t_eval=times,
-                                        rtol=RTOL, atol=ATOL, **extra)
+                                        rtol=RTOL, atol=atol, **extra)
         if sol.status != 0 or not np.all(np.isfinite(sol.y)):
             raise BadInput(f"nonlinear: {method} failed between t = {a:g} s and {b:g} s: "
                            f"{sol.message}")
@@ -158,6 +164,17 @@ def trajectory(model: Model, excitation: Excitation, t: np.ndarray, *, constants
     x0 = np.zeros(2 * n) if initial is None else np.asarray(initial, dtype=float)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
     return _response(system, method, model, t, _integrate(system, method, t, kinks, x0), dt)
+
+
+def exact_motion(model: Model, excitation: Excitation, t: np.ndarray, *,
+                 kinks: Sequence[float] = (), gravity: float = STANDARD_GRAVITY) -> Response:
+    """The exact motion from rest in the reference pose by ``METHODS[0]`` alone, on the grid
+    ``t`` [s]: for a use that needs a few digits of it (a geometric floor, an order, a line's
+    amplitude), where the check by ``METHODS[1]`` would cost minutes on a random road."""
+    equations = derive(model)
+    held = statics(model, equations, compiled(equations), gravity)
+    return trajectory(model, excitation, t, constants=held.constants, method=METHODS[0],
+                      kinks=kinks)
 
 
 def respond(model: Model, excitation: Excitation, *, t_end: float, dt: float,

@@ -48,8 +48,10 @@ LEVELS = (0.01, 0.05)
 LINEAR_TARGET = 1e-9
 #: Bump heights of the ladder [m].
 BUMP_HEIGHTS = (0.001, 0.003, 0.01, 0.03, 0.1, 0.15)
-#: Factors on class A's road [-]: A/100, A/10, A, C, E and F at their real amplitudes.
-ISO_FACTORS = (0.01, 0.1, 1.0, 4.0, 16.0, 32.0)
+#: Factors on class A's road [-]: A/100, then A, C, E and F at their real amplitudes (the error
+#: grows as the amplitude squared, so a rung per two classes reads it; each rung costs about a
+#: minute, its Radau check stepping the road's lines up to 50 Hz).
+ISO_FACTORS = (0.01, 1.0, 4.0, 16.0, 32.0)
 #: Speed of both ladders [m/s].
 SPEED = 10.0
 #: Simulated time of each rung [s]: the bump's peak response and the body's first swings after
@@ -119,10 +121,21 @@ class Ladder:
             previous = rung
         return None
 
+    def extrapolated(self, level: float) -> float | None:
+        """Where ``level`` would be crossed beyond the ladder [m], on the log-log line of its
+        last two rungs (the geometric error's power law); None without two rungs above 0."""
+        a, b = self.rungs[-2:] if len(self.rungs) >= 2 else (None, None)
+        if a is None or a.error <= 0.0 or b.error <= a.error:
+            return None
+        slope = math.log(b.error / a.error) / math.log(b.amplitude / a.amplitude)
+        return b.amplitude * (level / b.error) ** (1.0 / slope)
+
     def to_json(self) -> dict:
         return {"road": self.road.value, "description": self.description,
                 "rungs": [r.to_json() for r in self.rungs],
-                "thresholds_m": {f"{level:g}": self.threshold(level) for level in LEVELS}}
+                "thresholds_m": {f"{level:g}": self.threshold(level) for level in LEVELS},
+                "extrapolated_m": {f"{level:g}": self.extrapolated(level) for level in LEVELS
+                                   if self.threshold(level) is None}}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -143,8 +156,11 @@ class Validity:
             found = [(level, ladder.threshold(level)) for level in LEVELS]
             if found[0][1] is None:
                 worst = max(ladder.rungs, key=lambda r: r.error)
+                beyond = ladder.extrapolated(LEVELS[0])
+                guess = (f", {LEVELS[0]:.0%} extrapolated at {beyond * 1e3:.3g} mm"
+                         if beyond is not None else "")
                 parts.append(f"{ladder.road.value}: below {LEVELS[0]:.0%} up to "
-                             f"{ladder.rungs[-1].label} (largest {worst.error:.2%})")
+                             f"{ladder.rungs[-1].label} (largest {worst.error:.2%}{guess})")
             else:
                 parts.append(f"{ladder.road.value}: " + ", ".join(
                     f"{level:.0%} from {a * 1e3:.3g} mm" if a is not None

@@ -20,8 +20,10 @@ def test_a_threshold_is_read_on_the_log_log_line_between_rungs():
     assert ladder.threshold(0.01) == pytest.approx(0.1, rel=1e-12)
 
 
-def test_control_a_ladder_below_the_level_has_no_threshold():
-    assert _ladder([1e-6, 1e-5, 1e-3]).threshold(0.01) is None
+def test_control_a_ladder_below_the_level_has_no_threshold_but_an_extrapolation():
+    ladder = _ladder([1e-6, 1e-5, 1e-4])  # slope 1: 1 % at 100 x the last rung
+    assert ladder.threshold(0.01) is None
+    assert ladder.extrapolated(0.01) == pytest.approx(10.0, rel=1e-12)
 
 
 @pytest.mark.slow

@@ -222,8 +222,9 @@ def _drake_body(end: ElementEnd) -> str:
 
 def _attachments(model: Model) -> tuple[_Attachment, ...]:
     """Each element between its two sites on its line (``element_lines``), in Drake's x."""
-    return tuple(_Attachment(line.name, _drake_body(line.a), np.array([-line.a.offset, 0.0, 0.0]),
-                             _drake_body(line.b), np.array([-line.b.offset, 0.0, 0.0]),
+    return tuple(_Attachment(line.name, _drake_body(line.a),
+                             np.array([-line.a.offset, 0.0, line.a.height]),
+                             _drake_body(line.b), np.array([-line.b.offset, 0.0, line.b.height]),
                              _value(model, e.stiffness), _value(model, e.damping))
                  for e, line in zip(model.elements, element_lines(model, "drake"), strict=True))
 
@@ -238,7 +239,7 @@ def point_frame(model: Model, plant: MultibodyPlant, point_name: str):
     if point.input is not None:
         return plant.GetBodyByName(f"road.{point.input}").body_frame(), np.zeros(3)
     return (plant.GetBodyByName(point.body).body_frame(),
-            np.array([-_value(model, point.x), 0.0, 0.0]))
+            np.array([-_value(model, point.x), 0.0, _value(model, point.z)]))
 
 
 def _plant(model: Model, gravity: Gravity, attachments, free_lengths) -> MultibodyPlant:

@@ -161,7 +161,7 @@ def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str,
         nodes[b.name] = node
         for site in plan.sites_on(body=b.name):
             local = site.offset - (b.cg if b.kind is BodyKind.RIGID else 0.0)
-            markers[site.name] = parts.body_marker(mbs, body, -local)
+            markers[site.name] = parts.body_marker(mbs, body, -local, site.height)
     constraints, columns = [], []
     for i in plan.inputs:
         column = u_index[i.name]

@@ -101,7 +101,7 @@ def add_body(spec: mujoco.MjSpec, place: BodyPlace, plan: Layout) -> tuple[Axis,
                                                      axis=[0.0, 1.0, 0.0]).name, 1.0))
     sites = plan.sites_on(body=place.name)
     for site in sites:
-        body.add_site(name=site.name, pos=[-site.offset, 0.0, 0.0])
+        body.add_site(name=site.name, pos=[-site.offset, 0.0, site.height])
     _draw_body(body, place, [s.offset for s in sites])
     return tuple(axes)
 
