@@ -103,9 +103,12 @@ def node_marker(mbs: exu.MainSystem, node: exu.NodeIndex) -> exu.MarkerIndex:
     return mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=node))
 
 
-def body_marker(mbs: exu.MainSystem, body: exu.ObjectIndex, x: float) -> exu.MarkerIndex:
-    """A position marker on a body at local ``x`` [m] (forwards) from its node."""
-    return mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
+def body_marker(mbs: exu.MainSystem, body: exu.ObjectIndex, x: float,
+                y: float = 0.0) -> exu.MarkerIndex:
+    """A position marker on a body at local ``x`` [m] (forwards) and ``y`` [m] (up) from its
+    node."""
+    return mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body,
+                                                localPosition=[x, float(y), 0.0]))
 
 
 def add_spring_damper(mbs: exu.MainSystem, a: exu.MarkerIndex, b: exu.MarkerIndex, *,
