@@ -35,10 +35,10 @@ def cmd_validity(args: argparse.Namespace) -> int:
     for ladder in result.ladders:
         print(f"{ladder.road.value}: {ladder.description}")
         print(f"  {'rung':<16} {'amplitude [mm]':>14} {'error':>10} {'exact bar':>10} "
-              f"{'linear bar':>10}")
+              f"{'linear bar':>10} {'lift-off':>9}")
         for r in ladder.rungs:
             print(f"  {r.label:<16} {r.amplitude * 1e3:14.4g} {r.error:10.3g} "
-                  f"{r.error_bar:10.2g} {r.linear_error:10.2g}")
+                  f"{r.error_bar:10.2g} {r.linear_error:10.2g} {r.lift_off:9.1%}")
     print(result.summary_line())
     return 0
 
@@ -64,7 +64,7 @@ def cmd_large_roads(args: argparse.Namespace) -> int:
         for c in checks:
             print(f"{c.scenario}: {c.verdict.value}  (exact nonlinear reference, error bar "
                   f"{c.reference.worst_error_bar:.1e}; the linear reference is "
-                  f"{c.linear_gap:.2e} of the peak from it)")
+                  f"{c.linear_gap:.2e} of the peak from it); {c.lift_off.describe()}")
             for r in c.comparisons:
                 print(f"  {r.source:<7} {r.integrator:<18} error {r.worst:.3e}  bound "
                       f"{r.tolerance.value:.3e}  {r.verdict.value}")

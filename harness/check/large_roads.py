@@ -32,6 +32,7 @@ from harness.inputs.scenarios import DEFAULT_SEED, Scenario
 from harness.model.description import Model
 from harness.nonlinear.integrate import NonlinearResponse, respond
 from harness.nonlinear.kinks import kink_times
+from harness.nonlinear.tension import LiftOff, lift_off
 
 __all__ = ["ERROR_BAR_MARGIN", "LARGE_ROADS", "LargeRoadCheck", "check_large_road",
            "large_road"]
@@ -93,6 +94,9 @@ class LargeRoadCheck:
         linear comparisons' geometric floor stands for).
     error_bar_ok : bool
         Whether the reference's error bar is ``ERROR_BAR_MARGIN`` below every finite bound.
+    lift_off : LiftOff
+        Where a tyre of the exact motion would have left the road (the springs are bilateral
+        in the reference and in every engine: reported, not modelled).
     """
 
     scenario: str
@@ -100,6 +104,7 @@ class LargeRoadCheck:
     comparisons: tuple[ResponseComparison, ...]
     linear_gap: float
     error_bar_ok: bool
+    lift_off: LiftOff
 
     @property
     def verdict(self) -> Verdict:
@@ -113,6 +118,7 @@ class LargeRoadCheck:
         return {"scenario": self.scenario, "verdict": self.verdict.value,
                 "reference_error_bar": self.reference.worst_error_bar,
                 "error_bar_ok": self.error_bar_ok, "linear_gap": self.linear_gap,
+                "lift_off": self.lift_off.to_json(),
                 "comparisons": [c.to_json() for c in self.comparisons]}
 
 
@@ -156,4 +162,5 @@ def check_large_road(model: Model, scenario: Scenario, engines: Iterable) -> Lar
     linear = linear_reference(assemble(model), excitation, t_end=scenario.duration, dt=scenario.dt,
                        target=LINEAR_TARGET).response
     return LargeRoadCheck(scenario.name, reference, tuple(comparisons),
-                          _peak_gap(linear.q, exact.q), ok)
+                          _peak_gap(linear.q, exact.q), ok,
+                          lift_off(model, exact, reference.statics))

@@ -33,6 +33,7 @@ class Compiled:
     mass_times_q: Callable[..., np.ndarray]
     lengths: Callable[..., np.ndarray]
     lengths_q: Callable[..., np.ndarray]
+    lengths_u: Callable[..., np.ndarray]
 
 
 def _plain(equations: Equations):
@@ -73,4 +74,6 @@ def compiled(equations: Equations) -> Compiled:
         mass_times_q=fn([q, a, p], (mass * sympy.Matrix(a)).jacobian(qv)),
         lengths=fn([q, r[:n_u], p], lengths),
         lengths_q=fn([q, r[:n_u], p], lengths.jacobian(qv)),
+        lengths_u=fn([q, r[:n_u], p], lengths.jacobian(sympy.Matrix(r[:n_u]))
+                     if n_u else sympy.zeros(len(equations.lengths), 0)),
     )

@@ -35,6 +35,7 @@ from harness.inputs.scenarios import DEFAULT_SEED, Scenario
 from harness.model.description import Model
 from harness.nonlinear.integrate import respond
 from harness.nonlinear.kinks import kink_times
+from harness.nonlinear.tension import lift_off
 
 __all__ = ["BUMP_HEIGHTS", "DURATION", "ISO_FACTORS", "LEVELS", "Ladder", "Road", "Rung",
            "Validity", "validity"]
@@ -85,6 +86,9 @@ class Rung:
     linear_error : float
         The linear reference's estimated error [-] (``check.reference``): below it, ``error``
         is the sampling's, not the model's.
+    lift_off : float
+        The largest share of the time a tyre of the exact motion would be off the road [-]
+        (the springs are bilateral: beyond 0 the road is rougher than either model holds).
     """
 
     label: str
@@ -92,10 +96,12 @@ class Rung:
     error: float
     error_bar: float
     linear_error: float
+    lift_off: float = 0.0
 
     def to_json(self) -> dict:
         return {"label": self.label, "amplitude_m": self.amplitude, "error": self.error,
-                "error_bar": self.error_bar, "linear_error": self.linear_error}
+                "error_bar": self.error_bar, "linear_error": self.linear_error,
+                "lift_off": self.lift_off}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -195,7 +201,9 @@ def _rung(model: Model, profile: Profile, label: str, amplitude: float,
     peak = np.max(np.abs(exact.response.q), axis=0)
     gap = np.max(np.abs(linear.q - exact.response.q), axis=0)
     error = float(np.max(np.divide(gap, peak, out=np.zeros_like(gap), where=peak > 0)))
-    return Rung(label, amplitude, error, exact.worst_error_bar, refined.error_estimate)
+    off = lift_off(model, exact.response, exact.statics).share.values()
+    return Rung(label, amplitude, error, exact.worst_error_bar, refined.error_estimate,
+                max(off, default=0.0))
 
 
 def _ladder(model: Model, road: Road, progress: Callable[[str], None]) -> Ladder:
