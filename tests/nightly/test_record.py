@@ -73,8 +73,8 @@ def _expected_entities(case: Case) -> set[str]:
         root = f"/vehicle/{source}"
         out |= {root, f"{root}/elements", f"{root}/points", f"{root}/axles",
                 f"{root}/body", f"{root}/body/box"}
-    out |= {f"/matrices/{m}/{n}" for m in case.matrices for n in [*MATRIX_NAMES, "values"]}
-    out |= {f"/matrix_errors/{m}/{n}" for m in engines for n in [*MATRIX_NAMES, "values"]}
+    out |= {f"/matrices/{n}" for n in [*MATRIX_NAMES, "values"]}
+    out |= {f"/matrix_errors/{n}" for n in [*MATRIX_NAMES, "values"]} if engines else set()
     return out
 
 
@@ -120,7 +120,9 @@ def test_recording_recording_holds_every_expected_entity(case):
     missing = expected - case.contents.entity_paths
     assert not missing, f"missing entities: {sorted(missing)}"
     assert set(case.info.entity_paths) == case.contents.entity_paths
-    assert not any(p.startswith("/matrix_errors/deformation") for p in case.info.entity_paths)
+    assert not any("deformation" in d.split()
+                   for e, dims in case.contents.tensor_dims.items()
+                   if e.startswith("/matrix_errors") for d in dims[:1])
     assert not any("linear - linear" in s.names for s in case.contents.series.values())
 
 
@@ -232,20 +234,29 @@ def test_pitch_rotation_raises_the_rear_for_positive_pitch():
 
 # -- matrices, text, properties, layout -------------------------------------------------------
 def test_recording_matrices_and_error_heatmaps_read_back(case):
+    sources = list(case.matrices)
+    for name in MATRIX_NAMES:
+        stacked = case.contents.tensors[f"/matrices/{name}"]
+        assert case.contents.tensor_dims[f"/matrices/{name}"][0] == " ".join(sources)
+        for k, (source, mats) in enumerate(case.matrices.items()):
+            np.testing.assert_array_equal(stacked[k], mats.matrix(name),
+                                          err_msg=f"{source} {name}")
+    values = case.contents.texts["/matrices/values"]
     for source, mats in case.matrices.items():
-        for name in MATRIX_NAMES:
-            np.testing.assert_array_equal(case.contents.tensors[f"/matrices/{source}/{name}"],
-                                          mats.matrix(name), err_msg=f"{source} {name}")
-        assert f"{mats.matrix('S')[0, 0]:.4g}" in case.contents.texts[f"/matrices/{source}/values"]
-    for c in case.matrix_checks:
-        for name in MATRIX_NAMES:
-            shown = case.contents.tensors[f"/matrix_errors/{c.source}/{name}"]
+        assert f"**S** of `{source}`" in values
+        assert f"{mats.matrix('S')[0, 0]:.4g}" in values
+    engines = [c.source for c in case.matrix_checks]
+    for name in MATRIX_NAMES:
+        shown = case.contents.tensors[f"/matrix_errors/{name}"]
+        assert case.contents.tensor_dims[f"/matrix_errors/{name}"][0] == " ".join(engines)
+        for k, c in enumerate(case.matrix_checks):
             with np.errstate(divide="ignore"):
                 want = np.maximum(np.log10(c.error_maps[name]), ERROR_LOG_FLOOR)
-            np.testing.assert_array_equal(shown, want, err_msg=f"{c.source} {name}")
-    k_error = case.contents.tensors["/matrix_errors/mujoco/K"]
+            np.testing.assert_array_equal(shown[k], want, err_msg=f"{c.source} {name}")
+    k_error = case.contents.tensors["/matrix_errors/K"][engines.index("mujoco")]
     assert_close("largest K error of the fake mujoco", 10 ** k_error.max(), 1e-3, DERIVED)
     assert k_error.min() == ERROR_LOG_FLOOR  # K's zero entries are exact
+    assert "**K** of `mujoco`" in case.contents.texts["/matrix_errors/values"]
 
 
 def test_recording_report_holds_coherent_verdicts_and_modal_table(case):
@@ -290,16 +301,15 @@ def test_recording_properties_say_what_produced_the_file(case):
 
 def test_recording_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
-    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/deformation/M",
-            "/matrices/deformation/values", "/matrix_errors/mujoco/H",
-            "/matrix_errors/mujoco/values"}
+    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/M", "/matrices/values",
+            "/matrix_errors/H", "/matrix_errors/values"}
     want |= {f"/vehicle/{s}" for s in case.responses}
     assert want <= origins, sorted(want - origins)
     names = case.contents.view_names
     assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
     assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
-    assert sum(n == "K ERROR of mujoco, log10 of relative" for n in names) == 1
-    assert "K of mujoco, blue < 0 < yellow" in names
+    assert sum(n == "K ERROR of each engine (slider), log10 of relative" for n in names) == 1
+    assert "K of each source (slider), blue < 0 < yellow" in names
 
 
 # -- whatever sources exist -------------------------------------------------------------------

@@ -42,7 +42,7 @@ def test_every_requested_tab_is_photographed_with_its_data(tmp_path):
     shots = screenshot.screenshot(case.info.path, tmp_path / "shots", time_s=1.0,
                                   only=["Overview", "Report"])
     assert [s.tab for s in shots] == ["Overview", "Report"]
-    assert [s.path.name for s in shots] == ["00-overview.png", "09-report.png"]  # 10 tabs
+    assert [s.path.name for s in shots] == ["00-overview.png", "08-report.png"]  # 9 tabs
     orange = signals.colour("mujoco", ["mujoco"])
     overview, report = (s.path for s in shots)
     assert coloured_pixels(overview, orange) >= MIN_COLOURED_PIXELS

@@ -19,6 +19,7 @@ import rerun.blueprint as rrb
 
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Model
+from harness.nightly.record.matrices import MATRICES_ROOT, MATRIX_ERRORS_ROOT
 from harness.nightly.record.signals import Signal, join
 from harness.nightly.record.vehicle import BODY_HEIGHT, ROAD_ENTITY, view_span
 
@@ -33,6 +34,11 @@ _LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)
 #: symmetric range), sequential for log10 errors.
 _SIGNED = rr.components.Colormap.CyanToYellow
 _ERROR = rr.components.Colormap.Viridis
+#: A stacked matrix ``(source, row, column)`` is drawn row by column, the source on a slider
+#: (the viewer would otherwise take the two longest dimensions, the sources among them).
+_SLICE = rrb.TensorSliceSelection(
+    width=2, height=1, indices=[rr.components.TensorDimensionIndexSelection(dimension=0, index=0)],
+    slider=[0])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,8 +103,9 @@ class Layout:
         overrides: dict[str, list] = {}
         for plot in self.plots.get(view, ()):
             overrides.setdefault(plot.entity, []).append(plot.visualizer())
-        return rrb.TimeSeriesView(origin=SERIES_ROOT, plot_legend=_LEGEND, name=name,
-                                  overrides=overrides)
+        # only the entities drawn: the viewer would plot another grid's fields on its own
+        return rrb.TimeSeriesView(origin=SERIES_ROOT, contents=list(overrides) or [SERIES_ROOT],
+                                  plot_legend=_LEGEND, name=name, overrides=overrides)
 
     def _series(self, signal: Signal) -> rrb.TimeSeriesView:
         unit = self.units.get(signal.path, signal.unit)
@@ -127,41 +134,44 @@ class Layout:
                                   name=f"{s}: 3D, x to the front, vertical x{self.scale:g}")
                 for s in self.responses]
 
+    def _overlaid(self) -> rrb.Spatial3DView:
+        return rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
+                                 name=f"all sources overlaid: 3D, x to the front, "
+                                      f"vertical x{self.scale:g}")
+
     def _overview(self) -> rrb.Vertical:
-        """The vehicles above, a body acceleration and an error below (the verdicts are the
-        Report tab's: its eight-column table does not fit a third of the window)."""
+        """Every source's vehicle overlaid above, a body acceleration and an error below (the
+        verdicts are the Report tab's: its eight-column table does not fit a third of the
+        window; each source's vehicle on its own is the Vehicle tab's)."""
         accel = [s for s in self.signals if s.field == "qdd"]
         plots = [self._series(accel[0] if accel else self.signals[0]), *self._error_views()[:1]]
-        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), rrb.Horizontal(*plots),
-                            row_shares=[2, 3], name="Overview")
+        return rrb.Vertical(self._overlaid(), rrb.Horizontal(*plots), row_shares=[2, 3],
+                            name="Overview")
 
-    def _vehicle(self) -> rrb.Vertical:
-        overlaid = rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
-                                     name=f"all sources overlaid: 3D, x to the front, "
-                                          f"vertical x{self.scale:g}")
-        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), overlaid, name="Vehicle")
+    def _vehicle(self) -> rrb.Horizontal:
+        return rrb.Horizontal(*self._vehicle_views(), name="Vehicle")
 
-    def _matrix_tabs(self) -> list[rrb.Tabs]:
-        def heatmaps(root: str, source: str, title: str, colormap,
-                     name: str | None = None) -> rrb.Grid:
+    def _matrix_tabs(self) -> list[rrb.Horizontal]:
+        """The values and one heatmap per matrix, every source on its slider; the same for the
+        errors against the matrix reference."""
+        def tab(root: str, title: str, colormap, name: str) -> rrb.Horizontal:
             mapping = rrb.TensorScalarMapping(colormap=colormap)
-            return rrb.Grid(*[rrb.TensorView(origin=join(root, source, n), scalar_mapping=mapping,
-                                             name=title.format(n=n, s=source))
-                              for n in MATRIX_NAMES], grid_columns=3, name=name)
+            views = [rrb.TensorView(origin=f"{root}/{n}", scalar_mapping=mapping,
+                                    slice_selection=_SLICE, name=title.format(n=n))
+                     for n in MATRIX_NAMES]
+            return rrb.Horizontal(rrb.TextDocumentView(origin=f"{root}/values",
+                                                       name=f"{name}: values"),
+                                  rrb.Grid(*views, grid_columns=3), column_shares=[2, 3],
+                                  name=name)
 
-        tabs = [rrb.Tabs(*[rrb.Horizontal(
-            rrb.TextDocumentView(origin=join("matrices", s, "values"), name=f"{s}: values"),
-            heatmaps("matrices", s, "{n} of {s}, blue < 0 < yellow", _SIGNED),
-            column_shares=[2, 3], name=s) for s in self.matrix_sources], name="Matrices")]
-        others = [s for s in self.matrix_sources if s != self.matrix_reference]
-        if others and self.matrix_reference in self.matrix_sources:
-            ref = self.matrix_reference
-            title = "{n} ERROR of {s}, log10 of relative"
-            tabs.append(rrb.Tabs(*[rrb.Horizontal(
-                rrb.TextDocumentView(origin=join("matrix_errors", s, "values"),
-                                     name=f"ERROR of {s}: values"),
-                heatmaps("matrix_errors", s, title, _ERROR), column_shares=[2, 3], name=s)
-                for s in others], name=f"Matrix errors vs {ref}"))
+        if not self.matrix_sources:
+            return []
+        tabs = [tab(MATRICES_ROOT, "{n} of each source (slider), blue < 0 < yellow", _SIGNED,
+                    "Matrices")]
+        ref = self.matrix_reference
+        if ref in self.matrix_sources and any(s != ref for s in self.matrix_sources):
+            tabs.append(tab(MATRIX_ERRORS_ROOT, "{n} ERROR of each engine (slider), log10 of "
+                            "relative", _ERROR, f"Matrix errors vs {ref}"))
         return tabs
 
 

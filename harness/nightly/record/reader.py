@@ -76,6 +76,8 @@ class RecordingContents:
         The origin of every view of the file's blueprint (empty without one).
     view_names : frozenset of str
         The title of every view of the file's blueprint.
+    tensor_dims : mapping of str to tuple of str
+        The dimension names of every ``Tensor`` by entity.
     """
 
     application_id: str
@@ -88,6 +90,7 @@ class RecordingContents:
     rows: Mapping[str, int]
     view_origins: frozenset[str]
     view_names: frozenset[str]
+    tensor_dims: Mapping[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
 
 
 def _last(batch, name: str) -> list:
@@ -119,6 +122,7 @@ def read_back(path: str | Path) -> RecordingContents:
     properties: dict[str, dict[str, object]] = {}
     texts: dict[str, str] = {}
     tensors: dict[str, np.ndarray] = {}
+    dims: dict[str, tuple[str, ...]] = {}
     entities: set[str] = set()
     rows: dict[str, int] = {}
     for chunk in reader.stream(store=store):
@@ -152,6 +156,7 @@ def read_back(path: str | Path) -> RecordingContents:
         if "Tensor:data" in names:
             data = _first(batch, "Tensor:data")
             tensors[entity] = np.array(data["buffer"]).reshape(data["shape"])
+            dims[entity] = tuple(data["names"] or ())
     series = {}
     for field, parts in pieces.items():
         t = np.concatenate([p[0] for p in parts])
@@ -161,7 +166,7 @@ def read_back(path: str | Path) -> RecordingContents:
     origins, titles = _views(reader)
     return RecordingContents(store.application_id, store.recording_id,
                              without_properties(entities), series, properties, texts, tensors,
-                             rows, origins, titles)
+                             rows, origins, titles, dims)
 
 
 def _leaves(array: pa.StructArray, prefix: str):

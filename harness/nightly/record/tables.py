@@ -1,4 +1,4 @@
-"""The markdown of a recording's Report and Matrices views, read from the comparison results.
+"""The markdown of a recording's Report view, read from the comparison results.
 
 Nothing here computes a metric: verdicts come as the run's shared verdict rows
 (``harness.nightly.verdicts``, the rows summary.md shows), errors and tolerances from the
@@ -13,11 +13,11 @@ import numpy as np
 
 from harness.analysis.linear import ModalTable
 from harness.check.compare import MatrixComparison
-from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.equations.matrices import MATRIX_NAMES
 from harness.nightly.verdicts import markdown as verdict_markdown
 from harness.nightly.verdicts import matrix_row, number_text
 
-__all__ = ["matrix_values", "report_markdown"]
+__all__ = ["report_markdown"]
 
 
 def report_markdown(*, scenario: str, report_text: str,
@@ -68,21 +68,3 @@ def _modal_table(modal: Mapping[str, ModalTable]) -> list[str]:
     return [*rows, "", "|lambda|/2pi is the modulus of the damped eigenvalue; the damped "
             "frequency Im(lambda)/2pi and the undamped frequencies of S v = w^2 M v differ "
             "from it where the damping couples the modes.", ""]
-
-
-def matrix_values(title: str, matrices: Matrices, values: Mapping[str, np.ndarray],
-                  fmt: str = ".4g") -> str:
-    """Matrices shaped like ``matrices``' as markdown tables under ``title``.
-
-    ``values`` maps a matrix name (``M``...) to its entries; rows are the coordinates,
-    columns the coordinates (M, K, S) or the inputs (G, H).
-    """
-    parts = [f"# {title}", ""]
-    for name, value in values.items():
-        columns = matrices.coordinates if name in "MKS" else matrices.inputs
-        parts += [f"**{name}**", "", "| | " + " | ".join(columns) + " |",
-                  "|---|" + "---|" * len(columns)]
-        parts += [f"| {row} | " + " | ".join(f"{v + 0.0:{fmt}}" for v in value[i]) + " |"
-                  for i, row in enumerate(matrices.coordinates)]
-        parts.append("")
-    return "\n".join(parts) + "\n"

@@ -41,8 +41,9 @@ _BOX_WIDTH = 0.8
 _AXLE_RADIUS = 0.12
 _ROAD_OVERHANG = 1.0
 _ROAD_SAMPLES = 61
-_ZIGZAG_TURNS = 6
-_ZIGZAG_WIDTH = 0.06
+#: Line radius of springs and dampers, point radius of attachment points [m].
+_ELEMENT_RADIUS = 0.01
+_POINT_RADIUS = 0.03
 _ROAD_COLOUR = (128, 128, 128)
 
 
@@ -93,20 +94,6 @@ class _Geometry:
         out = np.zeros((len(z), 3))
         out[:, 0], out[:, 2] = -x, z
         return out
-
-
-def _zigzags(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Springs drawn from ``a`` to ``b`` (shape (..., 3)): straight ends, a zigzag between.
-
-    Returns shape (..., k, 3).
-    """
-    n = 2 * _ZIGZAG_TURNS
-    s = np.concatenate([[0.0], np.linspace(0.2, 0.8, n + 1), [1.0]])
-    pts = a[..., None, :] + s[:, None] * (b - a)[..., None, :]
-    k = np.arange(n + 1)
-    side = np.where((k == 0) | (k == n), 0.0, _ZIGZAG_WIDTH * (-1.0) ** (k + 1))
-    pts[..., 1:-1, 0] += side
-    return pts
 
 
 def road_surface(model: Model, response: Response, at: np.ndarray, scale: float,
@@ -164,25 +151,19 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
         rec.log(entity, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         written.add(entity)
 
-    if model.elements:
+    if model.elements:  # straight lines: a zigzag would cost 7 times the bytes
         a = np.stack([geo.point(e.a) for e in model.elements], axis=1)  # (nf, ne, 3)
         b = np.stack([geo.point(e.b) for e in model.elements], axis=1)
-        strips = _zigzags(a, b).reshape(nf * len(model.elements), -1, 3)
-        rec.send_columns(root + "/elements", indexes=times,
-                         columns=rr.LineStrips3D.columns(strips=strips)
-                         .partition([len(model.elements)] * nf))
-        rec.log(root + "/elements", rr.LineStrips3D.from_fields(colors=[colour], radii=[0.01]),
-                static=True)
-        written.add(root + "/elements")
+        strips = np.stack([a, b], axis=2).reshape(nf * len(model.elements), 2, 3)
+        _send(rec, root + "/elements", times, rr.LineStrips3D.columns(
+            strips=strips, colors=_each(colour, len(strips)),
+            radii=np.full(len(strips), _ELEMENT_RADIUS)), len(model.elements), written)
 
     if model.points:
-        pts = np.stack([geo.point(p.name) for p in model.points], axis=1)  # (nf, np, 3)
-        rec.send_columns(root + "/points", indexes=times,
-                         columns=rr.Points3D.columns(positions=pts.reshape(-1, 3))
-                         .partition([len(model.points)] * nf))
-        rec.log(root + "/points", rr.Points3D.from_fields(colors=[colour], radii=[0.03]),
-                static=True)
-        written.add(root + "/points")
+        pts = np.stack([geo.point(p.name) for p in model.points], axis=1).reshape(-1, 3)
+        _send(rec, root + "/points", times, rr.Points3D.columns(
+            positions=pts, colors=_each(colour, len(pts)),
+            radii=np.full(len(pts), _POINT_RADIUS)), len(model.points), written)
 
     axles = [b for b in model.bodies if b.kind is BodyKind.POINT_MASS]
     if axles:
@@ -190,17 +171,27 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
         for k, body in enumerate(axles):
             pos[:, k, 0] = -geo.body_x[body.name]
             pos[:, k, 2] = AXLE_HEIGHT + scale * geo.heave[body.name]
-        rec.send_columns(root + "/axles", indexes=times,
-                         columns=rr.Points3D.columns(positions=pos.reshape(-1, 3))
-                         .partition([len(axles)] * nf))
-        rec.log(root + "/axles", rr.Points3D.from_fields(
-            colors=[colour], radii=[_AXLE_RADIUS], labels=[b.name for b in axles],
-            show_labels=False), static=True)
-        written.add(root + "/axles")
+        pos = pos.reshape(-1, 3)
+        _send(rec, root + "/axles", times, rr.Points3D.columns(
+            positions=pos, colors=_each(colour, len(pos)),
+            radii=np.full(len(pos), _AXLE_RADIUS)), len(axles), written)
 
     for body in model.bodies:
         if body.kind is BodyKind.RIGID:
             _log_rigid_body(rec, model, root, body, geo, times, source, colour, scale, written)
+
+
+def _each(colour, n: int) -> np.ndarray:
+    """``colour`` (RGB) for each of ``n`` items, shape (n, 3)."""
+    return np.tile(np.asarray(colour, dtype=np.uint8), (n, 1))
+
+
+def _send(rec, entity: str, times, columns, per_frame: int, written: set[str]) -> None:
+    """One ``send_columns`` of ``per_frame`` items per animation frame, style included (a
+    static style row would be a chunk of its own, several kB against its few bytes)."""
+    count = len(times[0].times)
+    rec.send_columns(entity, indexes=times, columns=columns.partition([per_frame] * count))
+    written.add(entity)
 
 
 def log_road(rec: rr.RecordingStream, model: Model, response: Response, scale: float,

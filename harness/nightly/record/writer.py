@@ -20,14 +20,15 @@ import rerun as rr
 from harness.analysis.linear import ModalTable
 from harness.analysis.response import Response
 from harness.check.compare import MatrixComparison, ResponseComparison
-from harness.equations.matrices import MATRIX_NAMES, Matrices
+from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.model.description import Model
 from harness.nightly.record.layout import SERIES_ROOT, TIMELINE, Layout
+from harness.nightly.record.matrices import ERROR_LOG_FLOOR, log_matrices
 from harness.nightly.record.properties import log_properties, provenance_markdown
 from harness.nightly.record.series import TOLERANCE_COMPONENT, Plot, Table
 from harness.nightly.record.signals import Signal, colour, join, signals
-from harness.nightly.record.tables import matrix_values, report_markdown
+from harness.nightly.record.tables import report_markdown
 from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, drawable, log_road, log_vehicle
 from harness.nightly.units import DisplayUnit, display_unit
 from harness.releases.lock import engine_versions
@@ -47,9 +48,6 @@ REFERENCE_WIDTH = 4.0
 ENGINE_WIDTH = 1.5
 #: Line width of the tolerance lines [points]: thinner than the errors they bound.
 TOLERANCE_WIDTH = 0.75
-#: Matrix error maps are drawn as log10 of the relative error; an exact entry (0) is drawn at
-#: this floor, just below float64's relative resolution (2.2e-16).
-ERROR_LOG_FLOOR = -16.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,12 +85,6 @@ class _Writer:
 
     def text(self, entity: str, text: str) -> None:
         self.rec.log(entity, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN),
-                     static=True)
-        self.written.add(entity)
-
-    def tensor(self, entity: str, value: np.ndarray, dims: Sequence[str],
-               value_range: tuple[float, float]) -> None:
-        self.rec.log(entity, rr.Tensor(value, dim_names=dims, value_range=value_range),
                      static=True)
         self.written.add(entity)
 
@@ -217,8 +209,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
         for source, response in responses.items():
             log_vehicle(rec, model, source, response, colour(source, out.order),
                         vertical_scale, speed, out.written)
-        _log_matrices(out, matrices, [c for c in matrix_checks
-                                      if c.reference == matrix_reference])
+        log_matrices(rec, matrices, [c for c in matrix_checks
+                                     if c.reference == matrix_reference], out.written)
         out.text("/report", report_markdown(
             scenario=scenario_name, report_text=report_text, matrix_checks=matrix_checks,
             modal=modal, scale=vertical_scale))
@@ -335,33 +327,3 @@ def _plots(tables: Sequence[Table], sigs: Sequence[Signal],
         if plots:
             out[view] = plots
     return out
-
-
-def _log_matrices(out: _Writer, matrices: Mapping[str, Matrices],
-                  checks: Sequence[MatrixComparison]) -> None:
-    """Every source's matrices (values and signed heatmaps), and the checks' error maps."""
-    for source, mats in matrices.items():
-        out.text(join("matrices", source, "values"), matrix_values(
-            f"Matrices of `{source}` [SI]", mats, {n: mats.matrix(n) for n in MATRIX_NAMES}))
-        for name in MATRIX_NAMES:
-            value = mats.matrix(name)
-            top = float(np.abs(value).max()) if value.size else 0.0
-            out.tensor(join("matrices", source, name), value, _dims(mats, name),
-                       (-top, top) if top > 0 else (-1.0, 1.0))
-    for c in checks:
-        mats = matrices.get(c.source)
-        if mats is None:
-            continue
-        out.text(join("matrix_errors", c.source, "values"), matrix_values(
-            f"|A - A_{c.reference}| / max|A_{c.reference}| of `{c.source}` [-]", mats,
-            c.error_maps, ".1e"))
-        for name, entries in c.error_maps.items():
-            with np.errstate(divide="ignore"):
-                shown = np.maximum(np.log10(entries), ERROR_LOG_FLOOR)
-            out.tensor(join("matrix_errors", c.source, name), shown, _dims(mats, name),
-                       (ERROR_LOG_FLOOR, 0.0))
-
-
-def _dims(mats: Matrices, name: str) -> list[str]:
-    columns = mats.coordinates if name in "MKS" else mats.inputs
-    return [" ".join(mats.coordinates), " ".join(columns)]
