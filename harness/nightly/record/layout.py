@@ -1,12 +1,17 @@
 """The default blueprint of a recording: what ``rerun FILE.rrd`` shows when it opens.
 
-Tabs: Overview, Coordinates, Accelerations, Errors, Road inputs, Vehicle, Matrices, Matrix
-errors, Report (few views per tab: the viewer labels its y axis in steps of a power of ten,
-and a short plot shows only "0"). The
-side panels start collapsed (the views get the whole window; a click on the panel buttons at
-the top right opens them), legends sit in the top-right corner (the bumps are at the start of
-each scenario), every view title names its quantity and unit, and error views are titled as
-errors.
+Tabs: Overview (every source's vehicle overlaid, a body acceleration, an error), Coordinates,
+Accelerations, Errors, Road inputs, Vehicle (each source's vehicle), Matrices, Matrix errors,
+Report (few views per tab: the viewer labels its y axis in steps of a power of ten, and a short
+plot shows only "0"). The side panels start collapsed (the views get the whole window; a click
+on the panel buttons at the top right opens them), legends sit in the viewer's default
+bottom-right corner (the bumps are at the start of each scenario, and the responses have
+settled near zero, mid-plot, at its end), every view title names its quantity and unit, and
+error views are titled as errors.
+
+Every view and view property is an entity of the blueprint, a chunk of a few kB in the file
+whatever it holds: views are few, line styles are data (``series.STYLE``), and no property is
+set that the viewer's default gives.
 """
 
 from __future__ import annotations
@@ -29,7 +34,6 @@ __all__ = ["SERIES_ROOT", "TIMELINE", "Layout", "without_properties"]
 TIMELINE = "sim_time"
 #: The entity of the reference's time grid (``series``); a source on its own grid is a child.
 SERIES_ROOT = "/series"
-_LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)
 #: Colour maps of the heatmaps: diverging for signed entries (zero in the middle of a
 #: symmetric range), sequential for log10 errors.
 _SIGNED = rr.components.Colormap.CyanToYellow
@@ -105,7 +109,7 @@ class Layout:
             overrides.setdefault(plot.entity, []).append(plot.visualizer())
         # only the entities drawn: the viewer would plot another grid's fields on its own
         return rrb.TimeSeriesView(origin=SERIES_ROOT, contents=list(overrides) or [SERIES_ROOT],
-                                  plot_legend=_LEGEND, name=name, overrides=overrides)
+                                  name=name, overrides=overrides)
 
     def _series(self, signal: Signal) -> rrb.TimeSeriesView:
         unit = self.units.get(signal.path, signal.unit)

@@ -30,7 +30,7 @@ from rerun.blueprint.encodings import ComponentSourceKind, VisualizerComponentMa
 from harness.errors import BadInput
 from harness.nightly.record.layout import TIMELINE
 
-__all__ = ["COMPONENT", "STORED_DTYPE", "TOLERANCE_COMPONENT", "Plot", "Table", "key"]
+__all__ = ["COMPONENT", "STORED_DTYPE", "STYLE", "TOLERANCE_COMPONENT", "Plot", "Table", "key"]
 
 #: The component that holds a grid's series (archetype ``series``, field ``values``).
 COMPONENT = "series:values"
@@ -39,6 +39,10 @@ TOLERANCE_COMPONENT = "tolerance:values"
 #: How values are stored: float32, whose resolution (2^-24 of the value) is far finer than a
 #: plot's (about 1e-3 of its height); halves the bytes of float64.
 STORED_DTYPE = np.float32
+#: The style components of a grid's static row (``{archetype}:{component}``, each a struct of
+#: one list per field, like the values) by the ``SeriesLines`` component each is mapped to.
+STYLE = {"names": "names", "colors": "colors", "widths": "widths",
+         "visible_series": "visible"}
 _NOT_IDENTIFIER = re.compile(r"\W")
 
 
@@ -80,13 +84,17 @@ class Plot:
     component: str = COMPONENT
 
     def visualizer(self):
-        """A ``SeriesLines`` visualizer that plots this field."""
-        mapping = VisualizerComponentMapping(
-            target="Scalars:scalars", source_kind=ComponentSourceKind.SourceComponent,
-            source_component=self.component, selector=self.selector)
-        return rr.SeriesLines(names=list(self.names), colors=list(self.colours),
-                              widths=list(self.widths), visible_series=list(self.visible)
-                              ).visualizer(mappings=[mapping])
+        """A ``SeriesLines`` visualizer that plots this field, its names, colours, widths and
+        visibility mapped from the grid's static style row (``STYLE``): in the data, not in
+        the blueprint, where they would cost a chunk of several kB per view."""
+        archetype = self.component.split(":")[0]
+        mappings = [VisualizerComponentMapping(
+            target=target, source_kind=ComponentSourceKind.SourceComponent,
+            source_component=source, selector=self.selector)
+            for target, source in [("Scalars:scalars", self.component),
+                                   *((f"SeriesLines:{t}", f"{archetype}:{c}")
+                                     for t, c in STYLE.items())]]
+        return rr.SeriesLines().visualizer(mappings=mappings)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,16 +171,31 @@ class Table:
         names = [f"{g}.{f}" for g, fields in self.fields.items() for f in fields]
         lines = ["\t".join(c.name for c in self.fields[n.split(".")[0]][n.split(".")[1]])
                  for n in names]
+        style = {"names": (lambda c: c.name, pa.utf8()),
+                 "colors": (lambda c: _rgba(c.colour), pa.uint32()),
+                 "widths": (lambda c: c.width, pa.float32()),
+                 "visible": (lambda c: c.visible, pa.bool_())}
         rec.log(self.entity, rr.DynamicArchetype(archetype, components={
             "field": names, "lines": lines,
             "display_unit": [self.units[n][0] for n in names],
-            "display_factor": [self.units[n][1] for n in names]}), static=True)
+            "display_factor": [self.units[n][1] for n in names],
+            **{component: _struct({g: _struct({f: pa.array([[get(c) for c in cols]],
+                                                            pa.list_(kind))
+                                               for f, cols in fields.items()})
+                                   for g, fields in self.fields.items()})
+               for component, (get, kind) in style.items()}}), static=True)
 
 
 def _fixed(columns: Sequence[np.ndarray]) -> pa.FixedSizeListArray:
     """Columns of shape (nt,) as one fixed-size list per row, shape (nt, k)."""
     stacked = np.column_stack(columns)
     return pa.FixedSizeListArray.from_arrays(pa.array(stacked.ravel()), stacked.shape[1])
+
+
+def _rgba(rgb: tuple[int, int, int]) -> int:
+    """An opaque colour as rerun packs it, 0xRRGGBBAA."""
+    r, g, b = rgb
+    return (r << 24) | (g << 16) | (b << 8) | 0xFF
 
 
 def _struct(fields: Mapping[str, pa.Array]) -> pa.StructArray:
