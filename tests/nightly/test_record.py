@@ -74,7 +74,7 @@ def _expected_entities(case: Case) -> set[str]:
         out |= {root, f"{root}/elements", f"{root}/points", f"{root}/axles",
                 f"{root}/body", f"{root}/body/box"}
     out |= {f"/matrices/{n}" for n in [*MATRIX_NAMES, "values"]}
-    out |= {f"/matrix_errors/{n}" for n in [*MATRIX_NAMES, "values"]} if engines else set()
+    out |= {"/matrix_errors/all", "/matrix_errors/values"} if engines else set()
     return out
 
 
@@ -246,14 +246,16 @@ def test_recording_matrices_and_error_heatmaps_read_back(case):
         assert f"**S** of `{source}`" in values
         assert f"{mats.matrix('S')[0, 0]:.4g}" in values
     engines = [c.source for c in case.matrix_checks]
-    for name in MATRIX_NAMES:
-        shown = case.contents.tensors[f"/matrix_errors/{name}"]
-        assert case.contents.tensor_dims[f"/matrix_errors/{name}"][0] == " ".join(engines)
-        for k, c in enumerate(case.matrix_checks):
-            with np.errstate(divide="ignore"):
-                want = np.maximum(np.log10(c.error_maps[name]), ERROR_LOG_FLOOR)
-            np.testing.assert_array_equal(shown[k], want, err_msg=f"{c.source} {name}")
-    k_error = case.contents.tensors["/matrix_errors/K"][engines.index("mujoco")]
+    shown = case.contents.tensors["/matrix_errors/all"]  # [M | K | S | G | H] per engine
+    dims = case.contents.tensor_dims["/matrix_errors/all"]
+    assert dims[0] == " ".join(engines) and dims[2].startswith("M: q1 q2 q3 q4 | K: ")
+    for k, c in enumerate(case.matrix_checks):
+        with np.errstate(divide="ignore"):
+            want = np.maximum(np.log10(np.hstack([c.error_maps[n] for n in MATRIX_NAMES])),
+                              ERROR_LOG_FLOOR)
+        np.testing.assert_array_equal(shown[k], want, err_msg=c.source)
+    n = len(case.model.coordinate_names)
+    k_error = shown[engines.index("mujoco"), :, n:2 * n]  # K, the second block
     assert_close("largest K error of the fake mujoco", 10 ** k_error.max(), 1e-3, DERIVED)
     assert k_error.min() == ERROR_LOG_FLOOR  # K's zero entries are exact
     assert "**K** of `mujoco`" in case.contents.texts["/matrix_errors/values"]
@@ -302,13 +304,13 @@ def test_recording_properties_say_what_produced_the_file(case):
 def test_recording_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
     want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/M", "/matrices/values",
-            "/matrix_errors/H", "/matrix_errors/values"}
+            "/matrix_errors/all", "/matrix_errors/values"}
     want |= {f"/vehicle/{s}" for s in case.responses}
     assert want <= origins, sorted(want - origins)
     names = case.contents.view_names
     assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
     assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
-    assert sum(n == "K ERROR of each engine (slider), log10 of relative" for n in names) == 1
+    assert sum(n.startswith("ERROR of each engine (slider), M | K") for n in names) == 1
     assert "K of each source (slider), blue < 0 < yellow" in names
 
 

@@ -24,7 +24,7 @@ import rerun.blueprint as rrb
 
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Model
-from harness.nightly.record.matrices import MATRICES_ROOT, MATRIX_ERRORS_ROOT
+from harness.nightly.record.matrices import ERRORS_ENTITY, MATRICES_ROOT, MATRIX_ERRORS_ROOT
 from harness.nightly.record.signals import Signal, join
 from harness.nightly.record.vehicle import BODY_HEIGHT, ROAD_ENTITY, view_span
 
@@ -156,26 +156,27 @@ class Layout:
         return rrb.Horizontal(*self._vehicle_views(), name="Vehicle")
 
     def _matrix_tabs(self) -> list[rrb.Horizontal]:
-        """The values and one heatmap per matrix, every source on its slider; the same for the
-        errors against the matrix reference."""
-        def tab(root: str, title: str, colormap, name: str) -> rrb.Horizontal:
-            mapping = rrb.TensorScalarMapping(colormap=colormap)
-            views = [rrb.TensorView(origin=f"{root}/{n}", scalar_mapping=mapping,
-                                    slice_selection=_SLICE, name=title.format(n=n))
-                     for n in MATRIX_NAMES]
-            return rrb.Horizontal(rrb.TextDocumentView(origin=f"{root}/values",
-                                                       name=f"{name}: values"),
-                                  rrb.Grid(*views, grid_columns=3), column_shares=[2, 3],
-                                  name=name)
+        """The values and one heatmap per matrix, every source on its slider; the errors
+        against the matrix reference and one heatmap of each engine's five, side by side."""
+        def tab(root: str, views: list[rrb.TensorView], name: str) -> rrb.Horizontal:
+            text = rrb.TextDocumentView(origin=f"{root}/values", name=f"{name}: values")
+            shown = rrb.Grid(*views, grid_columns=3) if len(views) > 1 else views[0]
+            return rrb.Horizontal(text, shown, column_shares=[2, 3], name=name)
 
         if not self.matrix_sources:
             return []
-        tabs = [tab(MATRICES_ROOT, "{n} of each source (slider), blue < 0 < yellow", _SIGNED,
-                    "Matrices")]
+        signed = rrb.TensorScalarMapping(colormap=_SIGNED)
+        tabs = [tab(MATRICES_ROOT, [rrb.TensorView(
+            origin=f"{MATRICES_ROOT}/{n}", scalar_mapping=signed, slice_selection=_SLICE,
+            name=f"{n} of each source (slider), blue < 0 < yellow") for n in MATRIX_NAMES],
+            "Matrices")]
         ref = self.matrix_reference
         if ref in self.matrix_sources and any(s != ref for s in self.matrix_sources):
-            tabs.append(tab(MATRIX_ERRORS_ROOT, "{n} ERROR of each engine (slider), log10 of "
-                            "relative", _ERROR, f"Matrix errors vs {ref}"))
+            tabs.append(tab(MATRIX_ERRORS_ROOT, [rrb.TensorView(
+                origin=f"{MATRIX_ERRORS_ROOT}/{ERRORS_ENTITY}",
+                scalar_mapping=rrb.TensorScalarMapping(colormap=_ERROR), slice_selection=_SLICE,
+                name="ERROR of each engine (slider), M | K | S | G | H, log10 of relative")],
+                f"Matrix errors vs {ref}"))
         return tabs
 
 

@@ -5,7 +5,8 @@ row of the file's chunk index), far more than a 4 x 4 matrix. So each matrix is 
 shape ``(source, row, column)`` with the sources stacked on its first dimension (a slider in
 the view), and the values of every source are one markdown text, matrix by matrix: one
 heatmap view per matrix, not one per matrix and source. The same for the errors of the matrix
-comparisons, stacked over the engines compared.
+comparisons, stacked over the engines compared; as they share one scale, an engine's five error
+maps are one block ``[M | K | S | G | H]``, one view.
 
 ==============================================  ================================================
 entity                                          content
@@ -13,8 +14,10 @@ entity                                          content
 ``/matrices/{M,K,S,G,H}``                       the matrix of every source, shape
                                                 ``(source, row, column)``, range +-max|A| [SI]
 ``/matrices/values``                            markdown: every source's values, by matrix
-``/matrix_errors/{M,K,S,G,H}``                  ``log10(|A - A_ref| / max|A_ref|)`` of every
-                                                engine, floor ``ERROR_LOG_FLOOR``
+``/matrix_errors/all``                          ``log10(|A - A_ref| / max|A_ref|)`` of every
+                                                engine, its matrices side by side
+                                                (``[M | K | S | G | H]``, one scale), floor
+                                                ``ERROR_LOG_FLOOR``
 ``/matrix_errors/values``                       markdown: those errors, by matrix
 ==============================================  ================================================
 
@@ -35,7 +38,8 @@ from harness.check.compare import MatrixComparison
 from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.nightly.record.signals import join
 
-__all__ = ["ERROR_LOG_FLOOR", "MATRICES_ROOT", "MATRIX_ERRORS_ROOT", "log_matrices"]
+__all__ = ["ERRORS_ENTITY", "ERROR_LOG_FLOOR", "MATRICES_ROOT", "MATRIX_ERRORS_ROOT",
+           "log_matrices", "values_markdown"]
 
 #: Error heatmaps show log10 of the relative error; an exact entry (0) is drawn at
 #: this floor, just below float64's relative resolution (2.2e-16).
@@ -43,6 +47,8 @@ ERROR_LOG_FLOOR = -16.0
 #: Where the matrices and their comparisons' errors are logged.
 MATRICES_ROOT = "/matrices"
 MATRIX_ERRORS_ROOT = "/matrix_errors"
+#: The entity of the error blocks, under ``MATRIX_ERRORS_ROOT``.
+ERRORS_ENTITY = "all"
 
 
 def _stack(entries: Mapping[str, np.ndarray]) -> tuple[list[str], np.ndarray, list[str]]:
@@ -116,18 +122,24 @@ def log_matrices(rec: rr.RecordingStream, matrices: Mapping[str, Matrices],
     if not checks:
         return
     errors = {c.source: dict(c.error_maps) for c in checks}
-    notes = []
-    for name in MATRIX_NAMES:
-        present = {s: e[name] for s, e in errors.items() if name in e}
-        if not present:
-            continue
-        kept, stacked, left = _stack(present)
-        with np.errstate(divide="ignore"):
-            shown = np.maximum(np.log10(stacked), ERROR_LOG_FLOOR)
-        _tensor(rec, join(MATRIX_ERRORS_ROOT[1:], name), shown,
-                _dims(kept, matrices[kept[0]], name), (ERROR_LOG_FLOOR, 0.0), written)
-        notes += [f"{name} of `{s}` has another shape: not in the heatmap." for s in left]
+    blocks = {s: _block(matrices[s], e) for s, e in errors.items()}
+    kept, stacked, left = _stack({s: b for s, (b, _) in blocks.items()})
+    with np.errstate(divide="ignore"):
+        shown = np.maximum(np.log10(stacked), ERROR_LOG_FLOOR)
+    rows, columns = blocks[kept[0]][1]
+    _tensor(rec, join(MATRIX_ERRORS_ROOT[1:], ERRORS_ENTITY), shown,
+            [" ".join(kept), rows, columns], (ERROR_LOG_FLOOR, 0.0), written)
+    notes = [f"`{s}`'s matrices have other shapes: not in the heatmap." for s in left]
     reference = checks[0].reference
     text = values_markdown(f"|A - A_{reference}| / max|A_{reference}| of every engine [-]",
                            matrices, errors, ".1e")
     _text(rec, join(MATRIX_ERRORS_ROOT[1:], "values"), text + "\n".join(notes), written)
+
+
+def _block(mats: Matrices, maps: Mapping[str, np.ndarray]) -> tuple[np.ndarray, tuple[str, str]]:
+    """One engine's error maps side by side, ``[M | K | S | G | H]`` (those it has), and the
+    names of the block's rows and columns."""
+    names = [n for n in MATRIX_NAMES if n in maps]
+    columns = " | ".join(f"{n}: " + " ".join(mats.coordinates if n in "MKS" else mats.inputs)
+                         for n in names)
+    return np.hstack([maps[n] for n in names]), (" ".join(mats.coordinates), columns)

@@ -41,6 +41,10 @@ _BOX_WIDTH = 0.8
 _AXLE_RADIUS = 0.12
 _ROAD_OVERHANG = 1.0
 _ROAD_SAMPLES = 61
+_ROAD_RADIUS = 0.012
+#: A road point this close to the segment between its neighbours [m, drawn] is left out: the
+#: road is flat, or a straight ramp, there; a rounding error's size, far below a pixel.
+_ROAD_COLLINEAR_M = 1e-9
 #: Line radius of springs and dampers, point radius of attachment points [m].
 _ELEMENT_RADIUS = 0.01
 _POINT_RADIUS = 0.03
@@ -201,12 +205,22 @@ def log_road(rec: rr.RecordingStream, model: Model, response: Response, scale: f
     if not drawable(model, response):
         return
     at = frames(response.t)
-    road = road_surface(model, response, at, scale, speed)
-    rec.send_columns(ROAD_ENTITY, indexes=[rr.TimeColumn("sim_time", duration=response.t[at])],
-                     columns=rr.LineStrips3D.columns(strips=road))  # (nf, k, 3): one array
-    rec.log(ROAD_ENTITY, rr.LineStrips3D.from_fields(colors=[_ROAD_COLOUR], radii=[0.012]),
-            static=True)
-    written.add(ROAD_ENTITY)
+    strips = [_bends(frame) for frame in road_surface(model, response, at, scale, speed)]
+    _send(rec, ROAD_ENTITY, [rr.TimeColumn("sim_time", duration=response.t[at])],
+          rr.LineStrips3D.columns(strips=strips, colors=_each(_ROAD_COLOUR, len(strips)),
+                                  radii=np.full(len(strips), _ROAD_RADIUS)), 1, written)
+
+
+def _bends(polyline: np.ndarray) -> np.ndarray:
+    """``polyline`` (shape (k, 3), x increasing or decreasing, y = 0) without the points that
+    lie on the segment between their neighbours: the same line, fewer bytes (a flat road
+    is two points)."""
+    x, z = polyline[:, 0], polyline[:, 2]
+    if len(x) < 3:
+        return polyline
+    chord = z[:-2] + (z[2:] - z[:-2]) * (x[1:-1] - x[:-2]) / (x[2:] - x[:-2])
+    keep = np.concatenate([[True], np.abs(z[1:-1] - chord) > _ROAD_COLLINEAR_M, [True]])
+    return polyline[keep]
 
 
 def pitch_quaternion(pitch: np.ndarray) -> np.ndarray:
