@@ -64,8 +64,9 @@ class _Progress:
 
 
 def _properties(result: RunResult, scenario: ScenarioResult) -> dict:
-    return {**result.provenance, "scenario": scenario.definition,
-            "seed": scenario.definition.get("seed")}
+    """The run's provenance and the scenario's seed (its definition is the recording's own
+    ``scenario`` property, ``scenario_info``: not recorded twice)."""
+    return {**result.provenance, "seed": scenario.definition.get("seed")}
 
 
 @dataclasses.dataclass(frozen=True)
