@@ -82,7 +82,7 @@ def _line(case: Case, field: str, name: str):
     """The stored series of the line ``name`` in ``field`` (``signals.q1``...), whichever grid
     holds it: (its Series, its values)."""
     found = [s for k, s in case.contents.series.items()
-             if k.split(":", 1)[1] == field and name in s.names]
+             if k.split(":", 1)[1] == field and any(name in n.split(" = ") for n in s.names)]
     assert len(found) == 1, f"{field} {name}: {len(found)} series"
     return found[0], found[0].line(name)
 
@@ -205,6 +205,20 @@ def test_recording_animation_is_decimated_to_the_display_rate(case):
             assert case.contents.rows[f"/vehicle/{source}/{part}"] == frames, part
         if source == "linear":  # the road is drawn once, from the reference
             assert case.contents.rows["/vehicle/road"] == frames
+
+
+def test_lines_storage_cannot_tell_apart_are_stored_once_named_by_both():
+    from harness.nightly.record.series import SAME_RTOL, Table
+    t = np.linspace(0.0, 1.0, 11)
+    road = np.sin(t)
+    table = Table("/series", t)
+    unit = DisplayUnit("mm", 1e3)
+    for name, values in [("linear", road), ("mujoco", road * (1 + SAME_RTOL / 4)),
+                         ("exudyn", road * (1 + 4 * SAME_RTOL))]:  # the control: 4 ulps off
+        table.add("inputs", "u1", values, unit, name=name, colour=(1, 2, 3))
+    plot = table.plot("inputs", "u1")
+    assert plot.names == ("linear = mujoco", "exudyn")
+    assert len(table.fields["inputs"]["u1"]) == 2
 
 
 # -- the 3D drawing ---------------------------------------------------------------------------

@@ -18,7 +18,7 @@ import pyarrow as pa
 import rerun as rr
 
 from harness.nightly.record.layout import TIMELINE, without_properties
-from harness.nightly.record.series import COMPONENT, TOLERANCE_COMPONENT
+from harness.nightly.record.series import COMPONENT, SAME, TOLERANCE_COMPONENT
 
 __all__ = ["RecordingContents", "Series", "ViewerOpen", "open_as_viewer", "read_back"]
 
@@ -46,8 +46,16 @@ class Series:
     names: tuple[str, ...] = ()
 
     def line(self, name: str) -> np.ndarray:
-        """The values of the line ``name`` (its legend entry), shape (nt,)."""
-        return self.values[:, self.names.index(name)]
+        """The values of the line ``name``, shape (nt,): its legend entry, or one of the names
+        of a line stored once for several (``linear = mujoco``)."""
+        return self.values[:, self.index(name)]
+
+    def index(self, name: str) -> int:
+        """The column of the line ``name`` (see ``line``); ValueError if none."""
+        for k, entry in enumerate(self.names):
+            if name == entry or name in entry.split(SAME):
+                return k
+        raise ValueError(f"no line {name!r} in {self.names}")
 
 
 @dataclasses.dataclass(frozen=True)

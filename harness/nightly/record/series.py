@@ -30,7 +30,8 @@ from rerun.blueprint.encodings import ComponentSourceKind, VisualizerComponentMa
 from harness.errors import BadInput
 from harness.nightly.record.layout import TIMELINE
 
-__all__ = ["COMPONENT", "STORED_DTYPE", "STYLE", "TOLERANCE_COMPONENT", "Plot", "Table", "key"]
+__all__ = ["COMPONENT", "SAME", "SAME_RTOL", "STORED_DTYPE", "STYLE", "TOLERANCE_COMPONENT",
+           "Plot", "Table", "key"]
 
 #: The component that holds a grid's series (archetype ``series``, field ``values``).
 COMPONENT = "series:values"
@@ -43,6 +44,11 @@ STORED_DTYPE = np.float32
 #: one list per field, like the values) by the ``SeriesLines`` component each is mapped to.
 STYLE = {"names": "names", "colors": "colors", "widths": "widths",
          "visible_series": "visible"}
+#: Lines of one field that differ by no more than this, relative to their peak, are one line:
+#: one unit in the last place of float32 (2^-23), what storage cannot tell apart anyway.
+SAME_RTOL = 2.0 ** -23
+#: How the names of lines drawn once are joined (``linear = mujoco``).
+SAME = " = "
 _NOT_IDENTIFIER = re.compile(r"\W")
 
 
@@ -130,7 +136,9 @@ class Table:
     def add(self, group: str, field: str, values: np.ndarray, unit, *, name: str,
             colour: tuple[int, int, int], width: float = 1.5, visible: bool = True) -> None:
         """Store ``unit.factor * values`` (shape (nt,)) as one more line of ``.{group}.{field}``
-        (``field`` made an identifier, ``unit`` a ``DisplayUnit``).
+        (``field`` made an identifier, ``unit`` a ``DisplayUnit``); a line that storage cannot
+        tell from one already there is not stored again: that one's name gains `` = {name}``
+        (sources applying the same road input, for example).
 
         Raises BadInput for a shape other than the grid's, or two fields made equal.
         """
@@ -144,8 +152,13 @@ class Table:
             raise BadInput(f"record: {group} {field} and {self.origins[selector]} share the "
                            f"field name {key(field)!r}")
         self.units[selector] = (unit.label, unit.factor)
-        columns.setdefault(key(field), []).append(_Column(
-            name, (unit.factor * values).astype(STORED_DTYPE), colour, width, visible))
+        stored = (unit.factor * values).astype(STORED_DTYPE)
+        lines = columns.setdefault(key(field), [])
+        for k, line in enumerate(lines):
+            if _same(line.values, stored):  # drawn once, named by both
+                lines[k] = dataclasses.replace(line, name=f"{line.name}{SAME}{name}")
+                return
+        lines.append(_Column(name, stored, colour, width, visible))
 
     def plot(self, group: str, field: str) -> Plot | None:
         """What a view draws from ``.{group}.{field}`` (None if nothing is stored there)."""
@@ -190,6 +203,13 @@ def _fixed(columns: Sequence[np.ndarray]) -> pa.FixedSizeListArray:
     """Columns of shape (nt,) as one fixed-size list per row, shape (nt, k)."""
     stacked = np.column_stack(columns)
     return pa.FixedSizeListArray.from_arrays(pa.array(stacked.ravel()), stacked.shape[1])
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether ``a`` and ``b`` agree within ``SAME_RTOL`` of their peak."""
+    peak = max(float(np.abs(a).max(initial=0.0)), float(np.abs(b).max(initial=0.0)))
+    diff = np.abs(a.astype(np.float64) - b.astype(np.float64)).max(initial=0.0)
+    return bool(diff <= SAME_RTOL * peak)
 
 
 def _rgba(rgb: tuple[int, int, int]) -> int:
