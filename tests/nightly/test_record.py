@@ -71,7 +71,7 @@ def _expected_entities(case: Case) -> set[str]:
     out |= {f"/series/{engines[0]}"} if engines else set()  # the engines' coarser grid
     for source in case.responses:
         root = f"/vehicle/{source}"
-        out |= {root, f"{root}/elements", f"{root}/points", f"{root}/axles",
+        out |= {root, f"{root}/elements", f"{root}/points",
                 f"{root}/body", f"{root}/body/box"}
     out |= {f"/matrices/{n}" for n in [*MATRIX_NAMES, "values"]}
     out |= {"/matrix_errors/all", "/matrix_errors/values"} if engines else set()
@@ -198,10 +198,10 @@ def test_recording_animation_is_decimated_to_the_display_rate(case):
     assert record.ANIMATION_RATE_HZ == 50.0  # the README states it
     for source, response in case.responses.items():
         duration = response.t[-1] - response.t[0]
-        frames = case.contents.rows[f"/vehicle/{source}/axles"]
+        frames = case.contents.rows[f"/vehicle/{source}/points"]
         assert frames <= duration * record.ANIMATION_RATE_HZ + 1
         assert frames >= duration * record.ANIMATION_RATE_HZ / 2
-        for part in ("elements", "points", "body"):
+        for part in ("elements", "body"):
             assert case.contents.rows[f"/vehicle/{source}/{part}"] == frames, part
         if source == "linear":  # the road is drawn once, from the reference
             assert case.contents.rows["/vehicle/road"] == frames

@@ -143,7 +143,9 @@ def drawable(model: Model, response: Response) -> bool:
 
 def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Response,
                 colour, scale: float, speed: float | None, written: set[str]) -> None:
-    """The vehicle of one source under ``/vehicle/{source}``, one frame per animation step."""
+    """The vehicle of one source under ``/vehicle/{source}``, one frame per animation step:
+    ``elements`` (springs and dampers, straight lines), ``points`` (the axles' balls and the
+    attachment points), each rigid body's transform and its static ``box``."""
     if not drawable(model, response):
         return  # a source that lacks a coordinate or input cannot be drawn
     at = frames(response.t)
@@ -163,22 +165,20 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
             strips=strips, colors=_each(colour, len(strips)),
             radii=np.full(len(strips), _ELEMENT_RADIUS)), len(model.elements), written)
 
-    if model.points:
-        pts = np.stack([geo.point(p.name) for p in model.points], axis=1).reshape(-1, 3)
-        _send(rec, root + "/points", times, rr.Points3D.columns(
-            positions=pts, colors=_each(colour, len(pts)),
-            radii=np.full(len(pts), _POINT_RADIUS)), len(model.points), written)
-
+    # the axles (balls) and the attachment points, one entity: a point at a point mass's
+    # centre is inside its ball and not drawn again
     axles = [b for b in model.bodies if b.kind is BodyKind.POINT_MASS]
-    if axles:
-        pos = np.zeros((nf, len(axles), 3))
-        for k, body in enumerate(axles):
-            pos[:, k, 0] = -geo.body_x[body.name]
-            pos[:, k, 2] = AXLE_HEIGHT + scale * geo.heave[body.name]
-        pos = pos.reshape(-1, 3)
-        _send(rec, root + "/axles", times, rr.Points3D.columns(
-            positions=pos, colors=_each(colour, len(pos)),
-            radii=np.full(len(pos), _AXLE_RADIUS)), len(axles), written)
+    hidden = {b.name for b in axles}
+    points = [p for p in model.points
+              if not (p.body in hidden and model.evaluate(p.x, model.values) == 0.0)]
+    drawn = [np.column_stack([-np.full(nf, geo.body_x[b.name]), np.zeros(nf),
+                              AXLE_HEIGHT + scale * geo.heave[b.name]]) for b in axles]
+    drawn += [geo.point(p.name) for p in points]
+    if drawn:
+        pos = np.stack(drawn, axis=1).reshape(-1, 3)  # (nf x (axles + points), 3)
+        radii = np.tile([_AXLE_RADIUS] * len(axles) + [_POINT_RADIUS] * len(points), nf)
+        _send(rec, root + "/points", times, rr.Points3D.columns(
+            positions=pos, colors=_each(colour, len(pos)), radii=radii), len(drawn), written)
 
     for body in model.bodies:
         if body.kind is BodyKind.RIGID:
