@@ -13,16 +13,16 @@ from recording_case import record_case
 #: Bytes of the test case's recording at commit 3ddbe55, by fake engines recorded (measured
 #: 2026-12-23 with rerun-sdk 0.41.0: one Scalars entity per series, float64, 100 frames/s).
 TODAY_BYTES = {(): 1_210_243, ("mujoco",): 2_303_310, ("mujoco", "exudyn"): 3_349_430}
-#: The budget, a fraction of today's size: the compact series give 0.50-0.57 of it on this
-#: case (684,668 / 1,335,616 / 1,687,503 B), with about 5 % headroom for rerun's chunking.
-#: Issue #27 asks for 0.2; the blueprint (several kB per view) and the matrices' per-chunk
-#: overhead keep the files above that for now (see the README's Recordings section).
-SIZE_BUDGET_FRACTION = 0.6
+#: The budget of each case, a fraction of its size at 3ddbe55: about 5 % above what the writer
+#: gives on it (headroom for rerun's chunking). The fixed cost of a file, its blueprint (a chunk
+#: of a few kB per view), weighs most on the smallest case. Issue #27 asks for 0.2 of the
+#: default run's files: the README's Recordings section says where they are.
+BUDGET_FRACTION = {(): 0.49, ("mujoco",): 0.43, ("mujoco", "exudyn"): 0.34}
 
 
 def budget(sources: tuple[str, ...]) -> float:
     """The size a recording of the test case with ``sources`` may have [B]."""
-    return SIZE_BUDGET_FRACTION * TODAY_BYTES[sources]
+    return BUDGET_FRACTION[sources] * TODAY_BYTES[sources]
 
 
 @pytest.mark.parametrize("sources", list(TODAY_BYTES), ids=["reference-only", "two", "three"])

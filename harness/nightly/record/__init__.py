@@ -9,9 +9,15 @@ the way the viewer does (its catalog route); ``crosscheck screenshot`` photograp
 the real viewer (``screenshot``).
 
 Modules: ``writer`` (``record_scenario``), ``series`` (the series as float32 columns, one
-struct per time grid), ``signals`` (what is plotted, colours, display units), ``vehicle`` (the 3D
-drawing), ``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
+struct per time grid, their line styles as data), ``signals`` (what is plotted, colours,
+display units), ``vehicle`` (the 3D drawing), ``matrices`` (the matrices, one stacked tensor
+each), ``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
 (recording properties), ``reader``, ``screenshot``.
+
+Size: every entity of the data and every view of the blueprint costs a chunk of a few kB
+(its schema, and a row of the file's chunk index) whatever it holds, so both are few: one
+struct entity per time grid, one tensor per matrix with every source stacked, a view per
+quantity, line styles in the data.
 
 Timeline
 --------
@@ -38,20 +44,30 @@ entity                                          content
                                                 as each source applied it), each a fixed-size
                                                 list of one value per source, and
                                                 ``.errors.{q}`` (``engine - reference`` per
-                                                engine, as the comparison holds it);
-                                                ``tolerance:values``: ``.errors.{q}`` +- each
-                                                engine's tolerance x the reference's peak at
-                                                the grid's ends (hidden until clicked)
+                                                engine, as the comparison holds it); lines that
+                                                float32 cannot tell apart are one, named
+                                                ``linear = mujoco``; ``tolerance:values``:
+                                                ``.errors.{q}`` +- each engine's tolerance x
+                                                the reference's peak at the grid's ends
+                                                (hidden until clicked); static:
+                                                ``series:names``/``colors``/``widths``/
+                                                ``visible`` (each line's style, mapped by the
+                                                views)
 ``/series/{source}``                            the same for sources on another grid (named by
                                                 the first of them)
-``/vehicle/road``                               the road, from the reference, <= 50 frames/s
+``/vehicle/road``                               the road, from the reference, <= 50 frames/s,
+                                                through its bends only
 ``/vehicle/{source}/...``                       3D vehicle at <= 50 frames/s: ``elements``
-                                                (springs), ``axles``, ``points``, ``{body}``
+                                                (springs, straight), ``points`` (axles' balls,
+                                                attachment points), ``{body}``
                                                 (``Transform3D``) and its ``box``
-``/matrices/{source}/{M,K,S,G,H}``              the matrices as tensors, range +-max|A| [SI]
-``/matrices/{source}/values``                   markdown: their values
-``/matrix_errors/{engine}/{M,K,S,G,H}``         ``log10(|A - A_ref| / max|A_ref|)`` from the
-                                                matrix comparison, floor ``ERROR_LOG_FLOOR``
+``/matrices/{M,K,S,G,H}``                       each matrix of every source, a tensor
+                                                ``(source, row, column)``, range +-max|A| [SI]
+``/matrices/values``                            markdown: every source's values, by matrix
+``/matrix_errors/all``                          ``log10(|A - A_ref| / max|A_ref|)`` of every
+                                                engine, ``[M | K | S | G | H]`` side by side,
+                                                floor ``ERROR_LOG_FLOOR``
+``/matrix_errors/values``                       markdown: those errors, by matrix
 ``/report``                                     markdown: the caller's text, verdicts, matrix
                                                 errors, modes
 ``/provenance``                                 markdown: every recording property, as JSON
