@@ -152,8 +152,10 @@ class Layout:
         return rrb.Vertical(self._overlaid(), rrb.Horizontal(*plots), row_shares=[2, 3],
                             name="Overview")
 
-    def _vehicle(self) -> rrb.Horizontal:
-        return rrb.Horizontal(*self._vehicle_views(), name="Vehicle")
+    def _vehicle(self) -> rrb.Grid:
+        """Each source's vehicle, in a grid: a row of narrow views would crop the wheelbase
+        that ``_eye`` frames for a wide one."""
+        return rrb.Grid(*self._vehicle_views(), name="Vehicle")
 
     def _matrix_tabs(self) -> list[rrb.Horizontal]:
         """The values and one heatmap per matrix, every source on its slider; the errors
