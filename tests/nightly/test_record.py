@@ -71,10 +71,10 @@ def _expected_entities(case: Case) -> set[str]:
     out |= {f"/series/{engines[0]}"} if engines else set()  # the engines' coarser grid
     for source in case.responses:
         root = f"/vehicle/{source}"
-        out |= {root, f"{root}/elements", f"{root}/points", f"{root}/axles",
+        out |= {root, f"{root}/elements", f"{root}/points",
                 f"{root}/body", f"{root}/body/box"}
-    out |= {f"/matrices/{m}/{n}" for m in case.matrices for n in [*MATRIX_NAMES, "values"]}
-    out |= {f"/matrix_errors/{m}/{n}" for m in engines for n in [*MATRIX_NAMES, "values"]}
+    out |= {f"/matrices/{n}" for n in [*MATRIX_NAMES, "values"]}
+    out |= {"/matrix_errors/all", "/matrix_errors/values"} if engines else set()
     return out
 
 
@@ -82,7 +82,7 @@ def _line(case: Case, field: str, name: str):
     """The stored series of the line ``name`` in ``field`` (``signals.q1``...), whichever grid
     holds it: (its Series, its values)."""
     found = [s for k, s in case.contents.series.items()
-             if k.split(":", 1)[1] == field and name in s.names]
+             if k.split(":", 1)[1] == field and any(name in n.split(" = ") for n in s.names)]
     assert len(found) == 1, f"{field} {name}: {len(found)} series"
     return found[0], found[0].line(name)
 
@@ -120,7 +120,9 @@ def test_recording_recording_holds_every_expected_entity(case):
     missing = expected - case.contents.entity_paths
     assert not missing, f"missing entities: {sorted(missing)}"
     assert set(case.info.entity_paths) == case.contents.entity_paths
-    assert not any(p.startswith("/matrix_errors/deformation") for p in case.info.entity_paths)
+    assert not any("deformation" in d.split()
+                   for e, dims in case.contents.tensor_dims.items()
+                   if e.startswith("/matrix_errors") for d in dims[:1])
     assert not any("linear - linear" in s.names for s in case.contents.series.values())
 
 
@@ -196,13 +198,27 @@ def test_recording_animation_is_decimated_to_the_display_rate(case):
     assert record.ANIMATION_RATE_HZ == 50.0  # the README states it
     for source, response in case.responses.items():
         duration = response.t[-1] - response.t[0]
-        frames = case.contents.rows[f"/vehicle/{source}/axles"]
+        frames = case.contents.rows[f"/vehicle/{source}/points"]
         assert frames <= duration * record.ANIMATION_RATE_HZ + 1
         assert frames >= duration * record.ANIMATION_RATE_HZ / 2
-        for part in ("elements", "points", "body"):
+        for part in ("elements", "body"):
             assert case.contents.rows[f"/vehicle/{source}/{part}"] == frames, part
         if source == "linear":  # the road is drawn once, from the reference
             assert case.contents.rows["/vehicle/road"] == frames
+
+
+def test_lines_storage_cannot_tell_apart_are_stored_once_named_by_both():
+    from harness.nightly.record.series import SAME_RTOL, Table
+    t = np.linspace(0.0, 1.0, 11)
+    road = np.sin(t)
+    table = Table("/series", t)
+    unit = DisplayUnit("mm", 1e3)
+    for name, values in [("linear", road), ("mujoco", road * (1 + SAME_RTOL / 4)),
+                         ("exudyn", road * (1 + 4 * SAME_RTOL))]:  # the control: 4 ulps off
+        table.add("inputs", "u1", values, unit, name=name, colour=(1, 2, 3))
+    plot = table.plot("inputs", "u1")
+    assert plot.names == ("linear = mujoco", "exudyn")
+    assert len(table.fields["inputs"]["u1"]) == 2
 
 
 # -- the 3D drawing ---------------------------------------------------------------------------
@@ -232,20 +248,31 @@ def test_pitch_rotation_raises_the_rear_for_positive_pitch():
 
 # -- matrices, text, properties, layout -------------------------------------------------------
 def test_recording_matrices_and_error_heatmaps_read_back(case):
+    sources = list(case.matrices)
+    for name in MATRIX_NAMES:
+        stacked = case.contents.tensors[f"/matrices/{name}"]
+        assert case.contents.tensor_dims[f"/matrices/{name}"][0] == " ".join(sources)
+        for k, (source, mats) in enumerate(case.matrices.items()):
+            np.testing.assert_array_equal(stacked[k], mats.matrix(name),
+                                          err_msg=f"{source} {name}")
+    values = case.contents.texts["/matrices/values"]
     for source, mats in case.matrices.items():
-        for name in MATRIX_NAMES:
-            np.testing.assert_array_equal(case.contents.tensors[f"/matrices/{source}/{name}"],
-                                          mats.matrix(name), err_msg=f"{source} {name}")
-        assert f"{mats.matrix('S')[0, 0]:.4g}" in case.contents.texts[f"/matrices/{source}/values"]
-    for c in case.matrix_checks:
-        for name in MATRIX_NAMES:
-            shown = case.contents.tensors[f"/matrix_errors/{c.source}/{name}"]
-            with np.errstate(divide="ignore"):
-                want = np.maximum(np.log10(c.error_maps[name]), ERROR_LOG_FLOOR)
-            np.testing.assert_array_equal(shown, want, err_msg=f"{c.source} {name}")
-    k_error = case.contents.tensors["/matrix_errors/mujoco/K"]
+        assert f"**S** of `{source}`" in values
+        assert f"{mats.matrix('S')[0, 0]:.4g}" in values
+    engines = [c.source for c in case.matrix_checks]
+    shown = case.contents.tensors["/matrix_errors/all"]  # [M | K | S | G | H] per engine
+    dims = case.contents.tensor_dims["/matrix_errors/all"]
+    assert dims[0] == " ".join(engines) and dims[2].startswith("M: q1 q2 q3 q4 | K: ")
+    for k, c in enumerate(case.matrix_checks):
+        with np.errstate(divide="ignore"):
+            want = np.maximum(np.log10(np.hstack([c.error_maps[n] for n in MATRIX_NAMES])),
+                              ERROR_LOG_FLOOR)
+        np.testing.assert_array_equal(shown[k], want, err_msg=c.source)
+    n = len(case.model.coordinate_names)
+    k_error = shown[engines.index("mujoco"), :, n:2 * n]  # K, the second block
     assert_close("largest K error of the fake mujoco", 10 ** k_error.max(), 1e-3, DERIVED)
     assert k_error.min() == ERROR_LOG_FLOOR  # K's zero entries are exact
+    assert "**K** of `mujoco`" in case.contents.texts["/matrix_errors/values"]
 
 
 def test_recording_report_holds_coherent_verdicts_and_modal_table(case):
@@ -290,16 +317,15 @@ def test_recording_properties_say_what_produced_the_file(case):
 
 def test_recording_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
-    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/deformation/M",
-            "/matrices/deformation/values", "/matrix_errors/mujoco/H",
-            "/matrix_errors/mujoco/values"}
+    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/M", "/matrices/values",
+            "/matrix_errors/all", "/matrix_errors/values"}
     want |= {f"/vehicle/{s}" for s in case.responses}
     assert want <= origins, sorted(want - origins)
     names = case.contents.view_names
     assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
     assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
-    assert sum(n == "K ERROR of mujoco, log10 of relative" for n in names) == 1
-    assert "K of mujoco, blue < 0 < yellow" in names
+    assert sum(n.startswith("ERROR of each engine (slider), M | K") for n in names) == 1
+    assert "K of each source (slider), blue < 0 < yellow" in names
 
 
 # -- whatever sources exist -------------------------------------------------------------------

@@ -1,12 +1,17 @@
 """The default blueprint of a recording: what ``rerun FILE.rrd`` shows when it opens.
 
-Tabs: Overview, Coordinates, Accelerations, Errors, Road inputs, Vehicle, Matrices, Matrix
-errors, Report (few views per tab: the viewer labels its y axis in steps of a power of ten,
-and a short plot shows only "0"). The
-side panels start collapsed (the views get the whole window; a click on the panel buttons at
-the top right opens them), legends sit in the top-right corner (the bumps are at the start of
-each scenario), every view title names its quantity and unit, and error views are titled as
-errors.
+Tabs: Overview (every source's vehicle overlaid, a body acceleration, an error), Coordinates,
+Accelerations, Errors, Road inputs, Vehicle (each source's vehicle), Matrices, Matrix errors,
+Report (few views per tab: the viewer labels its y axis in steps of a power of ten, and a short
+plot shows only "0"). The side panels start collapsed (the views get the whole window; a click
+on the panel buttons at the top right opens them), legends sit in the viewer's default
+bottom-right corner (the bumps are at the start of each scenario, and the responses have
+settled near zero, mid-plot, at its end), every view title names its quantity and unit, and
+error views are titled as errors.
+
+Every view and view property is an entity of the blueprint, a chunk of a few kB in the file
+whatever it holds: views are few, line styles are data (``series.STYLE``), and no property is
+set that the viewer's default gives.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import rerun.blueprint as rrb
 
 from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Model
+from harness.nightly.record.matrices import ERRORS_ENTITY, MATRICES_ROOT, MATRIX_ERRORS_ROOT
 from harness.nightly.record.signals import Signal, join
 from harness.nightly.record.vehicle import BODY_HEIGHT, ROAD_ENTITY, view_span
 
@@ -28,11 +34,15 @@ __all__ = ["SERIES_ROOT", "TIMELINE", "Layout", "without_properties"]
 TIMELINE = "sim_time"
 #: The entity of the reference's time grid (``series``); a source on its own grid is a child.
 SERIES_ROOT = "/series"
-_LEGEND = rrb.PlotLegend(corner=rrb.Corner2D.RightTop, visible=True)
 #: Colour maps of the heatmaps: diverging for signed entries (zero in the middle of a
 #: symmetric range), sequential for log10 errors.
 _SIGNED = rr.components.Colormap.CyanToYellow
 _ERROR = rr.components.Colormap.Viridis
+#: A stacked matrix ``(source, row, column)`` is drawn row by column, the source on a slider
+#: (the viewer would otherwise take the two longest dimensions, the sources among them).
+_SLICE = rrb.TensorSliceSelection(
+    width=2, height=1, indices=[rr.components.TensorDimensionIndexSelection(dimension=0, index=0)],
+    slider=[0])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,8 +107,9 @@ class Layout:
         overrides: dict[str, list] = {}
         for plot in self.plots.get(view, ()):
             overrides.setdefault(plot.entity, []).append(plot.visualizer())
-        return rrb.TimeSeriesView(origin=SERIES_ROOT, plot_legend=_LEGEND, name=name,
-                                  overrides=overrides)
+        # only the entities drawn: the viewer would plot another grid's fields on its own
+        return rrb.TimeSeriesView(origin=SERIES_ROOT, contents=list(overrides) or [SERIES_ROOT],
+                                  name=name, overrides=overrides)
 
     def _series(self, signal: Signal) -> rrb.TimeSeriesView:
         unit = self.units.get(signal.path, signal.unit)
@@ -127,41 +138,47 @@ class Layout:
                                   name=f"{s}: 3D, x to the front, vertical x{self.scale:g}")
                 for s in self.responses]
 
+    def _overlaid(self) -> rrb.Spatial3DView:
+        return rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
+                                 name=f"all sources overlaid: 3D, x to the front, "
+                                      f"vertical x{self.scale:g}")
+
     def _overview(self) -> rrb.Vertical:
-        """The vehicles above, a body acceleration and an error below (the verdicts are the
-        Report tab's: its eight-column table does not fit a third of the window)."""
+        """Every source's vehicle overlaid above, a body acceleration and an error below (the
+        verdicts are the Report tab's: its eight-column table does not fit a third of the
+        window; each source's vehicle on its own is the Vehicle tab's)."""
         accel = [s for s in self.signals if s.field == "qdd"]
         plots = [self._series(accel[0] if accel else self.signals[0]), *self._error_views()[:1]]
-        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), rrb.Horizontal(*plots),
-                            row_shares=[2, 3], name="Overview")
+        return rrb.Vertical(self._overlaid(), rrb.Horizontal(*plots), row_shares=[2, 3],
+                            name="Overview")
 
-    def _vehicle(self) -> rrb.Vertical:
-        overlaid = rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
-                                     name=f"all sources overlaid: 3D, x to the front, "
-                                          f"vertical x{self.scale:g}")
-        return rrb.Vertical(rrb.Horizontal(*self._vehicle_views()), overlaid, name="Vehicle")
+    def _vehicle(self) -> rrb.Grid:
+        """Each source's vehicle, in a grid: a row of narrow views would crop the wheelbase
+        that ``_eye`` frames for a wide one."""
+        return rrb.Grid(*self._vehicle_views(), name="Vehicle")
 
-    def _matrix_tabs(self) -> list[rrb.Tabs]:
-        def heatmaps(root: str, source: str, title: str, colormap,
-                     name: str | None = None) -> rrb.Grid:
-            mapping = rrb.TensorScalarMapping(colormap=colormap)
-            return rrb.Grid(*[rrb.TensorView(origin=join(root, source, n), scalar_mapping=mapping,
-                                             name=title.format(n=n, s=source))
-                              for n in MATRIX_NAMES], grid_columns=3, name=name)
+    def _matrix_tabs(self) -> list[rrb.Horizontal]:
+        """The values and one heatmap per matrix, every source on its slider; the errors
+        against the matrix reference and one heatmap of each engine's five, side by side."""
+        def tab(root: str, views: list[rrb.TensorView], name: str) -> rrb.Horizontal:
+            text = rrb.TextDocumentView(origin=f"{root}/values", name=f"{name}: values")
+            shown = rrb.Grid(*views, grid_columns=3) if len(views) > 1 else views[0]
+            return rrb.Horizontal(text, shown, column_shares=[2, 3], name=name)
 
-        tabs = [rrb.Tabs(*[rrb.Horizontal(
-            rrb.TextDocumentView(origin=join("matrices", s, "values"), name=f"{s}: values"),
-            heatmaps("matrices", s, "{n} of {s}, blue < 0 < yellow", _SIGNED),
-            column_shares=[2, 3], name=s) for s in self.matrix_sources], name="Matrices")]
-        others = [s for s in self.matrix_sources if s != self.matrix_reference]
-        if others and self.matrix_reference in self.matrix_sources:
-            ref = self.matrix_reference
-            title = "{n} ERROR of {s}, log10 of relative"
-            tabs.append(rrb.Tabs(*[rrb.Horizontal(
-                rrb.TextDocumentView(origin=join("matrix_errors", s, "values"),
-                                     name=f"ERROR of {s}: values"),
-                heatmaps("matrix_errors", s, title, _ERROR), column_shares=[2, 3], name=s)
-                for s in others], name=f"Matrix errors vs {ref}"))
+        if not self.matrix_sources:
+            return []
+        signed = rrb.TensorScalarMapping(colormap=_SIGNED)
+        tabs = [tab(MATRICES_ROOT, [rrb.TensorView(
+            origin=f"{MATRICES_ROOT}/{n}", scalar_mapping=signed, slice_selection=_SLICE,
+            name=f"{n} of each source (slider), blue < 0 < yellow") for n in MATRIX_NAMES],
+            "Matrices")]
+        ref = self.matrix_reference
+        if ref in self.matrix_sources and any(s != ref for s in self.matrix_sources):
+            tabs.append(tab(MATRIX_ERRORS_ROOT, [rrb.TensorView(
+                origin=f"{MATRIX_ERRORS_ROOT}/{ERRORS_ENTITY}",
+                scalar_mapping=rrb.TensorScalarMapping(colormap=_ERROR), slice_selection=_SLICE,
+                name="ERROR of each engine (slider), M | K | S | G | H, log10 of relative")],
+                f"Matrix errors vs {ref}"))
         return tabs
 
 

@@ -18,7 +18,7 @@ import pyarrow as pa
 import rerun as rr
 
 from harness.nightly.record.layout import TIMELINE, without_properties
-from harness.nightly.record.series import COMPONENT, TOLERANCE_COMPONENT
+from harness.nightly.record.series import COMPONENT, SAME, TOLERANCE_COMPONENT
 
 __all__ = ["RecordingContents", "Series", "ViewerOpen", "open_as_viewer", "read_back"]
 
@@ -46,8 +46,16 @@ class Series:
     names: tuple[str, ...] = ()
 
     def line(self, name: str) -> np.ndarray:
-        """The values of the line ``name`` (its legend entry), shape (nt,)."""
-        return self.values[:, self.names.index(name)]
+        """The values of the line ``name``, shape (nt,): its legend entry, or one of the names
+        of a line stored once for several (``linear = mujoco``)."""
+        return self.values[:, self.index(name)]
+
+    def index(self, name: str) -> int:
+        """The column of the line ``name`` (see ``line``); ValueError if none."""
+        for k, entry in enumerate(self.names):
+            if name == entry or name in entry.split(SAME):
+                return k
+        raise ValueError(f"no line {name!r} in {self.names}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,6 +84,8 @@ class RecordingContents:
         The origin of every view of the file's blueprint (empty without one).
     view_names : frozenset of str
         The title of every view of the file's blueprint.
+    tensor_dims : mapping of str to tuple of str
+        The dimension names of every ``Tensor`` by entity.
     """
 
     application_id: str
@@ -88,6 +98,7 @@ class RecordingContents:
     rows: Mapping[str, int]
     view_origins: frozenset[str]
     view_names: frozenset[str]
+    tensor_dims: Mapping[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
 
 
 def _last(batch, name: str) -> list:
@@ -119,6 +130,7 @@ def read_back(path: str | Path) -> RecordingContents:
     properties: dict[str, dict[str, object]] = {}
     texts: dict[str, str] = {}
     tensors: dict[str, np.ndarray] = {}
+    dims: dict[str, tuple[str, ...]] = {}
     entities: set[str] = set()
     rows: dict[str, int] = {}
     for chunk in reader.stream(store=store):
@@ -152,6 +164,7 @@ def read_back(path: str | Path) -> RecordingContents:
         if "Tensor:data" in names:
             data = _first(batch, "Tensor:data")
             tensors[entity] = np.array(data["buffer"]).reshape(data["shape"])
+            dims[entity] = tuple(data["names"] or ())
     series = {}
     for field, parts in pieces.items():
         t = np.concatenate([p[0] for p in parts])
@@ -161,7 +174,7 @@ def read_back(path: str | Path) -> RecordingContents:
     origins, titles = _views(reader)
     return RecordingContents(store.application_id, store.recording_id,
                              without_properties(entities), series, properties, texts, tensors,
-                             rows, origins, titles)
+                             rows, origins, titles, dims)
 
 
 def _leaves(array: pa.StructArray, prefix: str):
