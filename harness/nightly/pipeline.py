@@ -55,7 +55,7 @@ from harness.nightly.tasks import (
     ladder,
 )
 from harness.nightly.workers import Lost, Workers
-from harness.sources import Source, engine_of, matrices_of, reference_matrices
+from harness.sources import Source, engine_of, matrices_of, on_pitch_axes
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -109,8 +109,8 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
     deformation method exactly, the engines against the reference (``reference_matrices``:
     the deformation method, or the exact equations' linearisation for points off the pitch
     axes)."""
-    paper = assemble(model)
-    reference = reference_matrices(model)
+    paper = assemble(model)  # = reference_matrices(model) on the pitch axes, assembled once
+    reference = paper if on_pitch_axes(model) else matrices_of(Source.NONLINEAR, model)
     mats = {"deformation": paper}
     checks = []
     for method in (Source.NEWTON, Source.LAGRANGE):
