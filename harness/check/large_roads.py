@@ -25,10 +25,9 @@ from harness.check.substeps import simulate
 from harness.check.tolerances import Tolerance
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
-from harness.inputs.iso8608 import IsoClass, IsoRandomRoad
+from harness.inputs.iso8608 import IsoClass
 from harness.inputs.profiles import HalfSine, Pothole, Step
-from harness.inputs.road import FadeIn
-from harness.inputs.scenarios import DEFAULT_SEED, Scenario
+from harness.inputs.scenarios import Scenario, iso_road
 from harness.model.description import Model
 from harness.nonlinear.integrate import NonlinearResponse, respond
 from harness.nonlinear.kinks import kink_times
@@ -48,10 +47,6 @@ LINEAR_TARGET = 1e-9
 _LEAD_IN = 1.0
 
 
-def _iso(iso_class: IsoClass) -> FadeIn:
-    return FadeIn(IsoRandomRoad(iso_class, seed=DEFAULT_SEED), 0.5, 5.0)
-
-
 #: The large roads, at road speed, 3 s each: the body's slowest mode (about 1.2 Hz, damping
 #: ratio 0.3) settles to 1e-3 of its peak within 2 s of a bump; a random road is that long
 #: because its Radau check takes about 45 000 steps per simulated second at RTOL (its lines
@@ -63,9 +58,9 @@ LARGE_ROADS = (
              "pothole 100 mm deep, 0.8 m long, 0.15 m smoothstep edges, at 15 m/s"),
     Scenario("kerb-150", Step(0.15, 0.3, _LEAD_IN), 5.0, 3.0, 1e-3,
              "kerb 150 mm high, climbed over a 0.3 m smoothstep (the tyre's envelope) at 5 m/s"),
-    Scenario("iso-d-20", _iso(IsoClass.D), 20.0, 3.0, 1e-3,
+    Scenario("iso-d-20", iso_road(IsoClass.D), 20.0, 3.0, 1e-3,
              "ISO 8608 class D random road at its real amplitude, 20 m/s"),
-    Scenario("iso-e-10", _iso(IsoClass.E), 10.0, 3.0, 1e-3,
+    Scenario("iso-e-10", iso_road(IsoClass.E), 10.0, 3.0, 1e-3,
              "ISO 8608 class E random road at its real amplitude, 10 m/s"),
 )
 _BY_NAME = {s.name: s for s in LARGE_ROADS}

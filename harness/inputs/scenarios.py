@@ -23,6 +23,7 @@ __all__ = [
     "DEFAULT_SEED",
     "Scenario",
     "get_scenario",
+    "iso_road",
     "scenario_names",
 ]
 
@@ -118,7 +119,9 @@ class Scenario:
                 "seed": self.seed, "profile": self.profile.to_json()}
 
 
-def _iso(iso_class: IsoClass) -> FadeIn:
+def iso_road(iso_class: IsoClass) -> FadeIn:
+    """The scenarios' random road of one class: seed ``DEFAULT_SEED``, faded in over its
+    first metres (every ISO scenario, the large roads' and the validity ladder's)."""
     return FadeIn(IsoRandomRoad(iso_class, seed=DEFAULT_SEED), _FADE_START, _FADE_LENGTH)
 
 
@@ -136,9 +139,9 @@ _SCENARIOS = (
     Scenario("cleat-10", Cleat(0.02, 0.2, 0.05, _LEAD_IN), 10.0, 3.0, 1e-3,
              "cleat 20 mm high, 0.2 m long (a 5 cm cleat spread by the tyre's contact patch), "
              "0.05 m smoothstep edges, at 10 m/s"),
-    Scenario("iso-b-20", _iso(IsoClass.B), 20.0, 5.0, 1e-3,
+    Scenario("iso-b-20", iso_road(IsoClass.B), 20.0, 5.0, 1e-3,
              "ISO 8608 class B random road (Gd(n0) = 64e-6 m^3) at 20 m/s, faded in"),
-    Scenario("iso-d-10", _iso(IsoClass.D), 10.0, 5.0, 1e-3,
+    Scenario("iso-d-10", iso_road(IsoClass.D), 10.0, 5.0, 1e-3,
              "ISO 8608 class D random road (Gd(n0) = 1024e-6 m^3) at 10 m/s, faded in"),
 )
 _REGISTRY = {s.name: s for s in _SCENARIOS}

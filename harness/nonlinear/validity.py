@@ -30,8 +30,7 @@ from harness.check.reference import reference
 from harness.equations.deformation import assemble
 from harness.inputs.iso8608 import IsoClass, IsoRandomRoad
 from harness.inputs.profiles import HalfSine, Profile
-from harness.inputs.road import FadeIn
-from harness.inputs.scenarios import DEFAULT_SEED, Scenario
+from harness.inputs.scenarios import DEFAULT_SEED, Scenario, iso_road
 from harness.model.description import Model
 from harness.nonlinear.integrate import respond
 from harness.nonlinear.kinks import kink_times
@@ -178,10 +177,6 @@ def _bump(height: float) -> Profile:
     return HalfSine(height, 1.0, 1.0)
 
 
-def _iso() -> Profile:
-    return FadeIn(IsoRandomRoad(IsoClass.A, seed=DEFAULT_SEED), 0.5, 5.0)
-
-
 def _iso_label(factor: float) -> str:
     k = round(math.log2(factor)) if factor >= 1.0 else 0
     name = list(IsoClass)[min(k, len(IsoClass) - 1)].name
@@ -217,7 +212,7 @@ def _ladder(model: Model, road: Road, progress: Callable[[str], None]) -> Ladder
     for factor in ISO_FACTORS:
         label = _iso_label(factor) if factor >= 1.0 else f"class A x {factor:g}"
         progress(f"iso {label}")
-        rungs.append(_rung(model, _iso(), label, factor * rms, factor))
+        rungs.append(_rung(model, iso_road(IsoClass.A), label, factor * rms, factor))
     return Ladder(road, f"ISO 8608 road (seed {DEFAULT_SEED}) at {SPEED:g} m/s, RMS",
                   tuple(rungs))
 
