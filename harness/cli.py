@@ -147,7 +147,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validity", help="where the linear equations stop being good enough: "
                        "their error against the exact nonlinear motion over road amplitudes")
-    _model_options(p)
+    _model_options(p, many=True)
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="also write validity.json, a plot per vehicle and summary.md (one "
+                   "line per vehicle) there")
     p.add_argument("--roads", nargs="+", default=["bump", "iso"], metavar="ROAD",
                    help="the ladders: bump (1..150 mm), iso (class A/100 .. F) (default both)")
     p.add_argument("--plot", default=None, metavar="FILE.png",

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from harness.commands import Format, model_from_args
 from harness.errors import BadInput
@@ -15,32 +16,74 @@ ENGINES = ("mujoco", "exudyn", "drake")
 
 
 def cmd_validity(args: argparse.Namespace) -> int:
-    from harness.nonlinear.validity import Road, validity
+    from harness.nonlinear.validity import Road
 
     try:
         roads = tuple(Road(r) for r in args.roads)
     except ValueError:
         known = ", ".join(r.value for r in Road)
         raise BadInput(f"--roads {' '.join(args.roads)}: unknown road (known: {known})") from None
-    model = model_from_args(args)
-    result = validity(model, roads, progress=lambda rung: print(f"validity: {rung}",
-                                                                file=sys.stderr, flush=True))
-    if args.plot:
+    models = _models(args)  # bad input stops here, before anything is computed
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    results = []
+    for model in models:
+        results.append(_one_validity(model, roads, args, out))
+        if out is not None:  # after every vehicle: a later failure loses no result
+            _write_validity(results, out)
+    if Format(args.format) is Format.JSON:
+        print(json.dumps([r.to_json() for r in results] if len(results) > 1
+                         else results[0].to_json(), indent=1))
+    return 0
+
+
+def _models(args: argparse.Namespace):
+    from harness.nightly import zoo
+
+    names = args.vehicle
+    if args.model or not zoo.is_zoo(names):
+        single = argparse.Namespace(**{**vars(args), "vehicle": (names or [None])[0]})
+        return [model_from_args(single)]
+    configs = zoo.zoo_configs(_zoo_config(args), names)
+    return [c.model() for c in configs]
+
+
+def _zoo_config(args: argparse.Namespace):
+    from harness.commands import parse_overrides
+    from harness.nightly.config import RunConfig
+
+    return RunConfig(overrides=parse_overrides(args.set))
+
+
+def _one_validity(model, roads, args: argparse.Namespace, out: Path | None):
+    from harness.nonlinear.validity import validity
+
+    result = validity(model, roads, progress=lambda rung: print(
+        f"validity {model.name}: {rung}", file=sys.stderr, flush=True))
+    plot = args.plot or (str(out / f"validity-{model.name}.png") if out is not None else None)
+    if plot:
         from harness.nonlinear.plot import validity_plot
 
-        validity_plot(result, args.plot)
-    if Format(args.format) is Format.JSON:
-        print(json.dumps(result.to_json(), indent=1))
-        return 0
-    for ladder in result.ladders:
-        print(f"{ladder.road.value}: {ladder.description}")
-        print(f"  {'rung':<16} {'amplitude [mm]':>14} {'error':>10} {'exact bar':>10} "
-              f"{'linear bar':>10} {'lift-off':>9}")
-        for r in ladder.rungs:
-            print(f"  {r.label:<16} {r.amplitude * 1e3:14.4g} {r.error:10.3g} "
-                  f"{r.error_bar:10.2g} {r.linear_error:10.2g} {r.lift_off:9.1%}")
-    print(result.summary_line())
-    return 0
+        validity_plot(result, plot)
+    if Format(args.format) is Format.TEXT:
+        for ladder in result.ladders:
+            print(f"{model.name}, {ladder.road.value}: {ladder.description}")
+            print(f"  {'rung':<16} {'amplitude [mm]':>14} {'error':>10} {'exact bar':>10} "
+                  f"{'linear bar':>10} {'lift-off':>9}")
+            for r in ladder.rungs:
+                print(f"  {r.label:<16} {r.amplitude * 1e3:14.4g} {r.error:10.3g} "
+                      f"{r.error_bar:10.2g} {r.linear_error:10.2g} {r.lift_off:9.1%}")
+        print(result.summary_line())
+    return result
+
+
+def _write_validity(results, out: Path) -> None:
+    """``validity.json`` (every vehicle) and ``summary.md`` (one line per vehicle) in ``out``."""
+    (out / "validity.json").write_text(json.dumps([r.to_json() for r in results], indent=1))
+    lines = ["# Validity of the linear equations against the exact nonlinear motion", ""]
+    lines += [f"- {r.summary_line()}" for r in results]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
 
 
 def cmd_large_roads(args: argparse.Namespace) -> int:

@@ -67,3 +67,18 @@ def test_a_vehicle_without_rotation_is_linear_and_the_command_says_so(monkeypatc
 def test_an_unknown_road_is_one_line(capsys):
     assert main(["validity", "--roads", "cobbles"]) == 2
     assert "--roads cobbles: unknown road" in capsys.readouterr().err
+
+
+def test_out_writes_one_summary_line_per_vehicle(monkeypatch, tmp_path, capsys):
+    """Two vehicles, one small rung each: validity.json holds both, summary.md a line each;
+    an unknown vehicle is one line, before anything is computed."""
+    monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.01,))
+    out = tmp_path / "validity"
+    assert main(["validity", "--vehicle", "quarter_car", "half_car", "--roads", "bump",
+                 "--out", str(out)]) == 0
+    lines = [ln for ln in (out / "summary.md").read_text().splitlines() if ln.startswith("- ")]
+    assert [ln.split(":")[0] for ln in lines] == ["- quarter_car", "- half_car"]
+    assert len(json.loads((out / "validity.json").read_text())) == 2
+    assert (out / "validity-half_car.png").stat().st_size > 0
+    assert main(["validity", "--vehicle", "quarter_car", "hovercraft"]) == 2
+    assert "hovercraft: no such vehicle" in capsys.readouterr().err
