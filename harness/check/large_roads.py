@@ -153,7 +153,7 @@ def check_large_road(model: Model, scenario: Scenario, engines: Iterable) -> Lar
         bound = _bound(engine, model, response, omega_input, scenario.smoothness)
         comparisons.append(compare_responses(scenario.name, response, exact, bound))
     finite = [c.tolerance.value for c in comparisons if math.isfinite(c.tolerance.value)]
-    ok = reference.worst_error_bar * ERROR_BAR_MARGIN <= min(finite, default=math.inf)
+    ok = bool(reference.worst_error_bar * ERROR_BAR_MARGIN <= min(finite, default=math.inf))
     linear = linear_reference(assemble(model), excitation, t_end=scenario.duration, dt=scenario.dt,
                        target=LINEAR_TARGET).response
     return LargeRoadCheck(scenario.name, reference, tuple(comparisons),

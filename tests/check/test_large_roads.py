@@ -51,3 +51,19 @@ def test_the_large_roads_are_large_and_a_wrong_name_is_one_line():
         assert peak >= 0.05, scenario.name
     with pytest.raises(BadInput, match="not a large road"):
         large_road("bump-10")
+
+
+def test_the_command_prints_each_engine_and_exits_by_the_verdict(capsys):
+    import json
+
+    from harness.cli import main
+
+    assert main(["large-roads", "--scenarios", "kerb-150", "--engines", "mujoco",
+                 "--format", "json"]) == 0
+    (check,) = json.loads(capsys.readouterr().out)
+    assert check["scenario"] == "kerb-150" and check["verdict"] == "pass"
+    assert [c["source"] for c in check["comparisons"]] == ["mujoco"]
+    assert check["lift_off"]["share"].keys() == {"tyre_front", "tyre_rear"}
+    assert main(["large-roads", "--engines", "chrono"]) == 2
+    assert "--engines chrono: not an engine" in capsys.readouterr().err
+    assert main(["large-roads", "--scenarios", "bump-10"]) == 2
