@@ -44,3 +44,11 @@ def test_control_a_stiffer_vehicle_has_other_matrices():
     stiff = matrices_of(Source.NONLINEAR, model.with_values({"c3": 1.01 * model.values["c3"]}))
     paper = matrices_of(Source.DEFORMATION, model)
     assert np.max(np.abs(stiff.S - paper.S)) > 1e6 * EXACT_RTOL * np.max(np.abs(paper.S))
+
+
+def test_a_body_on_dampers_only_is_one_line(capsys):
+    """No suspension spring: nothing holds the body up against gravity."""
+    assert main(["response", "--scenario", "bump-10", "--source", "nonlinear",
+                 "--vehicle", "quarter_car", "--set", "cs=0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the springs cannot hold the reference pose" in err[0]
