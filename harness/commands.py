@@ -80,7 +80,21 @@ def cmd_matrices(args: argparse.Namespace) -> int:
                   + (f"\nloads: {' '.join(loads)}" if loads else ""))
         return 0
     mat = matrices_of(source, model)
-    print(json.dumps(mat.to_json(), indent=1) if fmt is Format.JSON else _matrices_text(mat))
+    if source is not Source.NONLINEAR:
+        print(json.dumps(mat.to_json(), indent=1) if fmt is Format.JSON else _matrices_text(mat))
+        return 0
+    from harness.nonlinear.linearise import paper_gap_entries
+
+    gap = paper_gap_entries(model, mat)
+    if fmt is Format.JSON:
+        print(json.dumps({**mat.to_json(), "paper_gap": [g.to_json() for g in gap]}, indent=1))
+        return 0
+    print(_matrices_text(mat))
+    print("the deformation method's gap (exact linearisation minus the paper's matrices): "
+          + ("none" if not gap else ""))
+    for g in gap:
+        print(f"  {g.matrix}[{g.row},{g.column}] = {g.value:+.6g}  ({g.relative:.2e} of "
+              f"max|{g.matrix}|): {g.term}")
     return 0
 
 

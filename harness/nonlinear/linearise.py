@@ -10,6 +10,8 @@ the centres of mass' heights vanish there, so neither the preloads nor gravity a
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import sympy
 
@@ -21,7 +23,7 @@ from harness.nonlinear.equations import GRAVITY_SYMBOL, derive
 from harness.nonlinear.integrate import STANDARD_GRAVITY
 from harness.nonlinear.statics import statics
 
-__all__ = ["linearise", "linearise_symbolic", "paper_gap"]
+__all__ = ["GapEntry", "linearise", "linearise_symbolic", "paper_gap", "paper_gap_entries"]
 
 
 def linearise_symbolic(model: Model) -> SymbolicMatrices:
@@ -76,3 +78,56 @@ def paper_gap(model: Model) -> dict[str, sympy.Matrix]:
     reference, paper = linearise_symbolic(model), assemble_symbolic(model)
     return {name: (reference.matrix(name) - paper.matrix(name)).applyfunc(sympy.simplify)
             for name in (*MATRIX_NAMES, LOAD_MATRIX)}
+
+
+@dataclasses.dataclass(frozen=True)
+class GapEntry:
+    """One entry where the deformation method differs from the exact linearisation.
+
+    Parameters
+    ----------
+    matrix : str
+        The letter.
+    row, column : str
+        The coordinate (and input, for G and H) names.
+    value : float
+        ``reference - deformation`` [the matrix's unit].
+    relative : float
+        ``|value|`` over the largest entry of the reference's matrix [-].
+    term : str
+        The symbolic difference (free lengths ``L0_<element>`` and ``g`` as symbols).
+    """
+
+    matrix: str
+    row: str
+    column: str
+    value: float
+    relative: float
+    term: str
+
+    def to_json(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+#: An entry counts as a gap above this share of its matrix's largest entry [-]: the exact
+#: linearisation is symbolic, evaluated in float, so an equal entry differs by round-off only.
+GAP_RTOL = 1e-12
+
+
+def paper_gap_entries(model: Model, reference: Matrices) -> tuple[GapEntry, ...]:
+    """The entries of ``paper_gap`` that are not zero at ``reference``'s values, term by term
+    (``reference`` the exact linearisation, ``linearise(model)``)."""
+    from harness.equations.deformation import assemble
+
+    paper, symbolic = assemble(model), paper_gap(model)
+    out = []
+    for name in MATRIX_NAMES:
+        diff = reference.matrix(name) - paper.matrix(name)
+        scale = float(np.max(np.abs(reference.matrix(name)), initial=0.0))
+        columns = reference.coordinates if name in "MKS" else reference.inputs
+        for i, j in zip(*np.nonzero(np.abs(diff) > GAP_RTOL * max(scale, 1e-300)),
+                        strict=True):
+            out.append(GapEntry(name, reference.coordinates[i], columns[j], float(diff[i, j]),
+                                abs(float(diff[i, j])) / scale,
+                                str(symbolic[name][i, j])))
+    return tuple(out)

@@ -124,3 +124,18 @@ def test_off_the_axes_the_responses_are_judged_with_the_computed_geometry(monkey
     assert _judged(model, [faulty]).comparisons[0].verdict is Verdict.FAIL
     fitted = _judged(model, engines, monkeypatch, fitted=True)
     assert any(c.verdict is Verdict.FAIL for c in fitted.comparisons)
+
+
+def test_the_matrices_command_names_the_gap_term_by_term(capsys):
+    import json
+
+    from harness.cli import main
+
+    assert main(["matrices", "--source", "nonlinear", "--model", str(RAISED),
+                 "--format", "json"]) == 0
+    (entry,) = json.loads(capsys.readouterr().out)["paper_gap"]
+    assert (entry["matrix"], entry["row"], entry["column"]) == ("S", "q4", "q4")
+    assert entry["value"] == pytest.approx(_tilt_stiffness(load_model(RAISED)), rel=1e-12)
+    assert "L0_suspension_front" in entry["term"]  # the preload enters through the free length
+    assert main(["matrices", "--source", "nonlinear"]) == 0  # the half car: on the axes
+    assert "paper's matrices): none" in capsys.readouterr().out
