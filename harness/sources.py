@@ -97,8 +97,11 @@ def matrices_of(source: Source, model: Model) -> Matrices:
 
 
 def on_pitch_axes(model: Model) -> bool:
-    """Whether every point sits at its body's pitch-axis height (the paper's assumption)."""
-    return all(model.parsed(p.z, f"points.{p.name}.z").is_zero for p in model.points)
+    """Whether every point and centre of mass sits at its body's pitch-axis height (the
+    paper's assumption)."""
+    return (all(model.parsed(p.z, f"points.{p.name}.z").is_zero for p in model.points)
+            and all(model.parsed(b.cg_z, f"bodies.{b.name}.cg_z").is_zero
+                    for b in model.bodies))
 
 
 def reference_matrices(model: Model) -> Matrices:

@@ -72,6 +72,8 @@ class BodyPlace:
         Pitch inertia about the centre of mass [kg m^2]; None for a point mass.
     cg : float
         Offset of the centre of mass from the reference point along x [m] (rearwards).
+    cg_z : float
+        Height of the centre of mass above the pitch axis [m].
     heave, pitch : str or None
         The names of its coordinates (``pitch`` None for a point mass).
     """
@@ -85,6 +87,7 @@ class BodyPlace:
     cg: float
     heave: str
     pitch: str | None
+    cg_z: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -350,7 +353,8 @@ def layout(model: Model, engine: str) -> Layout:
     bodies = tuple(BodyPlace(
         name=b.name, kind=b.kind, x=number(b.x), z=heights[b.name], mass=number(b.mass),
         inertia=None if b.inertia is None else number(b.inertia), cg=number(b.cg),
-        heave=motions[(b.name, Motion.HEAVE)], pitch=motions.get((b.name, Motion.PITCH)))
+        heave=motions[(b.name, Motion.HEAVE)], pitch=motions.get((b.name, Motion.PITCH)),
+        cg_z=number(b.cg_z))
         for b in model.bodies)
     places = {b.name: b for b in bodies}
     inputs = tuple(InputPlace(i.name, number(i.x)) for i in model.inputs)

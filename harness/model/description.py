@@ -87,6 +87,10 @@ class Body:
         Longitudinal position of the body's reference point [m], positive rearwards.
     cg : str
         Offset of the centre of mass from the reference point [m] (rigid bodies; usually "0").
+    cg_z : str
+        Height of the centre of mass above the pitch axis [m] (rigid bodies; default "0", the
+        paper's assumption): off the axis gravity and the pitch's horizontal motion of the
+        mass add a stiffness and an inertia the deformation method leaves out.
     """
 
     name: str
@@ -95,6 +99,7 @@ class Body:
     inertia: str | None
     x: str
     cg: str = "0"
+    cg_z: str = "0"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -317,7 +322,7 @@ class Model:
 
         for b in self.bodies:
             for field, role in (("mass", "mass"), ("inertia", "inertia"), ("x", "length"),
-                                ("cg", "length")):
+                                ("cg", "length"), ("cg_z", "length")):
                 add("bodies", b, field, role)
         for i in self.inputs:
             add("inputs", i, "x", "length")

@@ -38,7 +38,7 @@ _TOP_KEYS = {"model", "parameters", "bodies", "coordinates", "inputs", "points",
 _TABLE_KEYS = {
     "model": ({"name"}, {"description"}),
     "parameters": ({"value", "unit", "description"}, set()),
-    "bodies": ({"name", "kind", "mass", "x"}, {"inertia", "cg"}),
+    "bodies": ({"name", "kind", "mass", "x"}, {"inertia", "cg", "cg_z"}),
     "coordinates": ({"name", "body", "motion"}, {"description"}),
     "inputs": ({"name", "x"}, {"description"}),
     "points": ({"name"}, {"body", "input", "x", "z"}),
@@ -108,7 +108,8 @@ def model_from_dict(data: Mapping, origin: str) -> Model:
         Body(s(r, "bodies", "name"),
              parse_enum(BodyKind, r["kind"], f"{origin}: bodies.{r['name']}.kind"),
              s(r, "bodies", "mass", True), s(r, "bodies", "inertia", True),
-             s(r, "bodies", "x", True), s(r, "bodies", "cg", True) or "0")
+             s(r, "bodies", "x", True), s(r, "bodies", "cg", True) or "0",
+             s(r, "bodies", "cg_z", True) or "0")
         for r in rows("bodies"))
     coordinates = tuple(
         Coordinate(s(r, "coordinates", "name"), s(r, "coordinates", "body"),

@@ -80,6 +80,10 @@ def _check_bodies(model: Model) -> None:
             raise BadInput(f"{where}: a point mass has no 'inertia'")
         if b.kind is BodyKind.POINT_MASS and not model.parsed(b.cg, f"bodies.{b.name}.cg").is_zero:
             raise BadInput(f"{where}.cg: a point mass has no centre-of-mass offset, got {b.cg!r}")
+        if b.kind is BodyKind.POINT_MASS and not model.parsed(
+                b.cg_z, f"bodies.{b.name}.cg_z").is_zero:
+            raise BadInput(f"{where}.cg_z: a point mass has no centre-of-mass height, got "
+                           f"{b.cg_z!r}")
 
 
 def _check_coordinates(model: Model) -> None:

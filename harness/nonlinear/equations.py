@@ -205,7 +205,8 @@ def _derive(model: Model) -> Equations:
     for body in model.bodies:
         mass = model.expression(body.mass)
         if body.kind is BodyKind.RIGID:
-            centre = placer.on_body(f"{body.name}.cg", body.name, model.expression(body.cg))
+            centre = placer.on_body(f"{body.name}.cg", body.name, model.expression(body.cg),
+                                    model.expression(body.cg_z))
             inertia = me.inertia(placer.frames[body.name], 0, model.expression(body.inertia), 0)
             masses.append(me.RigidBody(body.name, centre, placer.frames[body.name], mass,
                                        (inertia, centre)))

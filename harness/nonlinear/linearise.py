@@ -14,6 +14,7 @@ import dataclasses
 
 import numpy as np
 import sympy
+from sympy.physics import mechanics as me
 
 from harness.equations.deformation import assemble_symbolic
 from harness.equations.matrices import LOAD_MATRIX, MATRIX_NAMES, Matrices, SymbolicMatrices
@@ -33,7 +34,10 @@ def linearise_symbolic(model: Model) -> SymbolicMatrices:
     n = len(equations.q)
     linearizer = equations.method.to_linearizer(q_ind=list(equations.q),
                                                 qd_ind=list(equations.qd))
-    at_rest = dict.fromkeys((*equations.q, *equations.qd, *equations.inputs), 0)
+    # at rest: the accelerations too, for M(q) q'' linearised leaves dM/dq q'' (a centre of
+    # mass off the pitch axis couples heave and pitch through sin(theta))
+    accelerations = tuple(q.diff(me.dynamicsymbols._t, 2) for q in equations.q)
+    at_rest = dict.fromkeys((*equations.q, *equations.qd, *accelerations, *equations.inputs), 0)
     _, a, b = linearizer.linearize(op_point=at_rest, A_and_B=False, simplify=False)
     column = {symbol: j for j, symbol in enumerate(linearizer.r)}
 

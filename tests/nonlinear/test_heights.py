@@ -139,3 +139,33 @@ def test_the_matrices_command_names_the_gap_term_by_term(capsys):
     assert "L0_suspension_front" in entry["term"]  # the preload enters through the free length
     assert main(["matrices", "--source", "nonlinear"]) == 0  # the half car: on the axes
     assert "paper's matrices): none" in capsys.readouterr().out
+
+
+TALL = Path(__file__).with_name("tall.toml")
+
+
+def test_a_centre_of_mass_above_the_axis_adds_inertia_and_a_negative_stiffness():
+    """The hand formulas: m h^2 on the pitch inertia, -m g h on the pitch stiffness, nothing
+    else; the half car (on the axis) is the control of ``test_control_on_the_pitch_axes``."""
+    model = load_model(TALL)
+    mass, height = model.values["m3"], 0.3
+    exact, paper = linearise(model), assemble(model)
+    expected_m, expected_s = np.zeros((4, 4)), np.zeros((4, 4))
+    expected_m[3, 3] = mass * height ** 2
+    expected_s[3, 3] = -mass * STANDARD_GRAVITY * height
+    assert np.max(np.abs(exact.M - paper.M - expected_m)) <= FORMULA_RTOL * expected_m[3, 3]
+    assert np.max(np.abs(exact.S - paper.S - expected_s)) <= FORMULA_RTOL * abs(expected_s[3, 3])
+
+
+@pytest.mark.crosscheck
+@pytest.mark.parametrize("name", ["mujoco", "drake"])
+def test_mujoco_and_drake_put_the_mass_where_the_description_does(name):
+    model = load_model(TALL)
+    mine = engine(name).matrices(model)
+    assert compare_matrices(mine, reference_matrices(model)).verdict is Verdict.PASS
+    assert compare_matrices(mine, assemble(model)).verdict is Verdict.FAIL
+
+
+def test_exudyn_refuses_a_centre_of_mass_off_the_axis_in_one_line():
+    with pytest.raises(BadInput, match=r"bodies.body.cg_z: a centre of mass off the pitch axis"):
+        engine("exudyn").matrices(load_model(TALL))

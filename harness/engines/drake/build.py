@@ -188,7 +188,8 @@ def _add_bodies(plant: MultibodyPlant, model: Model, vehicle, road) -> None:
         j = _value(model, body.inertia)
         carrier = plant.AddRigidBody(f"{body.name}.carrier", vehicle, SpatialInertia.Zero())
         link = plant.AddRigidBody(body.name, vehicle, SpatialInertia.MakeFromCentralInertia(
-            mass, [-_value(model, body.cg), 0.0, 0.0], RotationalInertia(j, j, j)))
+            mass, [-_value(model, body.cg), 0.0, _value(model, body.cg_z)],
+            RotationalInertia(j, j, j)))
         plant.AddJoint(PrismaticJoint(f"{body.name}.heave", frame, carrier.body_frame(),
                                       [0.0, 0.0, 1.0]))
         plant.AddJoint(RevoluteJoint(f"{body.name}.pitch", carrier.body_frame(),

@@ -103,7 +103,13 @@ def check_model(model: object) -> Layout:
     """The layout of ``model``, or BadInput for anything Exudyn cannot represent exactly."""
     if not isinstance(model, Model):
         raise BadInput(f"exudyn: expected a harness Model, got {type(model).__name__}")
-    return layout(model, "exudyn")
+    plan = layout(model, "exudyn")
+    for b in plan.bodies:
+        if b.cg_z != 0.0:
+            raise BadInput(f"--source exudyn: {model.name}: bodies.{b.name}.cg_z: a centre of "
+                           "mass off the pitch axis cannot be represented (the rigid body's "
+                           "node sits at its centre of mass, held horizontally)")
+    return plan
 
 
 def check_gravity(gravity: object) -> float:

@@ -90,7 +90,7 @@ def add_body(spec: mujoco.MjSpec, place: BodyPlace, plan: Layout) -> tuple[Axis,
     rigid = place.kind is BodyKind.RIGID
     inertia = place.inertia if rigid else POINT_MASS_INERTIA
     body = spec.worldbody.add_body(name=place.name, pos=[-place.x, 0.0, place.z],
-                                   mass=place.mass, ipos=[-place.cg, 0.0, 0.0],
+                                   mass=place.mass, ipos=[-place.cg, 0.0, place.cg_z],
                                    inertia=[inertia] * 3)
     axes = [Axis(place.heave, body.add_joint(name=f"{place.name}_heave",
                                              type=mujoco.mjtJoint.mjJNT_SLIDE,
