@@ -168,8 +168,53 @@ class FrequencyCheck:
                 "worst_ratio": float(self.ratio.max()),
                 "frequency_hz": self.frequency_hz.tolist(),
                 "ratio": self.ratio.max(axis=1).tolist(),
-                "gain_error": np.nanmax(np.abs(self.gain_error), axis=1).tolist(),
-                "phase_error_rad": np.nanmax(np.abs(self.phase_error), axis=1).tolist()}
+                "gain_error": self.line_gain_error.tolist(),
+                "phase_error_rad": self.line_phase_error.tolist()}
+
+    @property
+    def line_gain_error(self) -> np.ndarray:
+        """The worst coordinate's ``|gain error|`` per line [-] (what ``frequency.png``
+        draws), shape (lines,)."""
+        return _worst(np.abs(self.gain_error))
+
+    @property
+    def line_phase_error(self) -> np.ndarray:
+        """The worst coordinate's ``|phase error|`` per line [rad], shape (lines,)."""
+        return _worst(np.abs(self.phase_error))
+
+    @property
+    def gain_bound(self) -> np.ndarray:
+        """The largest ``|gain error|`` the bound allows per line and coordinate [-]:
+        ``|measured - exact| <= bound`` gives ``||measured| - |exact|| <= bound``, so
+        ``bound / |exact|`` (NaN at a zero of the exact transfer)."""
+        exact = np.abs(np.where(self.exact != 0, self.exact, np.nan))
+        return self.bound[None, :] / exact
+
+    @property
+    def phase_bound(self) -> np.ndarray:
+        """The largest ``|phase error|`` the bound allows per line and coordinate [rad]:
+        within a disc of relative radius ``r = bound / |exact| < 1`` about the exact value the
+        phase differs by at most ``arcsin r``; with ``r >= 1`` by up to pi."""
+        r = self.gain_bound
+        return np.where(r < 1.0, np.arcsin(np.minimum(r, 1.0)), np.where(np.isnan(r), r, np.pi))
+
+    @property
+    def line_gain_bound(self) -> np.ndarray:
+        """The largest coordinate's ``gain_bound`` per line [-]: a line within its bound on
+        every coordinate has ``line_gain_error`` at most this (each coordinate's error is
+        within its own bound, which this exceeds), shape (lines,)."""
+        return _worst(self.gain_bound)
+
+    @property
+    def line_phase_bound(self) -> np.ndarray:
+        """The largest coordinate's ``phase_bound`` per line [rad], shape (lines,)."""
+        return _worst(self.phase_bound)
+
+    @property
+    def line_ratio(self) -> np.ndarray:
+        """The worst coordinate's amplitude error over its bound per line [-] (pass at most
+        1), shape (lines,)."""
+        return self.ratio.max(axis=1)
 
     @property
     def gain_error(self) -> np.ndarray:
@@ -183,6 +228,14 @@ class FrequencyCheck:
         """``arg(measured / exact)`` per line and coordinate [rad] (NaN at a zero)."""
         exact = np.where(self.exact != 0, self.exact, np.nan)
         return np.angle(self.measured / exact)
+
+
+def _worst(values: np.ndarray) -> np.ndarray:
+    """The largest value of each row (line) over the coordinates, NaN where all are NaN."""
+    out = np.full(values.shape[0], np.nan)
+    some = ~np.all(np.isnan(values), axis=1)
+    out[some] = np.nanmax(values[some], axis=1)
+    return out
 
 
 def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.ndarray:

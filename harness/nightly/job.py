@@ -79,6 +79,7 @@ class RecordingTask:
     result: RunResult  # the run's model, matrices and modes (its scenarios left out)
     report_text: str
     properties: Mapping
+    studies: tuple = ()  # the convergence scenario's: its Work-precision tab
 
     @property
     def label(self) -> str:
@@ -95,7 +96,8 @@ class RecordingTask:
                 model=self.result.model, responses=s.responses,
                 comparisons=s.comparisons + s.cross, matrices=self.result.matrices,
                 matrix_checks=self.result.matrix_checks, modal=self.result.modal,
-                report_text=self.report_text, properties=self.properties)
+                report_text=self.report_text, properties=self.properties,
+                studies=self.studies)
             os.replace(partial, self.path)
         except Exception as exc:  # noqa: BLE001 - the report must still be written
             with contextlib.suppress(OSError):
@@ -105,13 +107,50 @@ class RecordingTask:
         return {"file": self.path.name, "bytes": info.bytes, "seconds": info.seconds}
 
 
+@dataclasses.dataclass(frozen=True)
+class FrequencyRecordingTask:
+    """The run's frequency checks as ``frequency.rrd`` (``record.studies.record_frequency``),
+    written like a scenario's (a temporary name, renamed into place)."""
+
+    path: Path
+    checks: tuple
+    report_text: str
+    properties: Mapping
+    label: str = "recording frequency"
+
+    def run(self) -> dict | Failure:
+        partial = self.path.with_name(f".{self.path.name}{PARTIAL}")
+        try:
+            from harness.nightly.record.studies import record_frequency
+
+            info = record_frequency(partial, self.checks, report_text=self.report_text,
+                                    properties=self.properties)
+            os.replace(partial, self.path)
+        except Exception as exc:  # noqa: BLE001 - the report must still be written
+            with contextlib.suppress(OSError):
+                partial.unlink()
+            return Failure("rerun", self.label, f"{type(exc).__name__}: {exc}".splitlines()[0])
+        return {"file": self.path.name, "bytes": info.bytes, "seconds": info.seconds}
+
+
+def _frequency_text(result: RunResult) -> str:
+    """The frequency recording's Report: the run's frequency verdict rows."""
+    from harness.nightly.verdicts import frequency_row, markdown
+
+    return "\n".join([f"# Frequency response of {result.model.name}, run {result.run_id}", "",
+                      *markdown([frequency_row(c) for c in result.frequency]), ""])
+
+
 def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None = None, *,
                      workers: Workers | None = None,
                      progress: Callable[[str], None] = lambda _m: None
                      ) -> tuple[list[dict], list[Failure]]:
-    """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), each a unit
-    for ``workers`` (default: in this process); a recorder error becomes a failure, not a lost
-    report."""
+    """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), the
+    convergence scenario's with the study's Work-precision tab, and ``out/frequency.rrd``
+    when the run checked frequencies and ``paths`` is None; each a unit for ``workers``
+    (default: in this process); a recorder error becomes a failure, not a lost report."""
+    from harness.inputs.scenarios import CONVERGENCE_SCENARIO
+    from harness.nightly.report import work_precision_lines
     from harness.nightly.verdicts import scenario_report
 
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
@@ -121,10 +160,20 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
                             f"{type(exc).__name__}: {exc}".splitlines()[0])]
     matrix_votes = [v for v in result.votes if v.check == "matrices"]
     lean = dataclasses.replace(result, scenarios=())
-    tasks = [RecordingTask((paths or {}).get(s.name, out / f"{s.name}.rrd"), s, lean,
-                           scenario_report(result.run_id, s, matrix_votes,
-                                           result.sensitivity),
-                           _properties(result, s)) for s in result.scenarios]
+    def task(s: ScenarioResult) -> RecordingTask:
+        text = scenario_report(result.run_id, s, matrix_votes, result.sensitivity)
+        if s.name != CONVERGENCE_SCENARIO:
+            return RecordingTask(paths.get(s.name, out / f"{s.name}.rrd"), s, lean, text,
+                                 _properties(result, s))
+        text = "\n".join([text.rstrip(), "", *work_precision_lines(result.convergence)])
+        return RecordingTask(paths.get(s.name, out / f"{s.name}.rrd"), s, lean, text,
+                             _properties(result, s), result.convergence)
+
+    paths = paths or {}
+    tasks: list = [task(s) for s in result.scenarios]
+    if result.frequency and not paths:
+        tasks.append(FrequencyRecordingTask(out / "frequency.rrd", tuple(result.frequency),
+                                            _frequency_text(result), result.provenance))
     infos, failures = [], []
     for task, done in zip(tasks, (workers or Workers(1)).map(tasks, progress), strict=True):
         if isinstance(done, Lost):
@@ -200,7 +249,9 @@ def record_one(config: RunConfig, *, out: str | None = None) -> int:
     path = Path(out) if out else Path(f"{name}.rrd")
     if path.suffix != ".rrd":
         raise BadInput(f"--out {path}: a recording's name ends in .rrd")
-    result = run(dataclasses.replace(config, convergence=False), progress=_Progress())
+    # neither study is recorded in one scenario's file: not computed
+    result = run(dataclasses.replace(config, convergence=False, frequency=False),
+                 progress=_Progress())
     infos, failures = write_recordings(result, path.parent, {name: path})
     for f in (*result.failures, *failures):
         print(f"crosscheck: {f.source} failed ({f.stage}): {f.message}", file=sys.stderr)

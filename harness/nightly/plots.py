@@ -233,9 +233,9 @@ def _frequency_figure(checks):
                                       layout="constrained")
     for k, c in enumerate(checks):
         label = f"{c.source} {c.integrator}, {c.drive}"
-        gain.loglog(c.frequency_hz, np.nanmax(np.abs(c.gain_error), axis=1), marker="o",
+        gain.loglog(c.frequency_hz, c.line_gain_error, marker="o",
                     mfc="none", color=f"C{k}", label=label)
-        phase.loglog(c.frequency_hz, np.nanmax(np.abs(c.phase_error), axis=1), marker="o",
+        phase.loglog(c.frequency_hz, c.line_phase_error, marker="o",
                      mfc="none", color=f"C{k}")
     gain.set_ylabel("|gain error| [-]")
     phase.set_ylabel("|phase error| [rad]")

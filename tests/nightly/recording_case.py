@@ -40,8 +40,9 @@ class Case:
     report_text: str
 
 
-def record_case(path: Path, sources: tuple[str, ...]) -> Case:
-    """Record the smooth bump with the exact reference and fake engines ``sources``."""
+def record_case(path: Path, sources: tuple[str, ...], *, studies=()) -> Case:
+    """Record the smooth bump with the exact reference and fake engines ``sources`` (and
+    convergence ``studies``, for a Work-precision tab)."""
     model = load_vehicle()
     scenario = get_scenario(SCENARIO)
     exc = scenario.excitation(model)
@@ -67,6 +68,6 @@ def record_case(path: Path, sources: tuple[str, ...]) -> Case:
         path, scenario_name=SCENARIO, scenario_info=scenario.to_json(), model=model,
         responses=responses, comparisons=comparisons, matrices=matrices, matrix_checks=checks,
         modal={name: modes(m) for name, m in matrices.items()}, report_text=text,
-        properties=RUN_PROPERTIES)
+        properties=RUN_PROPERTIES, studies=studies)
     return Case(model, responses, comparisons, matrices, checks, written,
                 record.read_back(path), text)

@@ -52,6 +52,16 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert len(rows) == len(summary["convergence"]["studies"])
     cells = [c.strip().rstrip("*") for r in rows for c in r.strip("|").split("|")[2:]]
     assert cells and all(float(c) > 0 and math.isfinite(float(c)) for c in cells)
+    from harness.nightly.record import read_back
+
+    drawn = read_back(out / "convergence-10.rrd").diagrams["/work_precision"]
+    assert set(drawn) == {f"{c['source']} {c['integrator']}"
+                          for c in summary["convergence"]["studies"]}
+    frequency = read_back(out / "frequency.rrd").diagrams
+    assert {f"{c['source']} {c['integrator']}" for c in summary["frequency"]} <= \
+        set(frequency["/frequency/ratio"])
+    assert {r["file"] for r in summary["recordings"]} == {"bump-10.rrd", "convergence-10.rrd",
+                                                          "frequency.rrd"}
     lines = (tmp_path / "history.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["passed"] is True
     assert summary["drift"]["checked"] is False and summary["verdict"] == "PASSED"

@@ -26,6 +26,24 @@ def test_crosscheck_recording_opens_in_the_viewers_catalog(tmp_path, sources):
     assert opened.segments == (case.info.recording_id,)
 
 
+def test_the_studies_recordings_open_in_the_viewers_catalog(tmp_path):
+    """The convergence scenario's (with its Work-precision tab) and frequency.rrd, static
+    data only, with the run's provenance as its properties."""
+    from test_record_studies import STUDIES, frequency_check
+
+    from harness.nightly.record.studies import record_frequency
+
+    case = record_case(tmp_path / "convergence.rrd", ("mujoco",), studies=STUDIES)
+    path = tmp_path / "frequency.rrd"
+    record_frequency(path, [frequency_check()], report_text="# Frequency\n",
+                     properties=RUN_PROPERTIES, recording_id="frequency-test")
+    for file, recording in ((case.info.path, case.info.recording_id),
+                            (path, "frequency-test")):
+        opened = record.open_as_viewer(file)
+        assert opened.ok, opened.errors
+        assert opened.segments == (recording,)
+
+
 def _clashing_file(path):
     """What the recorder wrote before: ``model.origin`` and ``model_origin`` in two groups."""
     rec = rr.RecordingStream(record.APPLICATION_ID, recording_id="clash")

@@ -23,6 +23,9 @@ COLOUR_DISTANCE = 40
 #: Pixels of the engine's colour a tab with its vehicle and series must show (of 1.6e6): a few
 #: series lines and three 3D views give tens of thousands; text and icons give none.
 MIN_COLOURED_PIXELS = 2000
+#: Pixels of an engine's colour the Work-precision tab must show: one study's three points and
+#: two segments (its exudyn trapezoidal) give several hundred (716 measured); text gives none.
+MIN_STUDY_PIXELS = 150
 
 
 #: What rerun's native viewer needs to render without a GPU (Mesa's software Vulkan).
@@ -63,3 +66,28 @@ def test_an_absent_system_package_skips_outside_ci_and_fails_on_ci():
     with pytest.raises(pytest.fail.Exception, match=f"CI=true.*{absent}"):
         require_packages(absent, ci="true")
     require_packages(ci="true")  # nothing needed: nothing happens
+
+
+@pytest.mark.slow
+def test_the_studies_tabs_are_photographed_with_their_curves(tmp_path):
+    """``frequency.rrd`` (static data only, no timeline) and the Work-precision tab of a
+    recording with convergence studies: each engine's curves are on screen, and the Report
+    beside them, text only, is the control."""
+    from test_record_studies import STUDIES, frequency_check
+
+    from harness.nightly.record.studies import record_frequency
+
+    require_packages(*VIEWER_PACKAGES)
+    path = tmp_path / "frequency.rrd"
+    record_frequency(path, [frequency_check("mujoco"), frequency_check("exudyn", seed=1)],
+                     report_text="# Frequency\n", properties={"run_id": "test"})
+    frequency, report = screenshot.screenshot(path, tmp_path / "frequency")
+    assert (frequency.tab, report.tab) == ("Frequency", "Report")
+    blue = signals.colour("exudyn", ["exudyn"])
+    assert coloured_pixels(frequency.path, blue) >= MIN_COLOURED_PIXELS
+    assert coloured_pixels(report.path, blue) < MIN_COLOURED_PIXELS
+    case = record_case(tmp_path / "convergence.rrd", ("mujoco",), studies=STUDIES)
+    (work,) = screenshot.screenshot(case.info.path, tmp_path / "work", only=["Work-precision"])
+    assert work.path.name == "08-work-precision.png"  # before the Report, the 10th tab
+    assert coloured_pixels(work.path, blue) >= MIN_STUDY_PIXELS
+    assert coloured_pixels(report.path, blue) < MIN_STUDY_PIXELS

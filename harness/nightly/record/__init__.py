@@ -12,7 +12,8 @@ Modules: ``writer`` (``record_scenario``), ``series`` (the series as float32 col
 struct per time grid, their line styles as data), ``signals`` (what is plotted, colours,
 display units), ``vehicle`` (the 3D drawing), ``matrices`` (the matrices, one stacked tensor
 each), ``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
-(recording properties), ``reader``, ``screenshot``.
+(recording properties), ``diagrams`` (log-log diagrams as 2D views), ``studies`` (the
+Work-precision tab and ``frequency.rrd``, ``record_frequency``), ``reader``, ``screenshot``.
 
 Size: every entity of the data and every view of the blueprint costs a chunk of a few kB
 (its schema, and a row of the file's chunk index) whatever it holds, so both are few: one
@@ -68,6 +69,9 @@ entity                                          content
                                                 engine, ``[M | K | S | G | H]`` side by side,
                                                 floor ``ERROR_LOG_FLOOR``
 ``/matrix_errors/values``                       markdown: those errors, by matrix
+``/work_precision``                              the convergence scenario's only (``studies``):
+                                                each timed study's error against its CPU time,
+                                                a log-log diagram (``diagrams``)
 ``/report``                                     markdown: the caller's text, verdicts, matrix
                                                 errors, modes
 ``/provenance``                                 markdown: every recording property, as JSON

@@ -2,8 +2,9 @@
 
 Tabs: Overview (every source's vehicle overlaid, a body acceleration, an error), Coordinates,
 Accelerations, Errors, Road inputs, Vehicle (each source's vehicle), Matrices, Matrix errors,
-Report (few views per tab: the viewer labels its y axis in steps of a power of ten, and a short
-plot shows only "0"). The side panels start collapsed (the views get the whole window; a click
+Work-precision (the convergence scenario's recording only, ``studies``), Report (few views
+per tab: the viewer labels its y axis in steps of a power of ten, and a short plot shows only
+"0"). The side panels start collapsed (the views get the whole window; a click
 on the panel buttons at the top right opens them), legends sit in the viewer's default
 bottom-right corner (the bumps are at the start of each scenario, and the responses have
 settled near zero, mid-plot, at its end), every view title names its quantity and unit, and
@@ -67,6 +68,8 @@ class Layout:
     plots : mapping of str to tuple of Plot
         What each time-series view draws, by the key of its units (``/timeseries/...``,
         ``/inputs/{u}``, ``/errors/{q}``): one ``series.Plot`` per time grid.
+    tabs : tuple of rrb.Container
+        Further tabs (the study's Work-precision), placed before the Report.
     """
 
     model: Model
@@ -79,6 +82,7 @@ class Layout:
     units: Mapping[str, str]
     scale: float
     plots: Mapping[str, tuple] = dataclasses.field(default_factory=dict)
+    tabs: tuple = ()
 
     def blueprint(self) -> rrb.Blueprint:
         """The tabs, with the blueprint and selection panels collapsed."""
@@ -93,7 +97,7 @@ class Layout:
                      join("inputs", i.name), f"road input {i.name} {i.description or ''} "
                      f"[{self.units.get(join('inputs', i.name), 'm')}]")
                      for i in self.model.inputs], name="Road inputs"),
-                 self._vehicle(), *self._matrix_tabs(),
+                 self._vehicle(), *self._matrix_tabs(), *self.tabs,
                  rrb.Horizontal(rrb.TextDocumentView(origin="/report", name="Report"),
                                 rrb.TextDocumentView(origin="/provenance", name="Provenance"),
                                 column_shares=[3, 2], name="Report")]

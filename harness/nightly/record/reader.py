@@ -17,6 +17,7 @@ import numpy as np
 import pyarrow as pa
 import rerun as rr
 
+from harness.nightly.record.diagrams import STRETCH_COMPONENT, from_decades
 from harness.nightly.record.layout import TIMELINE, without_properties
 from harness.nightly.record.series import COMPONENT, SAME, TOLERANCE_COMPONENT
 
@@ -86,6 +87,10 @@ class RecordingContents:
         The title of every view of the file's blueprint.
     tensor_dims : mapping of str to tuple of str
         The dimension names of every ``Tensor`` by entity.
+    diagrams : mapping of str to mapping of str to ndarray
+        Every log-log diagram (``diagrams.Diagram``) by its root entity (``/work_precision``,
+        ``/frequency/gain``...): each curve's points ``(x, y)`` in the diagram's units, shape
+        (n, 2), by its label (float32 decades: 1e-6 relative).
     """
 
     application_id: str
@@ -99,6 +104,7 @@ class RecordingContents:
     view_origins: frozenset[str]
     view_names: frozenset[str]
     tensor_dims: Mapping[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
+    diagrams: Mapping[str, Mapping[str, np.ndarray]] = dataclasses.field(default_factory=dict)
 
 
 def _last(batch, name: str) -> list:
@@ -133,6 +139,7 @@ def read_back(path: str | Path) -> RecordingContents:
     dims: dict[str, tuple[str, ...]] = {}
     entities: set[str] = set()
     rows: dict[str, int] = {}
+    diagrams: dict[str, dict[str, np.ndarray]] = {}
     for chunk in reader.stream(store=store):
         entity, batch = chunk.entity_path, chunk.to_record_batch()
         names = batch.schema.names
@@ -159,6 +166,14 @@ def read_back(path: str | Path) -> RecordingContents:
                            for c in ("field", "lines", "display_unit", "display_factor")]
                 for field, lines, unit, factor in zip(*columns, strict=True):
                     units[prefix + field] = (unit, factor, tuple(lines.split("\t")))
+        if f"diagram:{STRETCH_COMPONENT}" in names:
+            stretch = _first(batch, f"diagram:{STRETCH_COMPONENT}")
+            grid = _first(batch, "diagram:grid_lines")
+            curves = diagrams.setdefault(entity, {})
+            for label, strip in list(zip(_last(batch, "LineStrips2D:labels"),
+                                         _last(batch, "LineStrips2D:strips"),
+                                         strict=True))[grid:]:
+                curves[label] = from_decades(strip, stretch)
         if "TextDocument:text" in names:
             texts[entity] = _first(batch, "TextDocument:text")
         if "Tensor:data" in names:
@@ -174,7 +189,7 @@ def read_back(path: str | Path) -> RecordingContents:
     origins, titles = _views(reader)
     return RecordingContents(store.application_id, store.recording_id,
                              without_properties(entities), series, properties, texts, tensors,
-                             rows, origins, titles, dims)
+                             rows, origins, titles, dims, diagrams)
 
 
 def _leaves(array: pa.StructArray, prefix: str):

@@ -31,6 +31,10 @@ __all__ = ["Shot", "screenshot", "viewer_binary"]
 #: the README's screenshot figure measured, so only a viewer that hangs reaches it.
 _LOAD_TIMEOUT_S = 120.0
 _TAB_FRAMES = 30
+#: Polls (1 s apart) a recording with views but no timeline must last before it counts as
+#: loaded: a file of static data only never shows a timeline, and a local file of a few hundred
+#: kB loads in well under these 3 s.
+_STATIC_POLLS = 3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -205,6 +209,7 @@ def screenshot(path: str | Path, out: str | Path, *, width: int = 1600, height: 
 def _connect(mcp: _Mcp, viewer: subprocess.Popen) -> str:
     """Connect to the viewer and wait for the recording to load; its store id."""
     deadline = time.monotonic() + _LOAD_TIMEOUT_S
+    untimed = 0
     while True:
         if viewer.poll() is not None:
             raise RuntimeError(f"the viewer exited with status {viewer.returncode}")
@@ -212,9 +217,13 @@ def _connect(mcp: _Mcp, viewer: subprocess.Popen) -> str:
             mcp.call("rerun_connect")
             # the state's JSON may be followed by further text (the viewer's notes on views)
             state, _ = json.JSONDecoder().raw_decode(mcp.call("rerun_get_state"))
-            recordings = [r for r in state.get("recordings", []) if r.get("timelines")]
-            if recordings and state.get("views"):
+            everything = state.get("recordings", []) if state.get("views") else []
+            recordings = [r for r in everything if r.get("timelines")]
+            if recordings:
                 return recordings[0]["store_id"]
+            untimed = untimed + 1 if everything else 0
+            if untimed >= _STATIC_POLLS:  # static data only (frequency.rrd): no timeline
+                return everything[0]["store_id"]
         except RuntimeError:
             pass
         if time.monotonic() > deadline:

@@ -20,6 +20,7 @@ import rerun as rr
 from harness.analysis.linear import ModalTable
 from harness.analysis.response import Response
 from harness.check.compare import MatrixComparison, ResponseComparison
+from harness.check.convergence import ConvergenceStudy
 from harness.equations.matrices import Matrices
 from harness.errors import BadInput
 from harness.model.description import Model
@@ -28,6 +29,7 @@ from harness.nightly.record.matrices import ERROR_LOG_FLOOR, log_matrices
 from harness.nightly.record.properties import log_properties, provenance_markdown
 from harness.nightly.record.series import TOLERANCE_COMPONENT, Plot, Table
 from harness.nightly.record.signals import Signal, colour, join, signals
+from harness.nightly.record.studies import work_precision_diagram, work_precision_tab
 from harness.nightly.record.tables import report_markdown
 from harness.nightly.record.vehicle import ANIMATION_RATE_HZ, drawable, log_road, log_vehicle
 from harness.nightly.units import DisplayUnit, display_unit
@@ -112,7 +114,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
                     reference: str = "linear", matrix_reference: str = "deformation",
                     speed: float | None = None,
                     vertical_scale: float = DEFAULT_VERTICAL_SCALE,
-                    recording_id: str | None = None) -> RecordingInfo:
+                    recording_id: str | None = None,
+                    studies: Sequence[ConvergenceStudy] = ()) -> RecordingInfo:
     """Write one scenario's recording to ``path`` with a default blueprint, no viewer.
 
     Parameters
@@ -154,6 +157,10 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
         Exaggeration of vertical motion in the 3D views [-], > 0.
     recording_id : str or None
         The recording id; a random UUID when None.
+    studies : sequence of ConvergenceStudy
+        The run's convergence studies (given to the convergence scenario's recording): a
+        Work-precision tab draws each timed study's error against its CPU time (the job
+        adds summary.md's work-precision table to ``report_text``).
 
     Returns
     -------
@@ -183,6 +190,9 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
                     sigs, {p: u.label for p, u in error_units.items()},
                     {p: u.label for p, u in units.items()}, vertical_scale,
                     _plots(tables, sigs, model))
+    work = work_precision_diagram(studies, order)
+    if work is not None:
+        layout = dataclasses.replace(layout, tabs=(work_precision_tab(work),))
     recorder = {"rerun_version": rr.__version__, "engine_versions": engine_versions(),
                 "timeline": TIMELINE,
                 "vertical_scale": vertical_scale, "animation_rate_hz": ANIMATION_RATE_HZ,
@@ -211,6 +221,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
                         vertical_scale, speed, out.written)
         log_matrices(rec, matrices, [c for c in matrix_checks
                                      if c.reference == matrix_reference], out.written)
+        if work is not None:
+            work.log(rec, out.written)
         out.text("/report", report_markdown(
             scenario=scenario_name, report_text=report_text, matrix_checks=matrix_checks,
             modal=modal, scale=vertical_scale))
