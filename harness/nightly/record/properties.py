@@ -16,7 +16,11 @@ from collections.abc import Mapping
 import numpy as np
 import rerun as rr
 
-__all__ = ["catalog_clashes", "flatten", "log_properties", "provenance_markdown"]
+__all__ = ["APPLICATION_ID", "catalog_clashes", "flatten", "log_properties",
+           "provenance_markdown"]
+
+#: The application id of every recording (the viewer groups recordings by it).
+APPLICATION_ID = "crosscheck"
 
 
 def flatten(values: Mapping, prefix: str = "") -> dict[str, object]:

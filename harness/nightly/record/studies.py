@@ -31,7 +31,11 @@ from harness.check.convergence import ConvergenceStudy
 from harness.check.frequency import FrequencyCheck
 from harness.errors import BadInput
 from harness.nightly.record.diagrams import BOUND_WIDTH, Curve, Diagram, shade
-from harness.nightly.record.properties import log_properties, provenance_markdown
+from harness.nightly.record.properties import (
+    APPLICATION_ID,
+    log_properties,
+    provenance_markdown,
+)
 from harness.nightly.record.signals import colour
 
 __all__ = ["FREQUENCY_ROOT", "WORK_PRECISION_ROOT", "FrequencyInfo", "frequency_diagrams",
@@ -146,8 +150,6 @@ def record_frequency(path: str | Path, checks: Sequence[FrequencyCheck], *, repo
     BadInput
         Without a check.
     """
-    from harness.nightly.record.writer import APPLICATION_ID
-
     if not checks:
         raise BadInput("record frequency: no frequency check to record")
     path = Path(path)

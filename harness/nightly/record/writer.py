@@ -26,7 +26,11 @@ from harness.errors import BadInput
 from harness.model.description import Model
 from harness.nightly.record.layout import SERIES_ROOT, TIMELINE, Layout
 from harness.nightly.record.matrices import ERROR_LOG_FLOOR, log_matrices
-from harness.nightly.record.properties import log_properties, provenance_markdown
+from harness.nightly.record.properties import (
+    APPLICATION_ID,
+    log_properties,
+    provenance_markdown,
+)
 from harness.nightly.record.series import TOLERANCE_COMPONENT, Plot, Table
 from harness.nightly.record.signals import Signal, colour, join, signals
 from harness.nightly.record.studies import work_precision_diagram, work_precision_tab
@@ -38,8 +42,6 @@ from harness.releases.lock import engine_versions
 __all__ = ["APPLICATION_ID", "DEFAULT_VERTICAL_SCALE", "ERROR_LOG_FLOOR", "RecordingInfo",
            "record_scenario"]
 
-#: The application id of every recording (the viewer groups recordings by it).
-APPLICATION_ID = "crosscheck"
 #: Default exaggeration of vertical motion in the 3D views [-]: a few centimetres of body
 #: motion against a 3 m wheelbase are invisible unscaled.
 DEFAULT_VERTICAL_SCALE = 5.0
