@@ -21,8 +21,12 @@ def test_every_engine_follows_the_exact_nonlinear_motion(road):
     assert check.error_bar_ok
     assert check.verdict is Verdict.PASS, [(c.source, c.worst, c.tolerance.value)
                                            for c in check.comparisons]
-    # no geometric floor: each bound is the step's alone, far below the linear gap on the kerb
+    # no geometric floor: each bound is the step's alone
     assert all("no geometric floor" in c.tolerance.reason for c in check.comparisons)
+    if road == "kerb-150":
+        # the control: the linear reference is 3e-3 of the peak from the exact motion on a
+        # 150 mm kerb, above every engine's bound: only the nonlinear reference can judge there
+        assert check.linear_gap > max(c.tolerance.value for c in check.comparisons)
 
 
 @pytest.mark.crosscheck
@@ -35,16 +39,6 @@ def test_control_a_damping_fault_inside_exudyn_fails_the_large_bump():
     assert check.verdict is Verdict.FAIL
 
 
-@pytest.mark.crosscheck
-@pytest.mark.slow
-def test_control_the_linear_reference_would_fail_the_kerb():
-    """The linear reference is 3e-3 of the peak from the exact motion on a 150 mm kerb, above
-    every engine's integrator-only bound: only the nonlinear reference can judge there."""
-    check = check_large_road(load_vehicle("half_car"), large_road("kerb-150"),
-                             [engine("mujoco")])
-    assert check.linear_gap > check.comparisons[0].tolerance.value
-
-
 def test_the_large_roads_are_large_and_a_wrong_name_is_one_line():
     for scenario in LARGE_ROADS[:3]:
         peak = abs(scenario.profile.evaluate(scenario.profile.breakpoints[0] + 0.4).z)
@@ -53,11 +47,16 @@ def test_the_large_roads_are_large_and_a_wrong_name_is_one_line():
         large_road("bump-10")
 
 
-def test_the_command_prints_each_engine_and_exits_by_the_verdict(capsys):
+def test_the_command_prints_each_engine_and_exits_by_the_verdict(capsys, monkeypatch):
+    """On the kerb's first 0.8 s (the climb; the command runs 3 s), for its cost."""
+    import dataclasses
     import json
 
+    from harness.check import large_roads
     from harness.cli import main
 
+    kerb = large_roads._BY_NAME["kerb-150"]
+    monkeypatch.setitem(large_roads._BY_NAME, "kerb-150", dataclasses.replace(kerb, duration=0.8))
     assert main(["large-roads", "--scenarios", "kerb-150", "--engines", "mujoco",
                  "--format", "json"]) == 0
     (check,) = json.loads(capsys.readouterr().out)

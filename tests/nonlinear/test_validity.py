@@ -8,6 +8,11 @@ from harness.cli import main
 from harness.model.zoo import load_vehicle
 from harness.nonlinear import validity as v
 
+#: The tests' rungs are this long [s]: the bump is crossed by 0.47 s, and the peaks of the
+#: motion it sets off come within 0.6 s, which the error is read over (the command's 2 s add
+#: the body's later swings, at a cost the tests need not pay).
+SHORT = 0.6
+
 
 def _ladder(errors, amplitudes=(0.001, 0.01, 0.1)):
     return v.Ladder(v.Road.BUMP, "synthetic", tuple(
@@ -33,6 +38,7 @@ def test_the_ladder_measures_the_geometry_growing_as_the_amplitude_squared(monke
     Control: the unrefined linear reference (its first-order hold's own error, 4.7e-4 on this
     bump) would make the error the same on both rungs."""
     monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.03, 0.1))
+    monkeypatch.setattr(v, "DURATION", SHORT)
     model = load_vehicle("half_car")
     small, large = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
     assert large.error / small.error == pytest.approx((0.1 / 0.03) ** 2, rel=0.1)
@@ -55,6 +61,7 @@ def test_a_vehicle_without_rotation_is_linear_and_the_command_says_so(monkeypatc
     """The quarter car only translates along vertical lines: its exact equations are linear,
     so every rung's error is the references' own."""
     monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.01, 0.15))
+    monkeypatch.setattr(v, "DURATION", SHORT)
     assert main(["validity", "--vehicle", "quarter_car", "--roads", "bump",
                  "--format", "json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -73,6 +80,7 @@ def test_out_writes_one_summary_line_per_vehicle(monkeypatch, tmp_path, capsys):
     """Two vehicles, one small rung each: validity.json holds both, summary.md a line each;
     an unknown vehicle is one line, before anything is computed."""
     monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.01,))
+    monkeypatch.setattr(v, "DURATION", SHORT)
     out = tmp_path / "validity"
     assert main(["validity", "--vehicle", "quarter_car", "half_car", "--roads", "bump",
                  "--out", str(out)]) == 0
