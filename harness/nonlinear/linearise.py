@@ -11,6 +11,7 @@ the centres of mass' heights vanish there, so neither the preloads nor gravity a
 from __future__ import annotations
 
 import dataclasses
+from functools import lru_cache
 
 import numpy as np
 import sympy
@@ -30,7 +31,12 @@ __all__ = ["GapEntry", "linearise", "linearise_symbolic", "paper_gap", "paper_ga
 def linearise_symbolic(model: Model) -> SymbolicMatrices:
     """M, K, S, G, H and F at the reference pose, every parameter (free lengths and ``g``
     included) a symbol."""
-    equations = derive(model)
+    return _linearised(derive(model), model.coordinate_names, model.input_names)
+
+
+@lru_cache(maxsize=16)  # as many as derive keeps: one per derivation, which is immutable
+def _linearised(equations, coordinates: tuple[str, ...],
+                inputs: tuple[str, ...]) -> SymbolicMatrices:
     n = len(equations.q)
     linearizer = equations.method.to_linearizer(q_ind=list(equations.q),
                                                 qd_ind=list(equations.qd))
@@ -49,10 +55,12 @@ def linearise_symbolic(model: Model) -> SymbolicMatrices:
         return out
 
     def tidy(matrix: sympy.Matrix) -> sympy.Matrix:
-        return matrix.applyfunc(sympy.nsimplify).applyfunc(sympy.simplify)
+        # at rest every entry is a polynomial in the parameters (lengths numbers, no angles
+        # left), so expanding its rationalised form is its canonical form
+        return matrix.applyfunc(lambda e: sympy.expand(sympy.nsimplify(e)))
 
     return SymbolicMatrices(
-        model.coordinate_names, model.input_names,
+        coordinates, inputs,
         M=tidy(equations.mass_matrix.xreplace(at_rest)), K=tidy(-a[n:, n:]),
         S=tidy(-a[n:, :n]), G=tidy(inputs(equations.ud)), H=tidy(inputs(equations.u)),
         F=tidy(inputs(equations.w)))
@@ -80,7 +88,7 @@ def paper_gap(model: Model) -> dict[str, sympy.Matrix]:
     """How far the deformation method is from the reference's linearisation, term by term:
     ``reference - deformation`` per letter, simplified (all zero at the paper's heights)."""
     reference, paper = linearise_symbolic(model), assemble_symbolic(model)
-    return {name: (reference.matrix(name) - paper.matrix(name)).applyfunc(sympy.simplify)
+    return {name: (reference.matrix(name) - paper.matrix(name)).applyfunc(sympy.expand)
             for name in (*MATRIX_NAMES, LOAD_MATRIX)}
 
 

@@ -93,7 +93,10 @@ def _judged(model, engines, monkeypatch=None, fitted=False):
 
     if fitted:
         monkeypatch.setattr(judgement, "on_pitch_axes", lambda model: True)
-    scenario = get_scenario("smooth-bump-10")
+    import dataclasses
+
+    # the bump's crossing and the swings it sets off (the scenario runs 3 s), for its cost
+    scenario = dataclasses.replace(get_scenario("smooth-bump-10"), duration=1.2)
     excitation = scenario.excitation(model)
     responses = {e.name: simulate(e, model, excitation, t_end=scenario.duration, dt=scenario.dt)
                  for e in engines}

@@ -39,6 +39,7 @@ def test_the_ladder_measures_the_geometry_growing_as_the_amplitude_squared(monke
     bump) would make the error the same on both rungs."""
     monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.03, 0.1))
     monkeypatch.setattr(v, "DURATION", SHORT)
+    monkeypatch.setattr(v, "LINEAR_TARGET", 1e-7)  # 300 times below the 30 mm rung's error
     model = load_vehicle("half_car")
     small, large = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
     assert large.error / small.error == pytest.approx((0.1 / 0.03) ** 2, rel=0.1)
