@@ -105,9 +105,10 @@ def test_mujoco_passes_and_a_damping_fault_inside_it_fails(half_car):
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-@pytest.mark.parametrize("speed", [15.0, 30.0])
-@pytest.mark.parametrize("name", ["exudyn", "drake"])
+@pytest.mark.parametrize(("name", "speed"), [("exudyn", 15.0), ("drake", 30.0)])
 def test_engine_ride_statistics_within_their_bounds(half_car, name, speed):
+    """One speed per engine here, for CI's time (MuJoCo's test runs 30 m/s; the command
+    ``crosscheck ride --engines`` and ``check_roads`` run both speeds for every engine)."""
     check = check_road(engine(name), half_car, IsoClass.B, speed)
     assert check.verdict is Verdict.PASS, (check.line_ratio.max(), check.rms_ratio.max())
 
