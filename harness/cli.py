@@ -168,6 +168,19 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands_nonlinear.cmd_large_roads)
 
+    p = sub.add_parser("exact-detection", help="which parameter errors inside each engine "
+                       "a response check against the exact nonlinear motion catches, and why "
+                       "not where it does not")
+    _model_options(p)
+    p.add_argument("--scenario", default="iso-d-10",
+                   help="a shipped scenario or a large road (default iso-d-10)")
+    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
+                   help="engines: mujoco, exudyn or drake (default all)")
+    p.add_argument("--size", type=float, default=1e-3,
+                   help="the relative parameter error made inside the engine (default 1e-3)")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands_nonlinear.cmd_exact_detection)
+
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_audit)

@@ -1,6 +1,6 @@
-"""``crosscheck validity`` and ``crosscheck large-roads``: the nonlinear reference's commands
-(``harness.nonlinear``, ``harness.check.large_roads``), kept apart from ``harness.commands``
-for its size."""
+"""``crosscheck validity``, ``large-roads`` and ``exact-detection``: the nonlinear reference's
+commands (``harness.nonlinear``, ``harness.check.large_roads``, ``harness.check.exact_detection``),
+kept apart from ``harness.commands`` for its size."""
 
 from __future__ import annotations
 
@@ -112,3 +112,31 @@ def cmd_large_roads(args: argparse.Namespace) -> int:
                 print(f"  {r.source:<7} {r.integrator:<18} error {r.worst:.3e}  bound "
                       f"{r.tolerance.value:.3e}  {r.verdict.value}")
     return int(any(c.verdict is not Verdict.PASS for c in checks))
+
+
+def cmd_exact_detection(args: argparse.Namespace) -> int:
+    from harness.check.compare import Verdict
+    from harness.check.exact_detection import detect
+    from harness.check.large_roads import LARGE_ROADS
+    from harness.engines import engine
+    from harness.inputs.scenarios import get_scenario, scenario_names
+
+    for name in args.engines:
+        if name not in ENGINES:
+            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    if not (args.size > 0 and args.size < 1):
+        raise BadInput(f"--size {args.size}: a relative error in (0, 1)")
+    large = {s.name: s for s in LARGE_ROADS}
+    if args.scenario not in large and args.scenario not in scenario_names():
+        known = " ".join([*scenario_names(), *large])
+        raise BadInput(f"--scenario {args.scenario}: unknown (known: {known})")
+    scenario = large.get(args.scenario) or get_scenario(args.scenario)
+    model = model_from_args(args)
+    result = detect(model, scenario, [engine(n) for n in args.engines], size=args.size,
+                    progress=lambda name: print(f"exact-detection: {name}", file=sys.stderr,
+                                                flush=True))
+    if Format(args.format) is Format.JSON:
+        print(json.dumps(result.to_json(), indent=1))
+    else:
+        print("\n".join(result.text()))
+    return int(result.verdict is not Verdict.PASS)

@@ -13,6 +13,12 @@ exact linear response keep computing the true vehicle. What each kind does:
     heaves, so where on it an element attaches does not enter a vertical model. The engines
     place the element's line at the moved point (its pitching end, ``engines.geometry``), so
     the fault is a wrong lever arm the matrices check sees.
+``HEIGHT``
+    One attachment point on a rigid body raised by ``size`` metres (its height expression
+    becomes ``(z) + size``). Not in the catalogue: a height moves the engine's motion at second
+    order in the road's amplitude and through the preloads' geometric stiffness, so the
+    shipped small roads judged against the linear reference do not see it; the large roads
+    against the exact nonlinear motion do (``tests/check/test_large_roads.py``).
 ``SIGN``
     One coordinate's sign flipped in the wrapper's output (matrices ``P A P``, ``P G``; the
     response's column): a wrong sign in an adapter's coordinate map.
@@ -73,6 +79,7 @@ class FaultKind(enum.Enum):
 
     PARAMETER = "parameter"
     POINT = "point"
+    HEIGHT = "height"
     SIGN = "sign"
     SWAP = "swap"
     ROADS_SWAPPED = "roads-swapped"
@@ -88,6 +95,7 @@ class FaultKind(enum.Enum):
 SIZE_RANGE: Mapping[FaultKind, tuple[float, str]] = {
     FaultKind.PARAMETER: (1e-1, "relative"),
     FaultKind.POINT: (1e-1, "m"),
+    FaultKind.HEIGHT: (1e-1, "m"),
     FaultKind.ROAD_DELAY: (1e1, "steps"),
     FaultKind.STEP: (1e0, "relative"),
 }
@@ -229,6 +237,10 @@ def _mutated(model: Model, fault: Fault) -> Model:
             return model.with_values({name: model.values[name] * (1.0 + fault.size)})
         case FaultKind.POINT:
             points = tuple(dataclasses.replace(p, x=f"({p.x}) + {fault.size!r}")
+                           if p.name == fault.target[0] else p for p in model.points)
+            return dataclasses.replace(model, points=points)
+        case FaultKind.HEIGHT:
+            points = tuple(dataclasses.replace(p, z=f"({p.z}) + {fault.size!r}")
                            if p.name == fault.target[0] else p for p in model.points)
             return dataclasses.replace(model, points=points)
         case FaultKind.DAMPER_DROPPED:

@@ -34,7 +34,7 @@ from harness.nonlinear.kinks import kink_times
 from harness.nonlinear.tension import LiftOff, lift_off
 
 __all__ = ["ERROR_BAR_MARGIN", "LARGE_ROADS", "LargeRoadCheck", "check_large_road",
-           "large_road"]
+           "integrator_bound", "large_road"]
 
 #: The reference's error bar must lie this far below the tightest bound it serves (the issue:
 #: a tenth), so that the reference's own error never decides a verdict.
@@ -123,7 +123,10 @@ def _peak_gap(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.divide(gap, peak, out=np.zeros_like(gap), where=peak > 0)))
 
 
-def _bound(engine, model: Model, response, omega_input: float, smoothness) -> Tolerance:
+def integrator_bound(engine, model: Model, response, omega_input: float,
+                     smoothness) -> Tolerance:
+    """The error model's bound on ``response`` (by ``engine``) against the nonlinear
+    reference: the step's terms alone, at the engine's own highest frequency."""
     omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(engine.matrices(model)).modes)
     tolerance = response_tolerance(response.source, response.integrator, response.dt,
                                    smoothness, omega_max, omega_input=omega_input, pitch=0.0)
@@ -150,7 +153,7 @@ def check_large_road(model: Model, scenario: Scenario, engines: Iterable) -> Lar
     comparisons = []
     for engine in engines:
         response = simulate(engine, model, excitation, t_end=scenario.duration, dt=scenario.dt)
-        bound = _bound(engine, model, response, omega_input, scenario.smoothness)
+        bound = integrator_bound(engine, model, response, omega_input, scenario.smoothness)
         comparisons.append(compare_responses(scenario.name, response, exact, bound))
     finite = [c.tolerance.value for c in comparisons if math.isfinite(c.tolerance.value)]
     ok = bool(reference.worst_error_bar * ERROR_BAR_MARGIN <= min(finite, default=math.inf))

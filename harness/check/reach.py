@@ -27,11 +27,11 @@ from harness.check.compare import compare_responses
 from harness.check.error_model import SAFETY_FACTOR, InputScale, input_scale, response_tolerance
 from harness.equations.deformation import assemble
 from harness.inputs.profiles import Smoothness
-from harness.inputs.scenarios import get_scenario, scenario_names
+from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.description import Model
 
 __all__ = ["DETECTION_FRACTION", "EFFECT_SUBSTEPS", "RESPONSE_TARGET", "Effects", "Reach",
-           "ScenarioEffects"]
+           "ScenarioEffects", "scenario_effects"]
 
 #: The parameter error a response check should catch every parameter at [-]: a 0.1 % error in
 #: one spring, damper, mass or length of an engine's model.
@@ -116,6 +116,20 @@ class Reach:
         return {**dataclasses.asdict(self), "smallest": self.smallest, "reached": self.reached}
 
 
+def scenario_effects(model: Model, scenario: Scenario) -> ScenarioEffects:
+    """Every parameter's effect on ``scenario`` at ``RESPONSE_TARGET``: the peak-normalised
+    distance of the altered vehicle's exact linear response from the true one's."""
+    true = assemble(model)
+    excitation = scenario.excitation(model)
+    kw = {"t_end": scenario.duration, "dt": scenario.dt, "substeps": EFFECT_SUBSTEPS}
+    ref = exact_response(true, excitation, **kw)
+    effects = {p: compare_responses(scenario.name, exact_response(assemble(model.with_values(
+        {p: model.values[p] * (1 + RESPONSE_TARGET)})), excitation, **kw), ref, None).worst
+        for p in model.parameters}
+    return ScenarioEffects(scenario.name, scenario.dt, scenario.smoothness,
+                           input_scale(model, excitation, ref, scenario.smoothness), effects)
+
+
 @dataclasses.dataclass(frozen=True)
 class Effects:
     """Every parameter's effect on every shipped scenario of one vehicle.
@@ -142,20 +156,9 @@ class Effects:
     def of(cls, model: Model) -> Effects:
         """The effects on ``model``: one exact response per parameter and scenario."""
         start = time.perf_counter()
-        true = assemble(model)
-        omega = 2 * math.pi * max(m.frequency_hz for m in modes(true).modes)
-        rows = []
-        for name in scenario_names():
-            scenario = get_scenario(name)
-            excitation = scenario.excitation(model)
-            kw = {"t_end": scenario.duration, "dt": scenario.dt, "substeps": EFFECT_SUBSTEPS}
-            ref = exact_response(true, excitation, **kw)
-            effects = {p: compare_responses(name, exact_response(assemble(model.with_values(
-                {p: model.values[p] * (1 + RESPONSE_TARGET)})), excitation, **kw), ref,
-                None).worst for p in model.parameters}
-            rows.append(ScenarioEffects(name, scenario.dt, scenario.smoothness, input_scale(
-                model, excitation, ref, scenario.smoothness), effects))
-        return cls(model.name, tuple(model.parameters), omega, tuple(rows),
+        omega = 2 * math.pi * max(m.frequency_hz for m in modes(assemble(model)).modes)
+        rows = tuple(scenario_effects(model, get_scenario(name)) for name in scenario_names())
+        return cls(model.name, tuple(model.parameters), omega, rows,
                    time.perf_counter() - start)
 
     def reach(self, source: str, integrator: str, parameter: str, *, substeps: int,

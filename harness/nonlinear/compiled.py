@@ -11,14 +11,20 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from functools import lru_cache
 
 import numpy as np
 import sympy
 
+from harness.nonlinear.cache import CheckedCache
 from harness.nonlinear.equations import Equations
 
-__all__ = ["Compiled", "compiled"]
+__all__ = ["COMPILED_RTOL", "Compiled", "compiled", "evaluation_point"]
+
+#: How far the compiled mass matrix and forcing may be from the symbolic ones evaluated by
+#: substitution, relative to their largest entry [-]: the same expressions in double precision,
+#: one with common subexpressions eliminated, differ by round-off (measured: 0 .. 2e-15 on
+#: the half car and the tractor); a value from other equations differs at order one.
+COMPILED_RTOL = 1e-10
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,9 +56,14 @@ def _plain(equations: Equations):
     return q, qd, r, replace
 
 
-@lru_cache(maxsize=16)  # as many as derive keeps
 def compiled(equations: Equations) -> Compiled:
-    """Compile ``equations`` (once per derivation: ``derive`` keeps the same object)."""
+    """``equations`` compiled, once per derivation (``derive`` keeps the same object); on
+    the first reuse, checked at one state against the symbolic equations evaluated by
+    substitution (``cache.CheckedCache``)."""
+    return _COMPILED.get(equations, equations, owner=equations.model)
+
+
+def _compile(equations: Equations) -> Compiled:
     q, qd, r, replace = _plain(equations)
     p = equations.constants
     mass = equations.mass_matrix.xreplace(replace)
@@ -77,3 +88,37 @@ def compiled(equations: Equations) -> Compiled:
         lengths_u=fn([q, r[:n_u], p], lengths.jacobian(sympy.Matrix(r[:n_u]))
                      if n_u else sympy.zeros(len(equations.lengths), 0)),
     )
+
+
+def evaluation_point(equations: Equations) -> dict:
+    """A state away from rest and positive constants (seed fixed): where a compiled function
+    of other equations would give other numbers."""
+    rng = np.random.default_rng(20261223)
+    n, m = len(equations.q), len(equations.inputs)
+    return {"q": rng.uniform(-0.05, 0.05, n), "qd": rng.uniform(-0.5, 0.5, n),
+            "r": rng.uniform(-0.02, 0.02, m),
+            "p": rng.uniform(1.0, 2.0, len(equations.constants))}
+
+
+def _same_compiled(kept: Compiled, equations: Equations) -> str:
+    """"" if ``kept`` gives, at ``evaluation_point``, the mass matrix and forcing that
+    substituting the same numbers into ``equations`` gives, else which differs and by how
+    much."""
+    at = evaluation_point(equations)
+    values = dict(zip(equations.qd, at["qd"], strict=True))
+    values.update(zip(equations.q, at["q"], strict=True))
+    values.update(zip(equations.inputs, at["r"], strict=True))
+    values.update(zip(equations.constants, at["p"], strict=True))
+    for name, symbolic, numeric in (
+            ("mass matrix", equations.mass_matrix, kept.mass(at["q"], at["p"])),
+            ("forcing", equations.forcing,
+             kept.forcing(at["q"], at["qd"], at["r"], at["p"]))):
+        plain = np.array(symbolic.xreplace(values).evalf(), dtype=float).reshape(numeric.shape)
+        gap = float(np.max(np.abs(numeric - plain)) / max(np.max(np.abs(plain)), 1e-300))
+        if not gap <= COMPILED_RTOL:
+            return f"its {name} is {gap:.1e} from the symbolic one's at a test state"
+    return ""
+
+
+#: Each derivation's compiled functions, checked on first reuse at one state.
+_COMPILED: CheckedCache[Compiled] = CheckedCache("compiled", _compile, _same_compiled)

@@ -26,6 +26,7 @@ from sympy.physics import mechanics as me
 
 from harness.engines.geometry import element_lines, layout
 from harness.model.description import BodyKind, Model, Motion
+from harness.nonlinear.cache import CheckedCache
 
 __all__ = ["GRAVITY_SYMBOL", "Equations", "derive"]
 
@@ -34,7 +35,6 @@ GRAVITY_SYMBOL = sympy.Symbol("g", positive=True)
 #: How many descriptions' equations ``derive`` keeps (the zoo has six vehicles; a sweep varies
 #: values, not structure, and shares one).
 _KEPT = 16
-_DERIVED: dict[tuple, Equations] = {}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -99,19 +99,26 @@ def _structure(model: Model) -> tuple:
 
 
 def derive(model: Model) -> Equations:
-    """The exact equations of ``model``, derived once per structure.
+    """The exact equations of ``model``, derived once per structure (on the first reuse of a
+    structure derived again and compared: ``cache.CheckedCache``).
 
     Raises
     ------
     BadInput
         One line, for an element the planar geometry cannot place (``element_lines``).
     """
-    key = _structure(model)
-    if key not in _DERIVED:
-        if len(_DERIVED) >= _KEPT:
-            _DERIVED.pop(next(iter(_DERIVED)))
-        _DERIVED[key] = _derive(model)
-    return _DERIVED[key]
+    return _DERIVED.get(_structure(model), model, owner=model.name)
+
+
+def _same_derivation(kept: Equations, model: Model) -> str:
+    """"" if deriving ``model`` afresh gives ``kept``'s equations, else what differs (the
+    derivation is deterministic: the same structure gives structurally equal expressions)."""
+    fresh = _derive(model)
+    for name in ("mass_matrix", "forcing", "lengths", "q", "u", "w", "parameters",
+                 "free_lengths"):
+        if getattr(fresh, name) != getattr(kept, name):
+            return f"its {name.replace('_', ' ')} differs from a fresh derivation's"
+    return ""
 
 
 class _Placer:
@@ -235,3 +242,8 @@ def _derive(model: Model) -> Equations:
         raise AssertionError(f"{model.name}: mass matrix {mass_matrix.shape}, expected {(n, n)}")
     return Equations(model.name, q, qd, u, ud, w, tuple(model.symbols.values()), free,
                      tuple(lengths), mass_matrix, method.forcing, method)
+
+
+#: Each structure's equations, checked on first reuse by a fresh derivation.
+_DERIVED: CheckedCache[Equations] = CheckedCache("derive", _derive, _same_derivation,
+                                                 kept=_KEPT)

@@ -11,7 +11,6 @@ the centres of mass' heights vanish there, so neither the preloads nor gravity a
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
 
 import numpy as np
 import sympy
@@ -20,7 +19,8 @@ from sympy.physics import mechanics as me
 from harness.equations.deformation import assemble_symbolic
 from harness.equations.matrices import LOAD_MATRIX, MATRIX_NAMES, Matrices, SymbolicMatrices
 from harness.model.description import Model
-from harness.nonlinear.compiled import compiled
+from harness.nonlinear.cache import CheckedCache
+from harness.nonlinear.compiled import compiled, evaluation_point
 from harness.nonlinear.equations import GRAVITY_SYMBOL, derive
 from harness.nonlinear.integrate import STANDARD_GRAVITY
 from harness.nonlinear.statics import statics
@@ -31,10 +31,11 @@ __all__ = ["GapEntry", "linearise", "linearise_symbolic", "paper_gap", "paper_ga
 def linearise_symbolic(model: Model) -> SymbolicMatrices:
     """M, K, S, G, H and F at the reference pose, every parameter (free lengths and ``g``
     included) a symbol."""
-    return _linearised(derive(model), model.coordinate_names, model.input_names)
+    equations = derive(model)
+    return _LINEARISED.get((equations, model.coordinate_names, model.input_names), equations,
+                           model.coordinate_names, model.input_names, owner=model.name)
 
 
-@lru_cache(maxsize=16)  # as many as derive keeps: one per derivation, which is immutable
 def _linearised(equations, coordinates: tuple[str, ...],
                 inputs: tuple[str, ...]) -> SymbolicMatrices:
     n = len(equations.q)
@@ -64,6 +65,59 @@ def _linearised(equations, coordinates: tuple[str, ...],
         M=tidy(equations.mass_matrix.xreplace(at_rest)), K=tidy(-a[n:, n:]),
         S=tidy(-a[n:, :n]), G=tidy(inputs(equations.ud)), H=tidy(inputs(equations.u)),
         F=tidy(inputs(equations.w)))
+
+
+#: How far the kept symbolic linearisation, evaluated at test constants, may be from the compiled
+#: equations' own derivatives at rest, relative to each matrix's largest entry [-]. M, K and S
+#: come from the analytic Jacobians (measured 1e-16 .. 7e-14, half car and tractor); G, H and F
+#: from central differences in the inputs with step ``_INPUT_STEP``, whose error is the
+#: round-off ``eps |F| / step`` (measured 3e-11 .. 2e-10; the truncation, ``step^2`` times the
+#: forcing's third derivative in a road, is below it); other equations differ at order one.
+LINEARISED_RTOL = 1e-7
+#: The central differences' step in each input [m, m/s, -].
+_INPUT_STEP = 1e-6
+
+
+def _same_linearisation(kept: SymbolicMatrices, equations, coordinates, inputs) -> str:
+    """"" if ``kept`` is, at test constants, the compiled equations' linearisation at rest:
+    ``M(0)``, ``K = -dF/dq'``, ``S = -dF/dq`` (``d(M q'')/dq`` vanishes at ``q'' = 0``) and
+    ``G, H, F = dF/d(u', u, w)``; else which letter differs and by how much."""
+    functions, p = compiled(equations), evaluation_point(equations)["p"]
+    n, m, k = len(equations.q), len(equations.u), len(equations.w)
+    zero_q, zero_r = np.zeros(n), np.zeros(len(equations.inputs))
+
+    def d_input(j: int) -> np.ndarray:
+        step = np.zeros_like(zero_r)
+        step[j] = _INPUT_STEP
+        return ((functions.forcing(zero_q, zero_q, step, p)
+                 - functions.forcing(zero_q, zero_q, -step, p)).ravel() / (2 * _INPUT_STEP))
+
+    columns = np.column_stack([d_input(j) for j in range(len(zero_r))]) if m + k else None
+    plain = {"M": functions.mass(zero_q, p),
+             "K": -functions.forcing_qd(zero_q, zero_q, zero_r, p),
+             "S": -functions.forcing_q(zero_q, zero_q, zero_r, p),
+             "H": columns[:, :m] if m else np.zeros((n, 0)),
+             "G": columns[:, m:2 * m] if m else np.zeros((n, 0)),
+             "F": columns[:, 2 * m:] if k else np.zeros((n, 0))}
+    values = dict(zip(equations.constants, p, strict=True))
+    for letter, expected in plain.items():
+        matrix = kept.matrix(letter)
+        if matrix.shape != expected.shape:
+            return f"its {letter} is {matrix.shape}, the equations' {expected.shape}"
+        try:
+            got = np.array(matrix.xreplace(values).evalf(), dtype=float).reshape(matrix.shape)
+        except TypeError:
+            return f"its {letter} has symbols the equations do not"
+        scale = max(float(np.max(np.abs(expected), initial=0.0)), 1e-300)
+        gap = float(np.max(np.abs(got - expected), initial=0.0)) / scale
+        if not gap <= LINEARISED_RTOL:
+            return f"its {letter} is {gap:.1e} from the compiled equations' derivative at rest"
+    return ""
+
+
+#: Each derivation's symbolic linearisation, checked on first reuse at test constants.
+_LINEARISED: CheckedCache[SymbolicMatrices] = CheckedCache(
+    "linearised", _linearised, _same_linearisation)
 
 
 def linearise(model: Model, *, gravity: float = STANDARD_GRAVITY) -> Matrices:

@@ -7,6 +7,7 @@ import sympy
 
 from harness.model.zoo import load_vehicle, vehicle_names
 from harness.nonlinear import equations
+from harness.nonlinear.cache import CheckedCache
 from harness.nonlinear.linearise import paper_gap
 
 #: The tractor's derivation and simplification take about 11 s.
@@ -30,7 +31,8 @@ def test_control_a_stiffer_suspension_inside_the_reference_shows_in_s(monkeypatc
         factor = sympy.Rational(105, 100) if element.name == "suspension_front" else 1
         return length, [(point, factor * force) for point, force in pair]
 
-    monkeypatch.setattr(equations, "_DERIVED", {})
+    monkeypatch.setattr(equations, "_DERIVED", CheckedCache(
+        "derive", equations._derive, equations._same_derivation))
     monkeypatch.setattr(equations, "_element_force", stiffer)
     gap = paper_gap(load_vehicle("half_car"))
     assert not gap["S"].is_zero_matrix and not gap["K"].is_zero_matrix

@@ -1,0 +1,47 @@
+"""Parameter errors inside an engine against the exact nonlinear motion: caught at 1e-3 where
+the linear reference's floor hides them, and the study's verdict with its controls."""
+
+import dataclasses
+import json
+
+import pytest
+
+from harness.check import exact_detection
+from harness.check.compare import Verdict
+from harness.check.exact_detection import detect
+from harness.check.large_roads import large_road
+from harness.engines import engine
+from harness.model.zoo import load_vehicle
+
+pytestmark = [pytest.mark.crosscheck, pytest.mark.slow]
+
+
+@pytest.fixture(scope="module")
+def climb():
+    """The kerb's first 0.8 s, for the cost of the exact reference (the command's default,
+    ``iso-d-10``, takes Radau about 7 minutes)."""
+    return dataclasses.replace(large_road("kerb-150"), duration=0.8)
+
+
+def test_every_parameter_at_a_thousandth_is_caught_and_none_at_a_billionth(climb):
+    model = load_vehicle("half_car")
+    study = detect(model, climb, [engine("mujoco")])
+    (mujoco,) = study.engines
+    assert study.verdict is Verdict.PASS and study.error_bar_ok
+    assert mujoco.missed == () and len(mujoco.rows) == len(model.parameters)
+    # the control: an error too small for any check is missed everywhere, and predicted so
+    tiny = detect(model, climb, [engine("mujoco")], size=1e-9)
+    assert set(tiny.engines[0].missed) == set(model.parameters)
+    assert tiny.verdict is Verdict.PASS
+    assert all("caught from" in r.why() for r in tiny.engines[0].rows)
+    assert json.loads(json.dumps(tiny.to_json()))["engines"][0]["missed"] == list(
+        model.parameters)
+
+
+def test_control_an_engine_blind_to_the_fault_fails_where_a_catch_was_predicted(
+        climb, monkeypatch):
+    """The faulty engine replaced by the true one: every predicted catch becomes a miss."""
+    monkeypatch.setattr(exact_detection, "FaultyEngine", lambda inner, fault: inner)
+    study = detect(load_vehicle("half_car"), climb, [engine("mujoco")])
+    assert study.verdict is Verdict.FAIL
+    assert "the error model predicted a catch" in study.engines[0].rows[0].why()
