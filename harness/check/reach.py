@@ -104,7 +104,7 @@ class Reach:
     @property
     def reached(self) -> bool:
         """Whether a response check is predicted to see ``RESPONSE_TARGET``."""
-        return self.smallest <= RESPONSE_TARGET
+        return bool(self.smallest <= RESPONSE_TARGET)
 
     def text(self) -> str:
         where = (f"{self.scenario}: predicted error {self.predicted:.2g} at "
@@ -113,7 +113,8 @@ class Reach:
         return f"{self.parameter} from {self.smallest:.2g} ({where})"
 
     def to_json(self) -> dict:
-        return {**dataclasses.asdict(self), "smallest": self.smallest, "reached": self.reached}
+        return {**dataclasses.asdict(self), "smallest": float(self.smallest),
+                "reached": bool(self.reached)}
 
 
 def scenario_effects(model: Model, scenario: Scenario) -> ScenarioEffects:
