@@ -18,12 +18,21 @@ from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.sources import Source, on_pitch_axes, reference_matrices, respond
 
-__all__ = ["DEFAULT_LADDER", "WORK_REPEATS", "WORK_REPEAT_BELOW", "ConvergenceCheck",
-           "ConvergenceStudy", "check_order", "ladder_reference", "observed_order", "study"]
+__all__ = ["DEFAULT_LADDER", "WORK_PRECISION_RUNGS", "WORK_PRECISION_SCENARIO", "WORK_REPEATS",
+           "WORK_REPEAT_BELOW", "ConvergenceCheck", "ConvergenceStudy", "check_order", "every",
+           "ladder_reference", "observed_order", "study", "work_precision_reference"]
 
 #: Steps of the ladder [s]: each half the one before, so that every grid is a sub-grid of
 #: the finest and the order is read off one factor of two at a time.
 DEFAULT_LADDER = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)
+
+
+#: The bump of the work-precision diagrams beside the smooth convergence scenario: the shipped
+#: half-sine (u' jumps at its ends), where every integrator drops to about first order.
+WORK_PRECISION_SCENARIO = "bump-10"
+#: Its rungs: the coarsest of each engine's convergence ladder, where the CPU time is cheap
+#: (the steps 4, 2 and 1 ms cost 1.75 / 7.75 of the full five-rung ladder of the smooth study).
+WORK_PRECISION_RUNGS = 3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -117,6 +126,17 @@ def ladder_reference(model: Model, excitation: Excitation, *, t_end: float, dt: 
     return response
 
 
+def work_precision_reference(model: Model, excitation: Excitation, *, t_end: float, dt: float,
+                             kinks: tuple[float, ...] = ()) -> Response:
+    """The exact nonlinear motion on the grid ``dt`` [s] (DOP853): on the 50 mm bump the
+    engines' geometric nonlinearity (about 1e-4 of the peak) would stand above the finer
+    rungs' step errors against the linear response, so the diagram measures the step alone
+    against the motion of the engines' own geometry."""
+    from harness.nonlinear.integrate import exact_motion
+
+    return exact_motion(model, excitation, np.arange(round(t_end / dt) + 1) * dt, kinks=kinks)
+
+
 def study(model: Model, excitation: Excitation, *, scenario: str, source: Source | Engine,
           integrator: str, t_end: float, ladder: tuple[float, ...] = DEFAULT_LADDER,
           reference: Response | None = None) -> ConvergenceStudy:
@@ -139,14 +159,17 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
         response, cpu = _timed(lambda dt=dt: simulate(model, excitation, t_end=t_end, dt=dt,
                                                       integrator=integrator))
         seconds.append(cpu)
-        coarse_ref = dataclasses.replace(
-            reference, t=reference.t[::stride], q=reference.q[::stride],
-            qd=reference.qd[::stride], qdd=reference.qdd[::stride],
-            u=reference.u[::stride], ud=reference.ud[::stride])
-        errors.append(compare_responses(scenario, response, coarse_ref, None).worst)
+        errors.append(compare_responses(scenario, response, every(reference, stride),
+                                        None).worst)
     local = tuple(float(np.log2(errors[k] / errors[k + 1])) for k in range(len(errors) - 1))
     return ConvergenceStudy(scenario, name, integrator, tuple(ladder), tuple(errors),
                             observed_order(ladder, errors), local, tuple(seconds))
+
+
+def every(response: Response, stride: int) -> Response:
+    """``response`` on every ``stride``-th sample of its grid."""
+    return dataclasses.replace(response, **{f: getattr(response, f)[::stride]
+                                            for f in ("t", "q", "qd", "qdd", "u", "ud")})
 
 
 def _timed(run):

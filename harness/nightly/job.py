@@ -146,11 +146,13 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
                      progress: Callable[[str], None] = lambda _m: None
                      ) -> tuple[list[dict], list[Failure]]:
     """One .rrd per scenario (``out/<scenario>.rrd`` unless ``paths`` names it), the
-    convergence scenario's with the study's Work-precision tab, and ``out/frequency.rrd``
-    when the run checked frequencies and ``paths`` is None; each a unit for ``workers``
+    convergence scenario's and the bump's each with its Work-precision tab, and
+    ``out/frequency.rrd`` when the run checked frequencies and ``paths`` is None; each a unit
+    for ``workers``
     (default: in this process); a recorder error becomes a failure, not a lost report."""
+    from harness.check.convergence import WORK_PRECISION_SCENARIO
     from harness.inputs.scenarios import CONVERGENCE_SCENARIO
-    from harness.nightly.report import work_precision_lines
+    from harness.nightly.report import BUMP_TITLE, SMOOTH_TITLE, work_precision_lines
     from harness.nightly.verdicts import scenario_report
 
     try:  # lazily: rerun is the one optional sink, and a broken install must not stop the job
@@ -162,12 +164,15 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     lean = dataclasses.replace(result, scenarios=())
     def task(s: ScenarioResult) -> RecordingTask:
         text = scenario_report(result.run_id, s, matrix_votes, result.sensitivity)
-        if s.name != CONVERGENCE_SCENARIO:
+        studies, title = {CONVERGENCE_SCENARIO: (result.convergence, SMOOTH_TITLE),
+                          WORK_PRECISION_SCENARIO: (result.work_precision, BUMP_TITLE)
+                          }.get(s.name, ((), ""))
+        if not studies:
             return RecordingTask(paths.get(s.name, out / f"{s.name}.rrd"), s, lean, text,
                                  _properties(result, s))
-        text = "\n".join([text.rstrip(), "", *work_precision_lines(result.convergence)])
+        text = "\n".join([text.rstrip(), "", *work_precision_lines(studies, title)])
         return RecordingTask(paths.get(s.name, out / f"{s.name}.rrd"), s, lean, text,
-                             _properties(result, s), result.convergence)
+                             _properties(result, s), studies)
 
     paths = paths or {}
     tasks: list = [task(s) for s in result.scenarios]

@@ -24,10 +24,14 @@ from harness.check.compare import (
     compare_modes,
 )
 from harness.check.convergence import (
+    WORK_PRECISION_RUNGS,
+    WORK_PRECISION_SCENARIO,
     ConvergenceCheck,
     ConvergenceStudy,
     check_order,
+    every,
     ladder_reference,
+    work_precision_reference,
 )
 from harness.check.frequency import ROAD_SPEED
 from harness.check.sensitivity import SensitivityReport, nightly_plan
@@ -55,6 +59,7 @@ from harness.nightly.tasks import (
     ladder,
 )
 from harness.nightly.workers import Lost, Workers
+from harness.nonlinear.kinks import kink_times
 from harness.sources import Source, engine_of, matrices_of, on_pitch_axes
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
@@ -83,6 +88,7 @@ class RunResult:
     sensitivity: SensitivityReport | None = None
     steps: Steps | None = None
     frequency: tuple = ()
+    work_precision: tuple[ConvergenceStudy, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -150,22 +156,48 @@ def _study_tasks(model: Model, config: RunConfig, failures: list) -> list[StudyT
         if reference is not None:
             tasks += [StudyTask(model, engine, name, reference) for (source, name)
                       in EXPECTED_ORDERS if source == engine.value]
-    return tasks
+    return tasks + _work_precision_tasks(model, loaded, failures)
+
+
+def _work_precision_tasks(model: Model, engines, failures: list) -> list[StudyTask]:
+    """The bump's work-precision ladder: each engine's integrators over the coarsest
+    ``WORK_PRECISION_RUNGS`` of its convergence ladder, against the exact motion (computed
+    here once, on the finest rung of all, and subsampled to each engine's)."""
+    bump = get_scenario(WORK_PRECISION_SCENARIO)
+    rungs = {e: ladder(e)[:WORK_PRECISION_RUNGS] for e in engines}
+    if not rungs:
+        return []
+    finest = min(min(r) for r in rungs.values())
+    reference = guard("nonlinear", "work-precision reference", failures,
+                      lambda: work_precision_reference(
+                          model, bump.excitation(model), t_end=bump.duration, dt=finest,
+                          kinks=kink_times(bump, model)))
+    if reference is None:
+        return []
+    return [StudyTask(model, engine, name, every(reference, round(min(steps) / finest)),
+                      bump.name, steps)
+            for engine, steps in rungs.items()
+            for (source, name) in EXPECTED_ORDERS if source == engine.value]
 
 
 def _studied(tasks: list[StudyTask], results: list, failures: list):
-    """The studies that finished and their order checks; the others become failures."""
-    studies, checks = [], []
+    """The studies that finished, their order checks (the convergence scenario's; the bump's
+    ladder is for its work-precision diagram only) and the bump's; the others become
+    failures."""
+    studies, checks, bump = [], [], []
     for task, result in zip(tasks, results, strict=True):
         if isinstance(result, Lost):
-            result = Failure(task.engine.value, f"convergence {task.integrator}",
+            result = Failure(task.engine.value, task.label.replace(f" {task.engine.value}", ""),
                              result.message)
         if isinstance(result, Failure):
             failures.append(result)
-            continue
-        studies.append(result)
-        checks.append(check_order(result, EXPECTED_ORDERS[task.engine.value, task.integrator]))
-    return tuple(studies), tuple(checks)
+        elif task.scenario != CONVERGENCE_SCENARIO:
+            bump.append(result)
+        else:
+            studies.append(result)
+            checks.append(check_order(result, EXPECTED_ORDERS[task.engine.value,
+                                                              task.integrator]))
+    return tuple(studies), tuple(checks), tuple(bump)
 
 
 def _simulations_stage(model: Model, config: RunConfig, names, steps: Steps | None,
@@ -290,7 +322,7 @@ def run(config: RunConfig, *, run_id: str | None = None,
         model, reference, config, scenarios, runs, omegas, workers, progress))
     for r in results:
         failures.extend(r.failures)
-    studies, conv_checks = _studied(study_tasks, study_results, study_failures)
+    studies, conv_checks, work = _studied(study_tasks, study_results, study_failures)
     failures.extend(study_failures)
     engines = [e.value for e in config.engines if e.value in mats]
     frequency = stage("frequency", lambda: _frequency_stage(
@@ -303,4 +335,4 @@ def run(config: RunConfig, *, run_id: str | None = None,
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
                      tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
-                     detection, steps, frequency)
+                     detection, steps, frequency, work)

@@ -197,17 +197,23 @@ def _convergence(result: RunResult, out: Path) -> str:
 
 
 def _work_precision(result: RunResult, out: Path) -> str:
-    """Error against CPU time per engine and integrator: what accuracy a CPU second buys."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.8), layout="constrained")
+    """Error against CPU time per engine and integrator: what accuracy a CPU second buys, on
+    the smooth scenario and, beside it where the run has it, on the bump."""
+    panels = [(result.convergence, "smooth scenario (against the exact linear response)"),
+              (result.work_precision, "bump-10 (against the exact nonlinear motion)")]
+    panels = [(studies, title) for studies, title in panels if any(s.seconds for s in studies)]
+    fig, axes = plt.subplots(1, len(panels), figsize=(7.5 * len(panels) ** 0.5 + 1, 4.8),
+                             layout="constrained", squeeze=False)
     markers = "osD^v<>"
-    for k, c in enumerate(s for s in result.convergence if s.seconds):
-        ax.loglog(np.array(c.seconds) * 1e3, c.errors, marker=markers[k % len(markers)],
-                  mfc="none", color=f"C{k}", lw=1.2, label=f"{c.source} {c.integrator}")
-    ax.set_xlabel("CPU time of the simulation [ms] (one BLAS thread)")
-    ax.set_ylabel("largest peak-normalised coordinate error [-]")
-    ax.set_title("work-precision on the smooth scenario (each point one step of the ladder)",
-                 fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
+    for ax, (studies, title) in zip(axes[0], panels, strict=True):
+        for k, c in enumerate(s for s in studies if s.seconds):
+            ax.loglog(np.array(c.seconds) * 1e3, c.errors, marker=markers[k % len(markers)],
+                      mfc="none", color=f"C{k}", lw=1.2,
+                      label=f"{c.source} {c.integrator}" if ax is axes[0][0] else None)
+        ax.set_xlabel("CPU time of the simulation [ms] (one BLAS thread)")
+        ax.set_ylabel("largest peak-normalised coordinate error [-]")
+        ax.set_title(f"work-precision on the {title}", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
     fig.legend(loc="outside lower center", ncol=3, fontsize=7)
     return _save(fig, out, "work-precision.png")
 

@@ -71,6 +71,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
                       for s in result.scenarios],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
+        "work_precision": [c.to_json() for c in result.work_precision],
         "sensitivity": result.sensitivity.to_json() if result.sensitivity else None,
         "steps": result.steps.to_json() if result.steps else None,
         "frequency": [c.to_json() for c in result.frequency],
@@ -114,6 +115,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
     lines += _steps_lines(result)
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
     lines += work_precision_lines(result.convergence)
+    lines += work_precision_lines(result.work_precision, BUMP_TITLE)
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
               + f": printed `{f.printed}`, derived `{f.derived}`" for f in result.audit
@@ -222,14 +224,20 @@ def _convergence_details(result: RunResult) -> list[str]:
 WORK_PRECISION_ERRORS = (1e-3, 1e-4, 1e-5)
 
 
-def work_precision_lines(studies) -> list[str]:
+#: The smooth convergence scenario's title of the work-precision table.
+SMOOTH_TITLE = "smooth scenario, against the exact linear response"
+#: The bump's (``convergence.WORK_PRECISION_SCENARIO``, its own ladder).
+BUMP_TITLE = "bump-10, the coarsest three steps, against the exact nonlinear motion"
+
+
+def work_precision_lines(studies, title: str = SMOOTH_TITLE) -> list[str]:
     """CPU time each engine and integrator needs for each of ``WORK_PRECISION_ERRORS``, read
-    off the line through its convergence study's (error, CPU time) points (markdown)."""
+    off the line through its study's (error, CPU time) points (markdown)."""
     timed = [c for c in studies if c.seconds]
     if not timed:
         return []
     heads = " | ".join(f"{e:g}" for e in WORK_PRECISION_ERRORS)
-    lines = ["## Work-precision (smooth scenario): CPU seconds for a peak-normalised error", "",
+    lines = [f"## Work-precision ({title}): CPU seconds for a peak-normalised error", "",
              "Each simulation's CPU time (`time.process_time`, one BLAS thread; the best of up "
              "to 3 runs where one is under 0.05 s) against its error; the time for an error is "
              "read off the least-squares line in log-log, * where that extrapolates beyond the "

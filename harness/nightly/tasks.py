@@ -178,29 +178,36 @@ class JudgeTask:
 
 @dataclasses.dataclass(frozen=True)
 class StudyTask:
-    """The convergence study of one engine and integrator on the convergence scenario.
+    """The convergence study of one engine and integrator on the convergence scenario, or on
+    ``scenario`` over ``steps`` [s] (the bump's work-precision ladder; default the engine's
+    convergence ladder).
 
     ``reference`` is the exact response on the ladder's finest step, computed once for every
-    study (``harness.check.convergence.ladder_reference``).
+    study of that step (``harness.check.convergence.ladder_reference``, or
+    ``work_precision_reference`` on the bump).
     """
 
     model: Model
     engine: Source
     integrator: str
     reference: Response
+    scenario: str = CONVERGENCE_SCENARIO
+    steps: tuple[float, ...] = ()
 
     @property
     def label(self) -> str:
-        return f"convergence {self.engine.value} {self.integrator}"
+        where = "" if self.scenario == CONVERGENCE_SCENARIO else f" {self.scenario}"
+        return f"convergence{where} {self.engine.value} {self.integrator}"
 
     def run(self) -> ConvergenceStudy | Failure:
         failures: list[Failure] = []
-        scenario = get_scenario(CONVERGENCE_SCENARIO)
-        result = guard(self.engine.value, f"convergence {self.integrator}", failures,
-                       lambda: study(self.model, scenario.excitation(self.model),
-                                     scenario=scenario.name, source=self.engine,
-                                     integrator=self.integrator, t_end=scenario.duration,
-                                     ladder=ladder(self.engine), reference=self.reference))
+        scenario = get_scenario(self.scenario)
+        result = guard(self.engine.value, self.label.replace(f" {self.engine.value}", ""),
+                       failures, lambda: study(
+                           self.model, scenario.excitation(self.model), scenario=scenario.name,
+                           source=self.engine, integrator=self.integrator,
+                           t_end=scenario.duration, ladder=self.steps or ladder(self.engine),
+                           reference=self.reference))
         return result if result is not None else failures[0]
 
 

@@ -47,16 +47,20 @@ def test_nightly_run_passes_and_reports(tmp_path, capsys):
     assert "| undamped [Hz] |" in markdown and "| verdict |" in markdown
     assert (out / "bump-10.rrd").exists() and (out / "convergence.png").exists()
     assert (out / "work-precision.png").exists()
-    work = markdown.split("## Work-precision")[1].split("## ")[0]
-    rows = [r for r in work.splitlines() if r.startswith("| ") and "source" not in r]
-    assert len(rows) == len(summary["convergence"]["studies"])
-    cells = [c.strip().rstrip("*") for r in rows for c in r.strip("|").split("|")[2:]]
-    assert cells and all(float(c) > 0 and math.isfinite(float(c)) for c in cells)
     from harness.nightly.record import read_back
 
-    drawn = read_back(out / "convergence-10.rrd").diagrams["/work_precision"]
-    assert set(drawn) == {f"{c['source']} {c['integrator']}"
-                          for c in summary["convergence"]["studies"]}
+    # the smooth scenario's table and tab, then the bump's (its own ladder, exact motion)
+    for k, (studies, file) in enumerate([(summary["convergence"]["studies"], "convergence-10"),
+                                         (summary["work_precision"], "bump-10")]):
+        work = markdown.split("## Work-precision")[k + 1].split("## ")[0]
+        rows = [r for r in work.splitlines() if r.startswith("| ") and "source" not in r]
+        assert len(rows) == len(studies) == 8
+        cells = [c.strip().rstrip("*") for r in rows for c in r.strip("|").split("|")[2:]]
+        assert cells and all(float(c) > 0 and math.isfinite(float(c)) for c in cells)
+        drawn = read_back(out / f"{file}.rrd").diagrams["/work_precision"]
+        assert set(drawn) == {f"{c['source']} {c['integrator']}" for c in studies}
+    assert all(c["scenario"] == "bump-10" and len(c["dts"]) == 3
+               for c in summary["work_precision"])
     frequency = read_back(out / "frequency.rrd").diagrams
     assert {f"{c['source']} {c['integrator']}" for c in summary["frequency"]} <= \
         set(frequency["/frequency/ratio"])
