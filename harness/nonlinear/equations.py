@@ -65,6 +65,9 @@ class Equations:
         F(q, q', r), n x 1.
     method : sympy.physics.mechanics.LagrangesMethod
         The formed method, for the linearisation.
+    gravity_potential : sympy.Expr
+        ``sum m g z`` of every mass's centre, ``z`` its height above the frame's origin
+        [J]: the potential of the gravity forces in ``forcing`` (``harness.check.energy``).
     """
 
     model: str
@@ -79,6 +82,7 @@ class Equations:
     mass_matrix: sympy.Matrix
     forcing: sympy.Matrix
     method: me.LagrangesMethod
+    gravity_potential: sympy.Expr
 
     @property
     def inputs(self) -> tuple:
@@ -201,7 +205,7 @@ def _derive(model: Model) -> Equations:
     ud = tuple(me.dynamicsymbols(f"{i.name}_rate") for i in model.inputs)
     w = tuple(me.dynamicsymbols(f"{ld.name}_history") for ld in model.loads)
     placer = _Placer(model, q, qd, u, ud)
-    masses, forces = [], []
+    masses, forces, potential = [], [], sympy.S.Zero
     for body in model.bodies:
         mass = model.expression(body.mass)
         if body.kind is BodyKind.RIGID:
@@ -214,6 +218,7 @@ def _derive(model: Model) -> Equations:
             centre = placer.refs[body.name]
             masses.append(me.Particle(body.name, centre, mass))
         forces.append((centre, -mass * GRAVITY_SYMBOL * placer.N.z))
+        potential += mass * GRAVITY_SYMBOL * centre.pos_from(placer.O).dot(placer.N.z)
     free = tuple(sympy.Symbol(f"L0_{e.name}", positive=True) for e in model.elements)
     lengths = []
     for element, line, l0 in zip(model.elements, element_lines(model, "nonlinear"), free,
@@ -234,4 +239,4 @@ def _derive(model: Model) -> Equations:
     if mass_matrix.shape != (n, n):
         raise AssertionError(f"{model.name}: mass matrix {mass_matrix.shape}, expected {(n, n)}")
     return Equations(model.name, q, qd, u, ud, w, tuple(model.symbols.values()), free,
-                     tuple(lengths), mass_matrix, method.forcing, method)
+                     tuple(lengths), mass_matrix, method.forcing, method, potential)

@@ -1,0 +1,397 @@
+"""Energy drift on a conservative variant: each engine's integrators against their error model.
+
+With every damper off and the road still once the input has passed, the exact motion keeps
+its mechanical energy ``E(q, q', u) = 1/2 q'^T M(q) q' + V_g(q) + sum 1/2 c (L(q, u) - L0)^2``
+(``MechanicalEnergy``, from the nonlinear reference's own symbolic objects). An engine's
+integrator does not: the check runs each engine and each integrator of the error model at the
+nightly's step (``substeps.steps_of`` of the described vehicle) over a bump followed by still
+road (``ENERGY_SCENARIO``, ``ENERGY_T_END``), evaluates ``E`` on its sampled states, and
+reports the drift
+
+    max over t >= t0 of |E(t) - E(t0)| / (E(t0) - E_rest),
+
+``t0`` the time the last wheel leaves the bump, ``E_rest`` the energy at rest in the
+reference pose (the static equilibrium: the minimum of the potential). The denominator is the
+motion's own energy, so the drift is relative to what there is to lose.
+
+The bound (``drift_bound``), derived from the error model rather than fitted here:
+
+1. The error model (``error_model.ORDERS``) bounds an engine's peak-normalised state error
+   by ``eps = c (omega_max h)^p + c_in (omega_in h)^p`` over a scenario of
+   ``FIT_HORIZON`` (the scenarios' duration it was fitted on). Its step error is a one-step
+   method's global error, which on an undamped oscillation grows linearly in time (the phase
+   and the amplitude error of every period add up): over ``t_end - t0`` it is
+   ``eps_T = eps max(1, (t_end - t0) / FIT_HORIZON)``. The rates are taken to err by the
+   same fraction of their peaks as the coordinates (a mode's amplitude and phase error are
+   the same in q and q'; the model bounds q only).
+2. Near rest ``E - E_rest = 1/2 x^T W x`` with ``x = (q, q')`` and ``W = diag(S, M)`` the
+   stiffness and mass matrices of the linear equations. An error ``delta`` with
+   ``|delta_i| <= eps_T P_i`` (``P_i`` the reference's peak of ``|x_i|``) changes it by at
+   most ``|x^T W delta| + 1/2 delta^T W delta <= (2 eps_T a + eps_T^2 a^2) (E(t0) - E_rest)``
+   (Cauchy-Schwarz), with ``a = sqrt(P^T |W| P / (2 (E(t0) - E_rest)))``, computed from the
+   reference's own motion.
+3. The drift is ``E`` at ``t`` less ``E`` at ``t0``, each off by at most that: the
+   predicted drift is ``2 (2 eps_T a + eps_T^2 a^2)``, and the bound is ``SAFETY_FACTOR``
+   times it (the error model's own factor).
+
+An integrator that conserves the energy of a linear undamped system (the trapezoidal rule)
+or whose energy error stays bounded (MuJoCo's semi-implicit Euler) sits far below it; one that
+dissipates or amplifies at a rate (RK4 and RK3 lose ``(omega h)^6 / 72`` and
+``(omega h)^4 / 12`` per step, RK2 gains ``(omega h)^4 / 4``, generalized-alpha with
+rho_inf < 1 loses) drifts linearly in time, as the linear growth of step 1 says. Explicit
+Euler amplifies every undamped mode by ``1 + (omega h)^2`` in energy per step: that grows
+exponentially, which no error model of linear growth describes, so it is not judged
+(``NOT_JUDGED``). The reference's own drift (``METHODS``) is reported beside the engines' and
+must lie ``ERROR_BAR_MARGIN`` below the tightest bound.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+import sympy
+
+from harness.analysis.linear import modes
+from harness.analysis.response import Response
+from harness.check.compare import Verdict
+from harness.check.error_model import ORDERS, SAFETY_FACTOR, input_scale
+from harness.check.large_roads import ERROR_BAR_MARGIN
+from harness.check.substeps import Steps, simulate, steps_of
+from harness.equations.deformation import assemble
+from harness.errors import BadInput
+from harness.inputs.scenarios import Scenario, get_scenario
+from harness.model.description import Model
+from harness.nonlinear.compiled import compiled
+from harness.nonlinear.equations import derive
+from harness.nonlinear.integrate import METHODS, STANDARD_GRAVITY, trajectory
+from harness.nonlinear.kinks import kink_times
+from harness.nonlinear.statics import statics
+
+__all__ = ["ENERGY_SCENARIO", "ENERGY_T_END", "FIT_HORIZON", "NOT_JUDGED",
+           "Drift", "EnergyCheck", "MechanicalEnergy", "check_energy", "conservative",
+           "drift", "drift_bound"]
+
+#: The road: the shipped ``bump-10`` (a 50 mm half-sine bump 1 m long at 10 m/s, flat before
+#: and after), the input of the issue's "a bump that ends".
+ENERGY_SCENARIO = "bump-10"
+#: Duration [s]: the issue's 10 s; the half car's last wheel leaves the bump at 0.47 s.
+ENERGY_T_END = 10.0
+#: The horizon the error model's constants were fitted over [s]: the shipped scenarios'
+#: duration (``error_model.ORDERS``: every scenario at dt = 1e-3 s, all 3 s long).
+FIT_HORIZON = get_scenario(ENERGY_SCENARIO).duration
+#: Integrators of the error model the check does not judge, and why.
+NOT_JUDGED = {
+    ("drake", "explicit-euler"): "explicit Euler multiplies an undamped mode's energy by "
+    "1 + (omega h)^2 per step (e^53 for the half car's wheel hop over 10 s at 1 ms): "
+    "exponential growth, which the error model's linear growth does not describe; its fit "
+    "held only because the dampers stabilised it",
+}
+
+
+def conservative(model: Model) -> Model:
+    """``model`` with every damper's coefficient zero: its parameters set to 0.
+
+    The parameters are those of every element's damping expression (their role in the
+    description is ``damping``); nothing else of the description changes, so the nonlinear
+    reference's derivation is shared.
+
+    Raises
+    ------
+    BadInput
+        One line, when a damping cannot be zeroed through its parameters (a parameter it
+        shares with another role, a constant term) or a damping term of the assembled K stays.
+    """
+    names = set()
+    for element in model.elements:
+        if element.damping is not None:
+            names |= {str(s) for s in model.expression(element.damping).free_symbols}
+    for field in model.expression_fields():
+        shared = sorted(names & set(model.parsed(field.text, field.key).names))
+        if field.role != "damping" and shared:
+            raise BadInput(f"{model.name}: cannot be made conservative: {shared[0]} is a "
+                           f"damping and also in {field.key}")
+    variant = model.with_values(dict.fromkeys(sorted(names), 0.0))
+    for element in variant.elements:
+        if element.damping is not None and float(variant.evaluate(element.damping,
+                                                                  variant.values)) != 0.0:
+            raise BadInput(f"{model.name}: cannot be made conservative: the damping of "
+                           f"{element.name} ({element.damping}) is not zero with its "
+                           "parameters zero")
+    if np.any(assemble(variant).K != 0.0):  # a sum of zero coefficients: exactly zero
+        raise BadInput(f"{model.name}: cannot be made conservative: K of the variant is not "
+                       "zero")
+    return variant
+
+
+class MechanicalEnergy:
+    """``E(q, q', u)`` [J] of a description's exact equations at one parameter set.
+
+    Kinetic ``1/2 q'^T M(q) q'`` from the compiled mass matrix, gravity's potential from
+    ``Equations.gravity_potential``, each spring's ``1/2 c (L - L0)^2`` from the compiled
+    lengths and the free lengths of ``statics``. A load adds no potential (it is a force of
+    time); a description with loads is judged with them at rest.
+
+    Parameters
+    ----------
+    model : Model
+    gravity : float
+        [m/s^2]; the free lengths hold the described pose against it.
+    free_lengths : ndarray, optional
+        [m], one per element; default those of ``statics`` (a test passes wrong ones).
+    """
+
+    def __init__(self, model: Model, *, gravity: float = STANDARD_GRAVITY,
+                 free_lengths: np.ndarray | None = None) -> None:
+        equations = derive(model)
+        self.functions = compiled(equations)
+        self.statics = statics(model, equations, self.functions, gravity)
+        self.constants = self.statics.constants.copy()
+        n_values = len(model.values)
+        if free_lengths is not None:
+            self.constants[n_values:n_values + len(model.elements)] = free_lengths
+        self.free_lengths = self.constants[n_values:n_values + len(model.elements)]
+        self.stiffness = np.array([float(model.evaluate(e.stiffness, model.values))
+                                   if e.stiffness else 0.0 for e in model.elements])
+        plain = [sympy.Dummy(f"q{j}") for j in range(len(equations.q))]
+        potential = equations.gravity_potential.xreplace(dict(zip(equations.q, plain,
+                                                                  strict=True)))
+        self._gravity = sympy.lambdify([plain, equations.constants], potential,
+                                       modules="numpy")
+        self.n = len(equations.q)
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The energy of each row [J].
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (nt, n)
+            Coordinates from the reference pose [m, rad] and their rates [m/s, rad/s].
+        u : ndarray, shape (nt, m)
+            The road inputs [m].
+        """
+        p, f = self.constants, self.functions
+        out = np.empty(len(q))
+        for j, (qj, qdj, uj) in enumerate(zip(q, qd, u, strict=True)):
+            stretch = f.lengths(qj, uj, p).ravel() - self.free_lengths
+            out[j] = (0.5 * qdj @ f.mass(qj, p) @ qdj + self.gravity(qj)
+                      + 0.5 * float(np.sum(self.stiffness * stretch ** 2)))
+        return out
+
+    def gravity(self, q: np.ndarray) -> float:
+        """Gravity's potential at ``q``, shape (n,) [m, rad] [J]."""
+        return float(self._gravity(q, self.constants))
+
+    def of(self, response: Response) -> np.ndarray:
+        """The energy along ``response`` [J], shape (nt,)."""
+        return self(response.q, response.qd, response.u)
+
+    def rest(self, u: np.ndarray) -> float:
+        """At rest in the reference pose on the road ``u`` [m], shape (m,) [J]."""
+        zero = np.zeros((1, self.n))
+        return float(self(zero, zero, np.asarray(u, dtype=float)[None, :])[0])
+
+
+def drift(energy: np.ndarray, t: np.ndarray, t0: float, rest: float) -> float:
+    """``max over t >= t0 of |E(t) - E(t0)| / (E(t0) - rest)`` [-].
+
+    Parameters
+    ----------
+    energy : ndarray, shape (nt,)
+        [J] on the grid ``t`` [s].
+    t0 : float
+        The input's end [s] (the first sample at or after it is ``E(t0)``).
+    rest : float
+        The energy at rest on the still road [J].
+    """
+    after = energy[np.searchsorted(t, t0 - 1e-9 * max(abs(t0), 1.0)):]
+    if not np.all(np.isfinite(after)):
+        return math.inf
+    return float(np.max(np.abs(after - after[0])) / (after[0] - rest))
+
+
+def drift_bound(epsilon: float, amplification: float, horizon: float) -> float:
+    """``SAFETY_FACTOR * 2 (2 e a + e^2 a^2)``, ``e = epsilon max(1, horizon / FIT_HORIZON)``.
+
+    Parameters
+    ----------
+    epsilon : float
+        The error model's peak-normalised state error over ``FIT_HORIZON`` [-].
+    amplification : float
+        ``a`` of the module docstring [-].
+    horizon : float
+        ``t_end - t0`` [s].
+    """
+    e = epsilon * max(1.0, horizon / FIT_HORIZON) * amplification
+    return SAFETY_FACTOR * 2.0 * (2.0 * e + e * e)
+
+
+@dataclasses.dataclass(frozen=True)
+class Drift:
+    """One engine and integrator's energy drift and its bound.
+
+    Parameters
+    ----------
+    source, integrator : str
+    dt : float
+        The step it took [s].
+    drift : float
+        Relative to the motion's energy [-] (``drift``).
+    bound : float
+        ``drift_bound`` [-] (nan: not judged).
+    state_error : float
+        Its largest peak-normalised error in q against the exact motion over the run [-]:
+        what step 1 of the bound's derivation assumes the error model holds.
+    reason : str
+        Why it is not judged ("" if it is).
+    """
+
+    source: str
+    integrator: str
+    dt: float
+    drift: float
+    bound: float
+    state_error: float
+    reason: str = ""
+
+    @property
+    def ratio(self) -> float:
+        """bound / drift [-]."""
+        return self.bound / self.drift if self.drift > 0 else math.inf
+
+    @property
+    def verdict(self) -> Verdict | None:
+        """PASS, FAIL, ERROR (non-finite), or None when not judged."""
+        if self.reason:
+            return None
+        if not math.isfinite(self.drift):
+            return Verdict.ERROR
+        return Verdict.PASS if self.drift <= self.bound else Verdict.FAIL
+
+    def to_json(self) -> dict:
+        verdict = self.verdict
+        return {**dataclasses.asdict(self), "ratio": self.ratio,
+                "verdict": "not judged" if verdict is None else verdict.value}
+
+
+@dataclasses.dataclass(frozen=True)
+class EnergyCheck:
+    """Every engine and integrator on the conservative variant, beside the reference.
+
+    Parameters
+    ----------
+    model : str
+    t0, t_end : float
+        The input's end and the run's end [s].
+    amplification : float
+        ``a`` of the bound [-].
+    reference : dict of str to float
+        The reference's drift per method of ``METHODS`` [-].
+    drifts : tuple of Drift
+    """
+
+    model: str
+    t0: float
+    t_end: float
+    amplification: float
+    reference: dict[str, float]
+    drifts: tuple[Drift, ...]
+
+    @property
+    def reference_ok(self) -> bool:
+        """Whether the reference drifts ``ERROR_BAR_MARGIN`` below every finite bound."""
+        bounds = [d.bound for d in self.drifts if math.isfinite(d.bound)]
+        worst = max(self.reference.values(), default=0.0)
+        return bool(worst * ERROR_BAR_MARGIN <= min(bounds, default=math.inf))
+
+    @property
+    def verdict(self) -> Verdict:
+        """ERROR if the reference is not good enough, else the first failure, else PASS."""
+        if not self.reference_ok:
+            return Verdict.ERROR
+        bad = [d.verdict for d in self.drifts if d.verdict not in (None, Verdict.PASS)]
+        return bad[0] if bad else Verdict.PASS
+
+    def to_json(self) -> dict:
+        return {"model": self.model, "t0": self.t0, "t_end": self.t_end,
+                "amplification": self.amplification, "reference": self.reference,
+                "reference_ok": self.reference_ok, "verdict": self.verdict.value,
+                "drifts": [d.to_json() for d in self.drifts]}
+
+
+def _amplification(model: Model, reference: Response, energy: float) -> float:
+    """``a = sqrt(P^T |W| P / (2 energy))`` with ``W = diag(S, M)`` [-]."""
+    m = assemble(model)
+    w = np.block([[m.S, np.zeros_like(m.S)], [np.zeros_like(m.M), m.M]])
+    peak = np.concatenate([np.max(np.abs(reference.q), axis=0),
+                           np.max(np.abs(reference.qd), axis=0)])
+    return math.sqrt(float(peak @ np.abs(w) @ peak) / (2.0 * energy))
+
+
+def _state_error(response: Response, reference: Response) -> float:
+    peak = np.max(np.abs(reference.q), axis=0)
+    gap = np.max(np.abs(response.q - reference.q), axis=0)
+    return float(np.max(np.divide(gap, peak, out=np.zeros_like(gap), where=peak > 0)))
+
+
+def _judge(engine, integrator: str, variant: Model, scenario: Scenario, exact: Response,
+           steps: Steps, context: tuple) -> Drift:
+    energy, t0, rest, amplification, omega_input = context
+    response = simulate(engine, variant, scenario.excitation(variant),
+                        t_end=scenario.duration, dt=scenario.dt, steps=steps,
+                        integrator=integrator)
+    drifted = drift(energy.of(response), response.t, t0, rest)
+    error = _state_error(response, exact) if response.finite else math.inf
+    reason = NOT_JUDGED.get((engine.name, integrator), "")
+    if reason:
+        return Drift(engine.name, integrator, response.dt, drifted, math.nan, error, reason)
+    omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(engine.matrices(variant)).modes)
+    epsilon = ORDERS[engine.name, integrator][scenario.smoothness].error(
+        omega_max, omega_input, response.dt)
+    bound = drift_bound(epsilon, amplification, scenario.duration - t0)
+    return Drift(engine.name, integrator, response.dt, drifted, bound, error)
+
+
+def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END,
+                 methods: Sequence[str] = METHODS, steps: Steps | None = None) -> EnergyCheck:
+    """Each engine's every integrator of the error model on ``conservative(model)``.
+
+    Parameters
+    ----------
+    model : Model
+        The described vehicle (its dampers are switched off here).
+    engines : iterable of Engine
+    t_end : float
+        Duration [s] (``ENERGY_T_END``; a test takes less).
+    methods : sequence of str
+        The reference's integrators whose drift is reported (``METHODS``; Radau takes
+        about 160 s for the half car's 10 s, DOP853 6 s); the first gives the exact motion.
+    steps : Steps, optional
+        Each engine's k (``steps_of(model)``, the described vehicle's: the nightly's steps).
+    """
+    variant = conservative(model)
+    scenario = dataclasses.replace(get_scenario(ENERGY_SCENARIO), duration=t_end)
+    excitation = scenario.excitation(variant)
+    kinks = kink_times(scenario, variant)
+    t0 = max(kinks, default=0.0)
+    if not kinks or t0 >= t_end:
+        raise BadInput(f"energy: {model.name}: the road does not end before {t_end:g} s")
+    energy = MechanicalEnergy(variant)
+    t = scenario.times()
+    references = {m: trajectory(variant, excitation, t, constants=energy.constants, method=m,
+                                kinks=kinks) for m in methods}
+    exact = references[methods[0]]
+    rest = energy.rest(exact.u[-1])
+    moving = float(energy.of(exact)[np.searchsorted(t, t0 - 1e-9)]) - rest
+    amplification = _amplification(variant, exact, moving)
+    context = (energy, t0, rest, amplification,
+               input_scale(variant, excitation, exact, scenario.smoothness).frequency)
+    used = steps if steps is not None else steps_of(model)
+    drifts = tuple(_judge(engine, integrator, variant, scenario, exact, used, context)
+                   for engine in engines for source, integrator in ORDERS
+                   if source == engine.name)
+    return EnergyCheck(model.name, t0, t_end, amplification,
+                       {m: drift(energy.of(r), r.t, t0, rest) for m, r in references.items()},
+                       drifts)
