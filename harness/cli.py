@@ -168,6 +168,14 @@ def build_parser() -> argparse.ArgumentParser:
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands_nonlinear.cmd_large_roads)
 
+    p = sub.add_parser("energy", help="each engine's energy drift per integrator with the "
+                       "dampers off after a bump, against its error model's bound")
+    _model_options(p)
+    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
+                   help="engines: mujoco, exudyn or drake (default all)")
+    _format_option(p, (Format.TEXT, Format.JSON))
+    p.set_defaults(func=commands_nonlinear.cmd_energy)
+
     p = sub.add_parser("audit", help="where the paper's printed formulas disagree")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_audit)

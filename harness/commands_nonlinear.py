@@ -1,4 +1,4 @@
-"""``crosscheck validity`` and ``crosscheck large-roads``: the nonlinear reference's commands
+"""``crosscheck validity``, ``large-roads`` and ``energy``: the nonlinear reference's commands
 (``harness.nonlinear``, ``harness.check.large_roads``), kept apart from ``harness.commands``
 for its size."""
 
@@ -112,3 +112,34 @@ def cmd_large_roads(args: argparse.Namespace) -> int:
                 print(f"  {r.source:<7} {r.integrator:<18} error {r.worst:.3e}  bound "
                       f"{r.tolerance.value:.3e}  {r.verdict.value}")
     return int(any(c.verdict is not Verdict.PASS for c in checks))
+
+
+def cmd_energy(args: argparse.Namespace) -> int:
+    from harness.check.compare import Verdict
+    from harness.check.energy import check_energy, conservative
+    from harness.engines import engine
+
+    for name in args.engines:
+        if name not in ENGINES:
+            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    model = model_from_args(args)
+    conservative(model)  # bad input stops here, before anything is computed
+    print("energy: the exact motion by DOP853 and Radau, then the engines",
+          file=sys.stderr, flush=True)
+    check = check_energy(model, [engine(n) for n in args.engines])
+    if Format(args.format) is Format.JSON:
+        print(json.dumps(check.to_json(), indent=1))
+    else:
+        print(f"{check.model}, dampers off, bump-10 then still road to {check.t_end:g} s: "
+              f"{check.verdict.value}; drift = max |E(t) - E(t0)| / (E(t0) - E_rest) over "
+              f"t >= t0 = {check.t0:.3g} s; amplification a = {check.amplification:.3g}")
+        print("  reference " + ", ".join(f"{m} {d:.1e}" for m, d in check.reference.items())
+              + ("" if check.reference_ok else " (not a tenth of the tightest bound)"))
+        print(f"  {'engine':<7} {'integrator':<18} {'step [s]':>9} {'drift':>9} {'bound':>9} "
+              f"{'ratio':>8} {'state err':>9}  verdict")
+        for d in check.drifts:
+            verdict = "not judged" if d.verdict is None else d.verdict.value
+            print(f"  {d.source:<7} {d.integrator:<18} {d.dt:9.3g} {d.drift:9.2e} "
+                  f"{d.bound:9.2e} {d.ratio:8.3g} {d.state_error:9.2e}  {verdict}"
+                  + (f" ({d.reason})" if d.reason else ""))
+    return int(check.verdict is not Verdict.PASS)

@@ -16,33 +16,39 @@ motion's own energy, so the drift is relative to what there is to lose.
 
 The bound (``drift_bound``), derived from the error model rather than fitted here:
 
-1. The error model (``error_model.ORDERS``) bounds an engine's peak-normalised state error
-   by ``eps = c (omega_max h)^p + c_in (omega_in h)^p`` over a scenario of
-   ``FIT_HORIZON`` (the scenarios' duration it was fitted on). Its step error is a one-step
-   method's global error, which on an undamped oscillation grows linearly in time (the phase
-   and the amplitude error of every period add up): over ``t_end - t0`` it is
-   ``eps_T = eps max(1, (t_end - t0) / FIT_HORIZON)``. The rates are taken to err by the
-   same fraction of their peaks as the coordinates (a mode's amplitude and phase error are
-   the same in q and q'; the model bounds q only).
-2. Near rest ``E - E_rest = 1/2 x^T W x`` with ``x = (q, q')`` and ``W = diag(S, M)`` the
+1. After ``t0`` the motion is free: from the engine's own state at ``t0`` the exact motion
+   keeps ``E(t0)``, so the drift is the energy error of the engine's integration of a free,
+   smooth motion (the bump's errors are behind it, in ``E(t0)``, and cancel). The error model
+   (``error_model.ORDERS``) bounds a peak-normalised state error by
+   ``eps = c (omega_max h)^p``; on a free motion its smooth class holds (``FREE_MOTION``: each
+   scheme's own order). The rates are taken to err by the same fraction of their peaks as the
+   coordinates (a mode's amplitude and phase errors are the same in q and q'; the model bounds
+   q only).
+2. The model was fitted on the damped vehicles, where the highest mode, whose step error
+   dominates, rings for its decay time ``1 / (zeta omega)`` (0.04 s on the half car: its
+   wheel hop) and no longer than the scenarios' ``FIT_HORIZON``: ``fitted_ringing``. A
+   one-step method's global error on an undamped oscillation grows linearly with the time it
+   rings (the phase and the amplitude error of every period add up), so over the conservative
+   variant's ``t_end - t0`` it is ``eps_T = eps max(1, (t_end - t0) / fitted_ringing)``.
+3. Near rest ``E - E_rest = 1/2 x^T W x`` with ``x = (q, q')`` and ``W = diag(S, M)`` the
    stiffness and mass matrices of the linear equations. An error ``delta`` with
-   ``|delta_i| <= eps_T P_i`` (``P_i`` the reference's peak of ``|x_i|``) changes it by at
-   most ``|x^T W delta| + 1/2 delta^T W delta <= (2 eps_T a + eps_T^2 a^2) (E(t0) - E_rest)``
-   (Cauchy-Schwarz), with ``a = sqrt(P^T |W| P / (2 (E(t0) - E_rest)))``, computed from the
-   reference's own motion.
-3. The drift is ``E`` at ``t`` less ``E`` at ``t0``, each off by at most that: the
-   predicted drift is ``2 (2 eps_T a + eps_T^2 a^2)``, and the bound is ``SAFETY_FACTOR``
-   times it (the error model's own factor).
+   ``|delta_i| <= eps_T P_i`` (``P_i`` the reference's peak of ``|x_i|`` after ``t0``)
+   changes it by at most ``|x^T W delta| + 1/2 delta^T W delta``
+   ``<= (2 eps_T a + eps_T^2 a^2) (E(t0) - E_rest)`` (Cauchy-Schwarz), with
+   ``a = sqrt(P^T |W| P / (2 (E(t0) - E_rest)))``, computed from the reference's own motion.
+   The bound is ``SAFETY_FACTOR`` (the error model's own factor) times that.
 
-An integrator that conserves the energy of a linear undamped system (the trapezoidal rule)
-or whose energy error stays bounded (MuJoCo's semi-implicit Euler) sits far below it; one that
-dissipates or amplifies at a rate (RK4 and RK3 lose ``(omega h)^6 / 72`` and
-``(omega h)^4 / 12`` per step, RK2 gains ``(omega h)^4 / 4``, generalized-alpha with
-rho_inf < 1 loses) drifts linearly in time, as the linear growth of step 1 says. Explicit
-Euler amplifies every undamped mode by ``1 + (omega h)^2`` in energy per step: that grows
-exponentially, which no error model of linear growth describes, so it is not judged
-(``NOT_JUDGED``). The reference's own drift (``METHODS``) is reported beside the engines' and
-must lie ``ERROR_BAR_MARGIN`` below the tightest bound.
+The state error bounds the energy error whatever its kind, phase included, to which the
+energy is blind: for a scheme whose error is mostly phase (the trapezoidal rule, which keeps
+the energy of a linear undamped system exactly) the bound lies far above the drift. A scheme
+that dissipates or amplifies at a rate (RK4 and RK3 lose ``(omega h)^6 / 72`` and
+``(omega h)^4 / 12`` of a mode's energy per step, RK2 gains ``(omega h)^4 / 4``,
+generalized-alpha with rho_inf < 1 loses) drifts linearly in time, as step 2 says. Not judged
+(``Drift.reason``): a bound at or above 1, which no loss of energy can exceed (MuJoCo's
+first-order schemes at 1 ms: ``eps_T`` is above 1); and explicit Euler (``NOT_JUDGED``),
+which multiplies an undamped mode's energy by ``1 + (omega h)^2`` per step, exponential
+growth that no linear growth describes. The reference's own drift (``METHODS``) is reported
+beside the engines' and must lie ``ERROR_BAR_MARGIN`` below the tightest bound.
 """
 
 from __future__ import annotations
@@ -57,11 +63,12 @@ import sympy
 from harness.analysis.linear import modes
 from harness.analysis.response import Response
 from harness.check.compare import Verdict
-from harness.check.error_model import ORDERS, SAFETY_FACTOR, input_scale
+from harness.check.error_model import ORDERS, SAFETY_FACTOR
 from harness.check.large_roads import ERROR_BAR_MARGIN
 from harness.check.substeps import Steps, simulate, steps_of
 from harness.equations.deformation import assemble
 from harness.errors import BadInput
+from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import Scenario, get_scenario
 from harness.model.description import Model
 from harness.nonlinear.compiled import compiled
@@ -72,7 +79,7 @@ from harness.nonlinear.statics import statics
 
 __all__ = ["ENERGY_SCENARIO", "ENERGY_T_END", "FIT_HORIZON", "NOT_JUDGED",
            "Drift", "EnergyCheck", "MechanicalEnergy", "check_energy", "conservative",
-           "drift", "drift_bound"]
+           "drift", "drift_bound", "fitted_ringing"]
 
 #: The road: the shipped ``bump-10`` (a 50 mm half-sine bump 1 m long at 10 m/s, flat before
 #: and after), the input of the issue's "a bump that ends".
@@ -82,6 +89,10 @@ ENERGY_T_END = 10.0
 #: The horizon the error model's constants were fitted over [s]: the shipped scenarios'
 #: duration (``error_model.ORDERS``: every scenario at dt = 1e-3 s, all 3 s long).
 FIT_HORIZON = get_scenario(ENERGY_SCENARIO).duration
+#: The smoothness class whose error model holds after the input: the road is still, every
+#: derivative of u is zero, and the motion is free and smooth, so each scheme shows its own
+#: order (RK4 4, not the 1.5 of the bump's kinks, which are behind it and in ``E(t0)``).
+FREE_MOTION = Smoothness.C2
 #: Integrators of the error model the check does not judge, and why.
 NOT_JUDGED = {
     ("drake", "explicit-euler"): "explicit Euler multiplies an undamped mode's energy by "
@@ -194,6 +205,11 @@ class MechanicalEnergy:
         return float(self(zero, zero, np.asarray(u, dtype=float)[None, :])[0])
 
 
+def _first(t: np.ndarray, t0: float) -> int:
+    """The first sample at or after ``t0`` [s] (``t0`` on the grid up to round-off)."""
+    return int(np.searchsorted(t, t0 - 1e-9 * max(abs(t0), 1.0)))
+
+
 def drift(energy: np.ndarray, t: np.ndarray, t0: float, rest: float) -> float:
     """``max over t >= t0 of |E(t) - E(t0)| / (E(t0) - rest)`` [-].
 
@@ -206,26 +222,37 @@ def drift(energy: np.ndarray, t: np.ndarray, t0: float, rest: float) -> float:
     rest : float
         The energy at rest on the still road [J].
     """
-    after = energy[np.searchsorted(t, t0 - 1e-9 * max(abs(t0), 1.0)):]
+    after = energy[_first(t, t0):]
     if not np.all(np.isfinite(after)):
         return math.inf
     return float(np.max(np.abs(after - after[0])) / (after[0] - rest))
 
 
-def drift_bound(epsilon: float, amplification: float, horizon: float) -> float:
-    """``SAFETY_FACTOR * 2 (2 e a + e^2 a^2)``, ``e = epsilon max(1, horizon / FIT_HORIZON)``.
+def drift_bound(epsilon: float, amplification: float, horizon: float, seen: float) -> float:
+    """``SAFETY_FACTOR (2 e a + e^2 a^2)`` with ``e = epsilon max(1, horizon / seen)``.
 
     Parameters
     ----------
     epsilon : float
-        The error model's peak-normalised state error over ``FIT_HORIZON`` [-].
+        The error model's peak-normalised state error [-], as fitted.
     amplification : float
         ``a`` of the module docstring [-].
     horizon : float
-        ``t_end - t0`` [s].
+        How long the free motion is judged, ``t_end - t0`` [s].
+    seen : float
+        How long the fit saw the highest mode move (``fitted_ringing``) [s].
     """
-    e = epsilon * max(1.0, horizon / FIT_HORIZON) * amplification
-    return SAFETY_FACTOR * 2.0 * (2.0 * e + e * e)
+    e = epsilon * max(1.0, horizon / seen) * amplification
+    return SAFETY_FACTOR * (2.0 * e + e * e)
+
+
+def fitted_ringing(model: Model) -> float:
+    """How long the error model's fit saw the highest mode of ``model`` move [s]:
+    ``min(FIT_HORIZON, 1 / (zeta omega))`` of the described (damped) vehicle's mode of the
+    highest natural frequency (``zeta omega`` its decay rate, from the deformation method)."""
+    top = max(modes(assemble(model)).modes, key=lambda m: m.frequency_hz)
+    decay = -float(np.real(top.eigenvalue))
+    return min(FIT_HORIZON, 1.0 / decay) if decay > 0 else FIT_HORIZON
 
 
 @dataclasses.dataclass(frozen=True)
@@ -285,6 +312,8 @@ class EnergyCheck:
     model : str
     t0, t_end : float
         The input's end and the run's end [s].
+    seen : float
+        ``fitted_ringing`` of the described vehicle [s].
     amplification : float
         ``a`` of the bound [-].
     reference : dict of str to float
@@ -295,6 +324,7 @@ class EnergyCheck:
     model: str
     t0: float
     t_end: float
+    seen: float
     amplification: float
     reference: dict[str, float]
     drifts: tuple[Drift, ...]
@@ -315,18 +345,20 @@ class EnergyCheck:
         return bad[0] if bad else Verdict.PASS
 
     def to_json(self) -> dict:
-        return {"model": self.model, "t0": self.t0, "t_end": self.t_end,
+        return {"model": self.model, "t0": self.t0, "t_end": self.t_end, "seen": self.seen,
                 "amplification": self.amplification, "reference": self.reference,
                 "reference_ok": self.reference_ok, "verdict": self.verdict.value,
                 "drifts": [d.to_json() for d in self.drifts]}
 
 
-def _amplification(model: Model, reference: Response, energy: float) -> float:
-    """``a = sqrt(P^T |W| P / (2 energy))`` with ``W = diag(S, M)`` [-]."""
+def _amplification(model: Model, reference: Response, t0: float, energy: float) -> float:
+    """``a = sqrt(P^T |W| P / (2 energy))`` with ``W = diag(S, M)``, the peaks ``P`` over
+    ``t >= t0`` [-]."""
     m = assemble(model)
     w = np.block([[m.S, np.zeros_like(m.S)], [np.zeros_like(m.M), m.M]])
-    peak = np.concatenate([np.max(np.abs(reference.q), axis=0),
-                           np.max(np.abs(reference.qd), axis=0)])
+    after = slice(_first(reference.t, t0), None)
+    peak = np.concatenate([np.max(np.abs(reference.q[after]), axis=0),
+                           np.max(np.abs(reference.qd[after]), axis=0)])
     return math.sqrt(float(peak @ np.abs(w) @ peak) / (2.0 * energy))
 
 
@@ -338,7 +370,7 @@ def _state_error(response: Response, reference: Response) -> float:
 
 def _judge(engine, integrator: str, variant: Model, scenario: Scenario, exact: Response,
            steps: Steps, context: tuple) -> Drift:
-    energy, t0, rest, amplification, omega_input = context
+    energy, t0, rest, seen, amplification = context
     response = simulate(engine, variant, scenario.excitation(variant),
                         t_end=scenario.duration, dt=scenario.dt, steps=steps,
                         integrator=integrator)
@@ -348,9 +380,11 @@ def _judge(engine, integrator: str, variant: Model, scenario: Scenario, exact: R
     if reason:
         return Drift(engine.name, integrator, response.dt, drifted, math.nan, error, reason)
     omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(engine.matrices(variant)).modes)
-    epsilon = ORDERS[engine.name, integrator][scenario.smoothness].error(
-        omega_max, omega_input, response.dt)
-    bound = drift_bound(epsilon, amplification, scenario.duration - t0)
+    epsilon = ORDERS[engine.name, integrator][FREE_MOTION].error(omega_max, 0.0, response.dt)
+    bound = drift_bound(epsilon, amplification, scenario.duration - t0, seen)
+    if bound >= 1.0:
+        return Drift(engine.name, integrator, response.dt, drifted, bound, error,
+                     f"the bound {bound:.2g} is above the motion's energy: no loss can fail it")
     return Drift(engine.name, integrator, response.dt, drifted, bound, error)
 
 
@@ -384,14 +418,13 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
                                 kinks=kinks) for m in methods}
     exact = references[methods[0]]
     rest = energy.rest(exact.u[-1])
-    moving = float(energy.of(exact)[np.searchsorted(t, t0 - 1e-9)]) - rest
-    amplification = _amplification(variant, exact, moving)
-    context = (energy, t0, rest, amplification,
-               input_scale(variant, excitation, exact, scenario.smoothness).frequency)
+    moving = float(energy.of(exact)[_first(t, t0)]) - rest
+    context = (energy, t0, rest, fitted_ringing(model),
+               _amplification(variant, exact, t0, moving))
     used = steps if steps is not None else steps_of(model)
     drifts = tuple(_judge(engine, integrator, variant, scenario, exact, used, context)
                    for engine in engines for source, integrator in ORDERS
                    if source == engine.name)
-    return EnergyCheck(model.name, t0, t_end, amplification,
+    return EnergyCheck(model.name, t0, t_end, context[-2], context[-1],
                        {m: drift(energy.of(r), r.t, t0, rest) for m, r in references.items()},
                        drifts)

@@ -1,0 +1,169 @@
+"""Energy drift on the conservative variant: the variant, the exact energy, the check, and the
+controls of each (a damping that cannot go, a wrong free length, no gravity, a damper left on
+inside an engine)."""
+
+import dataclasses
+import math
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from harness.check.compare import Verdict
+from harness.check.energy import (
+    ENERGY_SCENARIO,
+    NOT_JUDGED,
+    MechanicalEnergy,
+    check_energy,
+    conservative,
+    drift,
+)
+from harness.cli import main
+from harness.engines import engine
+from harness.equations.deformation import assemble
+from harness.errors import BadInput
+from harness.inputs.scenarios import get_scenario
+from harness.model.zoo import load_vehicle
+from harness.nonlinear.integrate import trajectory
+from harness.nonlinear.kinks import kink_times
+from tests.conftest import zoo
+
+#: The exact motion's energy must stay within this of the motion's own [-]: the module's bound
+#: ``2 (2 e a + e^2 a^2)`` at the reference's error bar e = 8e-12 (the half car's bump, README)
+#: with the half car's a = 2.2 is 7e-11, rounded up. Measured: 2.2e-11 over 9.5 s by DOP853,
+#: 4.9e-13 by Radau.
+EXACT_DRIFT = 1e-10
+#: The control's free-length error [m]: it adds ``c dL L'`` (tyre: 2e5 N/m x 1e-8 m x the
+#: tyre's few mm of travel, about 1e-5 J) to an energy of 409 J: 2e-8 of it, far above
+#: ``EXACT_DRIFT``.
+WRONG_FREE_LENGTH = 1e-8
+#: The damper left on inside the engine of the control, a fraction of the described k3 [-]:
+#: 0.1 % of the front suspension's damping takes about 40 % of the front wheel hop's energy
+#: over 9.5 s (2 zeta omega t), against Exudyn's bound of 4e-4.
+LEFT_ON = 1e-3
+
+
+@pytest.fixture(scope="module")
+def half_car():
+    return load_vehicle("half_car")
+
+
+def _run(model, t_end):
+    scenario = dataclasses.replace(get_scenario(ENERGY_SCENARIO), duration=t_end)
+    kinks = kink_times(scenario, model)
+    energy = MechanicalEnergy(model)
+    exact = trajectory(model, scenario.excitation(model), scenario.times(),
+                       constants=energy.constants, method="DOP853", kinks=kinks)
+    return exact, max(kinks)
+
+
+@pytest.mark.parametrize("model", zoo(), ids=lambda m: m.name)
+def test_the_conservative_variant_has_no_damping_and_the_same_springs(model):
+    variant = conservative(model)
+    m, v = assemble(model), assemble(variant)
+    assert not np.any(v.K)
+    np.testing.assert_array_equal(v.S, m.S)
+    np.testing.assert_array_equal(v.M, m.M)
+    for element in variant.elements:
+        if element.damping is not None:
+            assert float(variant.evaluate(element.damping, variant.values)) == 0.0
+
+
+@pytest.mark.parametrize(("damping", "message"), [
+    ("k3 + 10", "is not zero with its parameters zero"),
+    ("k3 + c3 / 100", "c3 is a damping and also in"),
+])
+def test_control_a_damping_that_cannot_be_zeroed_is_refused(half_car, damping, message):
+    elements = tuple(dataclasses.replace(e, damping=damping) if e.damping == "k3" else e
+                     for e in half_car.elements)
+    with pytest.raises(BadInput, match=message):
+        conservative(dataclasses.replace(half_car, elements=elements))
+
+
+def test_the_exact_motion_keeps_its_energy_and_its_controls_do_not(half_car):
+    variant = conservative(half_car)
+    exact, t0 = _run(variant, 2.0)
+    energy = MechanicalEnergy(variant)
+    rest = energy.rest(exact.u[-1])
+    assert drift(energy.of(exact), exact.t, t0, rest) < EXACT_DRIFT
+    # the road puts energy in: on the bump E rises from rest to about 409 J
+    assert energy.of(exact)[0] == pytest.approx(rest, abs=1e-9)
+    assert energy.of(exact)[int(round(t0 / exact.dt))] - rest > 100.0
+    wrong = energy.free_lengths.copy()
+    wrong[0] += WRONG_FREE_LENGTH
+    off = MechanicalEnergy(variant, free_lengths=wrong)
+    assert drift(off.of(exact), exact.t, t0, off.rest(exact.u[-1])) > 10 * EXACT_DRIFT
+    no_gravity = energy.of(exact) - np.array([energy.gravity(q) for q in exact.q])
+    assert drift(no_gravity, exact.t, t0, rest - energy.gravity(np.zeros(energy.n))) > 1e-3
+    # the original's dampers take the energy: the same check on it fails by far
+    damped, _ = _run(half_car, 2.0)
+    assert drift(MechanicalEnergy(half_car).of(damped), damped.t, t0, rest) > 0.5
+
+
+class _DamperLeftOn:
+    """An engine that keeps ``LEFT_ON`` of the described k3 when handed the variant: the
+    damping the conservative variant should have removed, left on inside one adapter."""
+
+    def __init__(self, inner, k3: float) -> None:
+        self.inner, self.k3 = inner, k3
+        self.name, self.Integrator = inner.name, inner.Integrator
+        self.default_integrator = inner.default_integrator
+
+    def _model(self, model):
+        return model.with_values({"k3": LEFT_ON * self.k3})
+
+    def build(self, model):
+        return self.inner.build(self._model(model))
+
+    def matrices(self, model):
+        return self.inner.matrices(self._model(model))
+
+    def simulate(self, model, excitation, **options):
+        return self.inner.simulate(self._model(model), excitation, **options)
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_exudyn_holds_its_energy_over_10_s_and_a_damper_left_on_fails(half_car):
+    exudyn = engine("exudyn")
+    check = check_energy(half_car, [exudyn, _DamperLeftOn(exudyn, half_car.values["k3"])],
+                         methods=("DOP853",))
+    assert check.reference_ok and check.reference["DOP853"] < EXACT_DRIFT
+    honest, faulty = check.drifts[:2], check.drifts[2:]
+    assert [d.integrator for d in honest] == ["generalized-alpha", "trapezoidal"]
+    assert all(d.verdict is Verdict.PASS for d in honest), honest
+    assert all(d.verdict is Verdict.FAIL for d in faulty), faulty
+    assert check.verdict is Verdict.FAIL
+    # generalized-alpha (rho_inf 0.9) dissipates, the trapezoidal rule conserves
+    assert honest[1].drift < 1e-2 * honest[0].drift
+
+
+@pytest.mark.crosscheck
+@pytest.mark.slow
+def test_mujoco_and_drake_hold_their_energy_on_a_shorter_horizon(half_car):
+    check = check_energy(half_car, [engine("mujoco"), engine("drake")], t_end=3.0,
+                         methods=("DOP853",))
+    assert check.reference_ok
+    judged = [d for d in check.drifts if d.verdict is not None]
+    assert all(d.verdict is Verdict.PASS for d in judged), judged
+    assert [d.integrator for d in judged] == ["rk4", "rk3-fixed", "rk2"]
+    # not judged: explicit Euler by its reason, MuJoCo's first-order schemes by a bound above
+    # the motion's energy (their modelled error at 1 ms, over the variant's ringing)
+    skipped = [d for d in check.drifts if d.verdict is None]
+    assert all((d.source, d.integrator) in NOT_JUDGED or d.bound >= 1.0 for d in skipped)
+    assert {d.source for d in skipped if d.bound >= 1.0} == {"mujoco"}
+    # the control of not judging explicit Euler: its undamped energy grows without bound
+    euler = next(d for d in check.drifts if d.integrator == "explicit-euler")
+    assert euler.drift > 1.0 and math.isnan(euler.bound)
+
+
+def test_energy_command_refuses_bad_input_in_one_line(tmp_path, capsys):
+    assert main(["energy", "--engines", "bullet"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    shipped = resources.files("harness.model") / "vehicles" / "half_car.toml"
+    source = shipped.read_text().replace('damping = "k3"', 'damping = "k3 + 10"')
+    path = tmp_path / "constant_damper.toml"
+    path.write_text(source)
+    assert main(["energy", "--model", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot be made conservative" in err
