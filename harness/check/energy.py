@@ -24,12 +24,17 @@ The bound (``drift_bound``), derived from the error model rather than fitted her
    scheme's own order). The rates are taken to err by the same fraction of their peaks as the
    coordinates (a mode's amplitude and phase errors are the same in q and q'; the model bounds
    q only).
-2. The model was fitted on the damped vehicles, where the highest mode, whose step error
-   dominates, rings for its decay time ``1 / (zeta omega)`` (0.04 s on the half car: its
-   wheel hop) and no longer than the scenarios' ``FIT_HORIZON``: ``fitted_ringing``. A
-   one-step method's global error on an undamped oscillation grows linearly with the time it
-   rings (the phase and the amplitude error of every period add up), so over the conservative
-   variant's ``t_end - t0`` it is ``eps_T = eps max(1, (t_end - t0) / fitted_ringing)``.
+2. A one-step method's global error on an oscillation grows linearly with the time it rings
+   (the phase and the amplitude error of every period add up): ``kappa omega t`` of the
+   amplitude, for a ``kappa`` per radian. The model was fitted on the damped vehicles, where
+   the highest mode, whose step error dominates, decays as ``exp(-zeta omega t)``: its error
+   ``kappa omega t exp(-zeta omega t)`` peaks at ``kappa / (e zeta)``, the error of
+   ``1 / (e zeta omega)`` of undamped ringing (0.015 s on the half car's wheel hop), and never
+   more than the scenarios' ``FIT_HORIZON``: ``fitted_ringing``. Over the conservative
+   variant's ``t_end - t0`` the state error is ``eps_T = eps max(1, (t_end - t0) /
+   fitted_ringing)``. Measured on the half car, the exact motion from each engine's own state
+   at ``t0`` (``Drift.free_error``) is 1.1 .. 1.4 times ``eps_T`` for every judged
+   integrator (README).
 3. Near rest ``E - E_rest = 1/2 x^T W x`` with ``x = (q, q')`` and ``W = diag(S, M)`` the
    stiffness and mass matrices of the linear equations. An error ``delta`` with
    ``|delta_i| <= eps_T P_i`` (``P_i`` the reference's peak of ``|x_i|`` after ``t0``)
@@ -247,12 +252,13 @@ def drift_bound(epsilon: float, amplification: float, horizon: float, seen: floa
 
 
 def fitted_ringing(model: Model) -> float:
-    """How long the error model's fit saw the highest mode of ``model`` move [s]:
-    ``min(FIT_HORIZON, 1 / (zeta omega))`` of the described (damped) vehicle's mode of the
-    highest natural frequency (``zeta omega`` its decay rate, from the deformation method)."""
+    """How long an undamped ringing of the highest mode of ``model`` makes the error the fit
+    saw [s]: ``min(FIT_HORIZON, 1 / (e zeta omega))`` (step 2 of the module docstring) of the
+    described (damped) vehicle's mode of the highest natural frequency, ``zeta omega`` its
+    decay rate (from the deformation method)."""
     top = max(modes(assemble(model)).modes, key=lambda m: m.frequency_hz)
     decay = -float(np.real(top.eigenvalue))
-    return min(FIT_HORIZON, 1.0 / decay) if decay > 0 else FIT_HORIZON
+    return min(FIT_HORIZON, 1.0 / (math.e * decay)) if decay > 0 else FIT_HORIZON
 
 
 @dataclasses.dataclass(frozen=True)
@@ -268,9 +274,11 @@ class Drift:
         Relative to the motion's energy [-] (``drift``).
     bound : float
         ``drift_bound`` [-] (nan: not judged).
-    state_error : float
-        Its largest peak-normalised error in q against the exact motion over the run [-]:
-        what step 1 of the bound's derivation assumes the error model holds.
+    free_error : float
+        Its largest peak-normalised q error after ``t0`` against the exact motion from its
+        own state at ``t0`` [-] (nan: not judged): step 1's premise, measured.
+    free_bound : float
+        What the error model allows that error, ``SAFETY_FACTOR eps_T`` [-].
     reason : str
         Why it is not judged ("" if it is).
     """
@@ -280,7 +288,8 @@ class Drift:
     dt: float
     drift: float
     bound: float
-    state_error: float
+    free_error: float
+    free_bound: float
     reason: str = ""
 
     @property
@@ -362,30 +371,52 @@ def _amplification(model: Model, reference: Response, t0: float, energy: float) 
     return math.sqrt(float(peak @ np.abs(w) @ peak) / (2.0 * energy))
 
 
-def _state_error(response: Response, reference: Response) -> float:
-    peak = np.max(np.abs(reference.q), axis=0)
-    gap = np.max(np.abs(response.q - reference.q), axis=0)
+@dataclasses.dataclass(frozen=True)
+class _Run:
+    """What every engine of one check shares: the variant, its road and its exact motion."""
+
+    variant: Model
+    scenario: Scenario
+    energy: MechanicalEnergy
+    exact: Response
+    t0: float
+    rest: float
+    seen: float
+    amplification: float
+    steps: Steps
+
+
+def _free_error(run: _Run, response: Response) -> float:
+    """The largest peak-normalised q error after ``t0`` of ``response`` against the exact
+    motion from its own state at ``t0`` (step 1's premise, measured) [-]."""
+    k = _first(response.t, run.t0)
+    start = np.concatenate([response.q[k], response.qd[k]])
+    free = trajectory(run.variant, run.scenario.excitation(run.variant), response.t[k:],
+                      constants=run.energy.constants, method=METHODS[0], initial=start)
+    peak = np.max(np.abs(free.q), axis=0)
+    gap = np.max(np.abs(response.q[k:] - free.q), axis=0)
     return float(np.max(np.divide(gap, peak, out=np.zeros_like(gap), where=peak > 0)))
 
 
-def _judge(engine, integrator: str, variant: Model, scenario: Scenario, exact: Response,
-           steps: Steps, context: tuple) -> Drift:
-    energy, t0, rest, seen, amplification = context
-    response = simulate(engine, variant, scenario.excitation(variant),
-                        t_end=scenario.duration, dt=scenario.dt, steps=steps,
+def _judge(engine, integrator: str, run: _Run) -> Drift:
+    response = simulate(engine, run.variant, run.scenario.excitation(run.variant),
+                        t_end=run.scenario.duration, dt=run.scenario.dt, steps=run.steps,
                         integrator=integrator)
-    drifted = drift(energy.of(response), response.t, t0, rest)
-    error = _state_error(response, exact) if response.finite else math.inf
+    drifted = drift(run.energy.of(response), response.t, run.t0, run.rest)
     reason = NOT_JUDGED.get((engine.name, integrator), "")
-    if reason:
-        return Drift(engine.name, integrator, response.dt, drifted, math.nan, error, reason)
-    omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(engine.matrices(variant)).modes)
+    omega_max = 2 * math.pi * max(m.frequency_hz for m in modes(engine.matrices(run.variant)).modes)
     epsilon = ORDERS[engine.name, integrator][FREE_MOTION].error(omega_max, 0.0, response.dt)
-    bound = drift_bound(epsilon, amplification, scenario.duration - t0, seen)
-    if bound >= 1.0:
-        return Drift(engine.name, integrator, response.dt, drifted, bound, error,
-                     f"the bound {bound:.2g} is above the motion's energy: no loss can fail it")
-    return Drift(engine.name, integrator, response.dt, drifted, bound, error)
+    spans = max(1.0, (run.scenario.duration - run.t0) / run.seen)
+    bound = drift_bound(epsilon, run.amplification, run.scenario.duration - run.t0, run.seen)
+    if reason:
+        bound = math.nan
+    elif bound >= 1.0:
+        reason = f"the bound {bound:.2g} is above the motion's energy: no loss can fail it"
+    if reason:
+        return Drift(engine.name, integrator, response.dt, drifted, bound, math.nan,
+                     SAFETY_FACTOR * epsilon * spans, reason)
+    return Drift(engine.name, integrator, response.dt, drifted, bound,
+                 _free_error(run, response), SAFETY_FACTOR * epsilon * spans)
 
 
 def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END,
@@ -419,12 +450,11 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
     exact = references[methods[0]]
     rest = energy.rest(exact.u[-1])
     moving = float(energy.of(exact)[_first(t, t0)]) - rest
-    context = (energy, t0, rest, fitted_ringing(model),
-               _amplification(variant, exact, t0, moving))
-    used = steps if steps is not None else steps_of(model)
-    drifts = tuple(_judge(engine, integrator, variant, scenario, exact, used, context)
-                   for engine in engines for source, integrator in ORDERS
-                   if source == engine.name)
-    return EnergyCheck(model.name, t0, t_end, context[-2], context[-1],
+    run = _Run(variant, scenario, energy, exact, t0, rest, fitted_ringing(model),
+               _amplification(variant, exact, t0, moving),
+               steps if steps is not None else steps_of(model))
+    drifts = tuple(_judge(engine, integrator, run) for engine in engines
+                   for source, integrator in ORDERS if source == engine.name)
+    return EnergyCheck(model.name, t0, t_end, run.seen, run.amplification,
                        {m: drift(energy.of(r), r.t, t0, rest) for m, r in references.items()},
                        drifts)

@@ -38,8 +38,8 @@ EXACT_DRIFT = 1e-10
 #: ``EXACT_DRIFT``.
 WRONG_FREE_LENGTH = 1e-8
 #: The damper left on inside the engine of the control, a fraction of the described k3 [-]:
-#: 0.1 % of the front suspension's damping takes about 40 % of the front wheel hop's energy
-#: over 9.5 s (2 zeta omega t), against Exudyn's bound of 4e-4.
+#: 0.1 % of the front suspension's damping takes 14 % of the motion's energy over 9.5 s
+#: (Exudyn's bound: 3.3e-2) and about 5 % over the control's 2.5 s (bound 9e-3).
 LEFT_ON = 1e-3
 
 
@@ -124,18 +124,25 @@ class _DamperLeftOn:
 
 @pytest.mark.crosscheck
 @pytest.mark.slow
-def test_exudyn_holds_its_energy_over_10_s_and_a_damper_left_on_fails(half_car):
-    exudyn = engine("exudyn")
-    check = check_energy(half_car, [exudyn, _DamperLeftOn(exudyn, half_car.values["k3"])],
-                         methods=("DOP853",))
+def test_exudyn_holds_its_energy_over_10_s(half_car):
+    check = check_energy(half_car, [engine("exudyn")], methods=("DOP853",))
     assert check.reference_ok and check.reference["DOP853"] < EXACT_DRIFT
-    honest, faulty = check.drifts[:2], check.drifts[2:]
-    assert [d.integrator for d in honest] == ["generalized-alpha", "trapezoidal"]
-    assert all(d.verdict is Verdict.PASS for d in honest), honest
-    assert all(d.verdict is Verdict.FAIL for d in faulty), faulty
-    assert check.verdict is Verdict.FAIL
+    assert [d.integrator for d in check.drifts] == ["generalized-alpha", "trapezoidal"]
+    assert check.verdict is Verdict.PASS, check.drifts
     # generalized-alpha (rho_inf 0.9) dissipates, the trapezoidal rule conserves
+    honest = check.drifts
     assert honest[1].drift < 1e-2 * honest[0].drift
+    # the premise of the bound, measured: the error model holds the free motion's state
+    assert all(d.free_error <= d.free_bound for d in honest), honest
+
+
+@pytest.mark.crosscheck
+def test_control_a_damper_left_on_inside_exudyn_fails(half_car):
+    faulty = _DamperLeftOn(engine("exudyn"), half_car.values["k3"])
+    check = check_energy(half_car, [faulty], t_end=3.0, methods=("DOP853",))
+    assert check.reference_ok
+    assert all(d.verdict is Verdict.FAIL for d in check.drifts), check.drifts
+    assert check.verdict is Verdict.FAIL
 
 
 @pytest.mark.crosscheck
