@@ -2,7 +2,8 @@
 
 With every damper off and the road still once the input has passed, the exact motion keeps
 its mechanical energy ``E(q, q', u) = 1/2 q'^T M(q) q' + V_g(q) + sum 1/2 c (L(q, u) - L0)^2``
-(``MechanicalEnergy``, from the nonlinear reference's own symbolic objects). An engine's
+(``harness.nonlinear.energy.MechanicalEnergy``, from the nonlinear reference's own
+symbolic objects). An engine's
 integrator does not: the check runs each engine and each integrator of the error model at the
 nightly's step (``substeps.steps_of`` of the described vehicle) over a bump followed by still
 road (``ENERGY_SCENARIO``, ``ENERGY_T_END``), evaluates ``E`` on its sampled states, and
@@ -63,7 +64,6 @@ import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
-import sympy
 
 from harness.analysis.linear import modes
 from harness.analysis.response import Response
@@ -76,14 +76,12 @@ from harness.errors import BadInput
 from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import Scenario, get_scenario
 from harness.model.description import Model
-from harness.nonlinear.compiled import compiled
-from harness.nonlinear.equations import derive
-from harness.nonlinear.integrate import METHODS, STANDARD_GRAVITY, trajectory
+from harness.nonlinear.energy import MechanicalEnergy
+from harness.nonlinear.integrate import METHODS, trajectory
 from harness.nonlinear.kinks import kink_times
-from harness.nonlinear.statics import statics
 
 __all__ = ["ENERGY_SCENARIO", "ENERGY_T_END", "FIT_HORIZON", "NOT_JUDGED",
-           "Drift", "EnergyCheck", "MechanicalEnergy", "check_energy", "conservative",
+           "Drift", "EnergyCheck", "check_energy", "conservative",
            "drift", "drift_bound", "fitted_ringing"]
 
 #: The road: the shipped ``bump-10`` (a 50 mm half-sine bump 1 m long at 10 m/s, flat before
@@ -140,74 +138,6 @@ def conservative(model: Model) -> Model:
         raise BadInput(f"{model.name}: cannot be made conservative: K of the variant is not "
                        "zero")
     return variant
-
-
-class MechanicalEnergy:
-    """``E(q, q', u)`` [J] of a description's exact equations at one parameter set.
-
-    Kinetic ``1/2 q'^T M(q) q'`` from the compiled mass matrix, gravity's potential from
-    ``Equations.gravity_potential``, each spring's ``1/2 c (L - L0)^2`` from the compiled
-    lengths and the free lengths of ``statics``. A load adds no potential (it is a force of
-    time); a description with loads is judged with them at rest.
-
-    Parameters
-    ----------
-    model : Model
-    gravity : float
-        [m/s^2]; the free lengths hold the described pose against it.
-    free_lengths : ndarray, optional
-        [m], one per element; default those of ``statics`` (a test passes wrong ones).
-    """
-
-    def __init__(self, model: Model, *, gravity: float = STANDARD_GRAVITY,
-                 free_lengths: np.ndarray | None = None) -> None:
-        equations = derive(model)
-        self.functions = compiled(equations)
-        self.statics = statics(model, equations, self.functions, gravity)
-        self.constants = self.statics.constants.copy()
-        n_values = len(model.values)
-        if free_lengths is not None:
-            self.constants[n_values:n_values + len(model.elements)] = free_lengths
-        self.free_lengths = self.constants[n_values:n_values + len(model.elements)]
-        self.stiffness = np.array([float(model.evaluate(e.stiffness, model.values))
-                                   if e.stiffness else 0.0 for e in model.elements])
-        plain = [sympy.Dummy(f"q{j}") for j in range(len(equations.q))]
-        potential = equations.gravity_potential.xreplace(dict(zip(equations.q, plain,
-                                                                  strict=True)))
-        self._gravity = sympy.lambdify([plain, equations.constants], potential,
-                                       modules="numpy")
-        self.n = len(equations.q)
-
-    def __call__(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The energy of each row [J].
-
-        Parameters
-        ----------
-        q, qd : ndarray, shape (nt, n)
-            Coordinates from the reference pose [m, rad] and their rates [m/s, rad/s].
-        u : ndarray, shape (nt, m)
-            The road inputs [m].
-        """
-        p, f = self.constants, self.functions
-        out = np.empty(len(q))
-        for j, (qj, qdj, uj) in enumerate(zip(q, qd, u, strict=True)):
-            stretch = f.lengths(qj, uj, p).ravel() - self.free_lengths
-            out[j] = (0.5 * qdj @ f.mass(qj, p) @ qdj + self.gravity(qj)
-                      + 0.5 * float(np.sum(self.stiffness * stretch ** 2)))
-        return out
-
-    def gravity(self, q: np.ndarray) -> float:
-        """Gravity's potential at ``q``, shape (n,) [m, rad] [J]."""
-        return float(self._gravity(q, self.constants))
-
-    def of(self, response: Response) -> np.ndarray:
-        """The energy along ``response`` [J], shape (nt,)."""
-        return self(response.q, response.qd, response.u)
-
-    def rest(self, u: np.ndarray) -> float:
-        """At rest in the reference pose on the road ``u`` [m], shape (m,) [J]."""
-        zero = np.zeros((1, self.n))
-        return float(self(zero, zero, np.asarray(u, dtype=float)[None, :])[0])
 
 
 def _first(t: np.ndarray, t0: float) -> int:
@@ -383,7 +313,7 @@ class _Run:
     rest: float
     seen: float
     amplification: float
-    steps: Steps
+    steps: Steps | None
 
 
 def _free_error(run: _Run, response: Response) -> float:
@@ -436,15 +366,19 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
     steps : Steps, optional
         Each engine's k (``steps_of(model)``, the described vehicle's: the nightly's steps).
     """
-    variant = conservative(model)
+    variant, engines = conservative(model), tuple(engines)
     scenario = dataclasses.replace(get_scenario(ENERGY_SCENARIO), duration=t_end)
     excitation = scenario.excitation(variant)
     kinks = kink_times(scenario, variant)
     t0 = max(kinks, default=0.0)
     if not kinks or t0 >= t_end:
         raise BadInput(f"energy: {model.name}: the road does not end before {t_end:g} s")
-    energy = MechanicalEnergy(variant)
     t = scenario.times()
+    loads = excitation(t[t >= t0]).w
+    if loads is not None and np.any(loads != 0.0):
+        raise BadInput(f"energy: {model.name}: a load acts after the road ends at {t0:g} s: "
+                       "the motion is not conservative")
+    energy = MechanicalEnergy(variant)
     references = {m: trajectory(variant, excitation, t, constants=energy.constants, method=m,
                                 kinks=kinks) for m in methods}
     exact = references[methods[0]]
@@ -452,7 +386,7 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
     moving = float(energy.of(exact)[_first(t, t0)]) - rest
     run = _Run(variant, scenario, energy, exact, t0, rest, fitted_ringing(model),
                _amplification(variant, exact, t0, moving),
-               steps if steps is not None else steps_of(model))
+               steps if steps is not None or not engines else steps_of(model))
     drifts = tuple(_judge(engine, integrator, run) for engine in engines
                    for source, integrator in ORDERS if source == engine.name)
     return EnergyCheck(model.name, t0, t_end, run.seen, run.amplification,

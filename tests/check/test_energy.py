@@ -13,7 +13,6 @@ from harness.check.compare import Verdict
 from harness.check.energy import (
     ENERGY_SCENARIO,
     NOT_JUDGED,
-    MechanicalEnergy,
     check_energy,
     conservative,
     drift,
@@ -24,6 +23,7 @@ from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.inputs.scenarios import get_scenario
 from harness.model.zoo import load_vehicle
+from harness.nonlinear.energy import MechanicalEnergy
 from harness.nonlinear.integrate import trajectory
 from harness.nonlinear.kinks import kink_times
 from tests.conftest import zoo
@@ -174,3 +174,11 @@ def test_energy_command_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert main(["energy", "--model", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot be made conservative" in err
+
+
+def test_control_a_load_acting_after_the_road_is_refused():
+    quarter = load_vehicle("quarter_car")
+    check_energy(quarter, [], t_end=1.0, methods=("DOP853",))  # its load has no history
+    loads = tuple(dataclasses.replace(ld, time="sin(2*pi*t)") for ld in quarter.loads)
+    with pytest.raises(BadInput, match="a load acts after the road ends"):
+        check_energy(dataclasses.replace(quarter, loads=loads), [], t_end=1.0)
