@@ -132,14 +132,15 @@ def cmd_energy(args: argparse.Namespace) -> int:
     else:
         print(f"{check.model}, dampers off, bump-10 then still road to {check.t_end:g} s: "
               f"{check.verdict.value}; drift = max |E(t) - E(t0)| / (E(t0) - E_rest) over "
-              f"t >= t0 = {check.t0:.3g} s; amplification a = {check.amplification:.3g}")
+              f"t >= t0 = {check.t0:.3g} s; amplification a = {check.amplification:.3g}, the fit "
+              f"saw the highest mode ring {check.seen:.3g} s")
         print("  reference " + ", ".join(f"{m} {d:.1e}" for m, d in check.reference.items())
               + ("" if check.reference_ok else " (not a tenth of the tightest bound)"))
         print(f"  {'engine':<7} {'integrator':<18} {'step [s]':>9} {'drift':>9} {'bound':>9} "
-              f"{'ratio':>8} {'state err':>9}  verdict")
+              f"{'ratio':>8} {'free err':>9} {'its bound':>9}  verdict")
         for d in check.drifts:
             verdict = "not judged" if d.verdict is None else d.verdict.value
             print(f"  {d.source:<7} {d.integrator:<18} {d.dt:9.3g} {d.drift:9.2e} "
-                  f"{d.bound:9.2e} {d.ratio:8.3g} {d.state_error:9.2e}  {verdict}"
-                  + (f" ({d.reason})" if d.reason else ""))
+                  f"{d.bound:9.2e} {d.ratio:8.3g} {d.free_error:9.2e} {d.free_bound:9.2e}  "
+                  f"{verdict}" + (f" ({d.reason})" if d.reason else ""))
     return int(check.verdict is not Verdict.PASS)

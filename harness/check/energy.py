@@ -203,7 +203,7 @@ class Drift:
     drift : float
         Relative to the motion's energy [-] (``drift``).
     bound : float
-        ``drift_bound`` [-] (nan: not judged).
+        ``drift_bound`` [-] (nan for ``NOT_JUDGED``).
     free_error : float
         Its largest peak-normalised q error after ``t0`` against the exact motion from its
         own state at ``t0`` [-] (nan: not judged): step 1's premise, measured.

@@ -13,6 +13,8 @@ from harness.check.compare import Verdict
 from harness.check.energy import (
     ENERGY_SCENARIO,
     NOT_JUDGED,
+    Drift,
+    EnergyCheck,
     check_energy,
     conservative,
     drift,
@@ -182,3 +184,20 @@ def test_control_a_load_acting_after_the_road_is_refused():
     loads = tuple(dataclasses.replace(ld, time="sin(2*pi*t)") for ld in quarter.loads)
     with pytest.raises(BadInput, match="a load acts after the road ends"):
         check_energy(dataclasses.replace(quarter, loads=loads), [], t_end=1.0)
+
+
+@pytest.mark.parametrize(("drifted", "status"), [(1e-3, 0), (1e-1, 1)])
+def test_energy_command_prints_the_table_and_exits_1_on_a_failure(monkeypatch, capsys,
+                                                                   drifted, status):
+    import harness.check.energy as module
+
+    rows = (Drift("exudyn", "trapezoidal", 1.25e-4, drifted, 3e-2, 5e-3, 1e-2),
+            Drift("drake", "explicit-euler", 1e-3, 1e22, math.nan, math.nan, 60.0,
+                  NOT_JUDGED["drake", "explicit-euler"]))
+    made = EnergyCheck("half_car", 0.47, 10.0, 0.015, 1.6, {"DOP853": 2e-11, "Radau": 5e-13},
+                       rows)
+    monkeypatch.setattr(module, "check_energy", lambda model, engines: made)
+    assert main(["energy", "--engines", "exudyn", "drake"]) == status
+    out = capsys.readouterr().out
+    assert "DOP853 2.0e-11, Radau 5.0e-13" in out and "not judged (explicit Euler" in out
+    assert ("fail" in out) == (status == 1)
