@@ -321,6 +321,8 @@ def _free_error(run: _Run, response: Response) -> float:
     motion from its own state at ``t0`` (step 1's premise, measured) [-]."""
     k = _first(response.t, run.t0)
     start = np.concatenate([response.q[k], response.qd[k]])
+    if not (response.finite and np.all(np.isfinite(start))):
+        return math.inf
     free = trajectory(run.variant, run.scenario.excitation(run.variant), response.t[k:],
                       constants=run.energy.constants, method=METHODS[0], initial=start)
     peak = np.max(np.abs(free.q), axis=0)
