@@ -308,7 +308,6 @@ class _Run:
     variant: Model
     scenario: Scenario
     energy: MechanicalEnergy
-    exact: Response
     t0: float
     rest: float
     seen: float
@@ -386,7 +385,7 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
     exact = references[methods[0]]
     rest = energy.rest(exact.u[-1])
     moving = float(energy.of(exact)[_first(t, t0)]) - rest
-    run = _Run(variant, scenario, energy, exact, t0, rest, fitted_ringing(model),
+    run = _Run(variant, scenario, energy, t0, rest, fitted_ringing(model),
                _amplification(variant, exact, t0, moving),
                steps if steps is not None or not engines else steps_of(model))
     drifts = tuple(_judge(engine, integrator, run) for engine in engines
