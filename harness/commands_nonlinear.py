@@ -1,6 +1,7 @@
-"""``crosscheck validity``, ``large-roads`` and ``exact-detection``: the nonlinear reference's
-commands (``harness.nonlinear``, ``harness.check.large_roads``, ``harness.check.exact_detection``),
-kept apart from ``harness.commands`` for its size."""
+"""``crosscheck validity``, ``large-roads``, ``exact-detection`` and ``energy``: the nonlinear
+reference's commands (``harness.nonlinear``, ``harness.check.large_roads``,
+``harness.check.exact_detection``, ``harness.check.energy``), kept apart from
+``harness.commands`` for its size."""
 
 from __future__ import annotations
 
@@ -140,3 +141,35 @@ def cmd_exact_detection(args: argparse.Namespace) -> int:
     else:
         print("\n".join(result.text()))
     return int(result.verdict is not Verdict.PASS)
+
+
+def cmd_energy(args: argparse.Namespace) -> int:
+    from harness.check.compare import Verdict
+    from harness.check.energy import check_energy, conservative
+    from harness.engines import engine
+
+    for name in args.engines:
+        if name not in ENGINES:
+            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    model = model_from_args(args)
+    conservative(model)  # bad input stops here, before anything is computed
+    print("energy: the exact motion by DOP853 and Radau, then the engines",
+          file=sys.stderr, flush=True)
+    check = check_energy(model, [engine(n) for n in args.engines])
+    if Format(args.format) is Format.JSON:
+        print(json.dumps(check.to_json(), indent=1))
+    else:
+        print(f"{check.model}, dampers off, bump-10 then still road to {check.t_end:g} s: "
+              f"{check.verdict.value}; drift = max |E(t) - E(t0)| / (E(t0) - E_rest) over "
+              f"t >= t0 = {check.t0:.3g} s; amplification a = {check.amplification:.3g}, the fit "
+              f"saw the highest mode ring {check.seen:.3g} s")
+        print("  reference " + ", ".join(f"{m} {d:.1e}" for m, d in check.reference.items())
+              + ("" if check.reference_ok else " (not a tenth of the tightest bound)"))
+        print(f"  {'engine':<7} {'integrator':<18} {'step [s]':>9} {'drift':>9} {'bound':>9} "
+              f"{'ratio':>8} {'free err':>9} {'its bound':>9}  verdict")
+        for d in check.drifts:
+            verdict = "not judged" if d.verdict is None else d.verdict.value
+            print(f"  {d.source:<7} {d.integrator:<18} {d.dt:9.3g} {d.drift:9.2e} "
+                  f"{d.bound:9.2e} {d.ratio:8.3g} {d.free_error:9.2e} {d.free_bound:9.2e}  "
+                  f"{verdict}" + (f" ({d.reason})" if d.reason else ""))
+    return int(check.verdict is not Verdict.PASS)
