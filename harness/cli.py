@@ -292,6 +292,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="default: all")
     p.add_argument("--seeds", type=int, default=20, help="random-road seeds of the control")
     p.add_argument("--no-bisection", action="store_true", help="nominal sizes only")
+    p.add_argument("--no-frequency", action="store_true",
+                   help="leave out the frequency check (the multisine road; at each fault's "
+                   "nominal size only, never bisected)")
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands.cmd_sensitivity)
 

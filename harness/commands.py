@@ -380,7 +380,8 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     config = SensitivityConfig(engines=tuple(args.engines or SensitivityConfig.engines),
                                faults=tuple(args.faults or ()),
                                seeds=tuple(range(1, args.seeds + 1)),
-                               bisection=not args.no_bisection)
+                               bisection=not args.no_bisection,
+                               frequency=not args.no_frequency)
     report = run(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(json.dumps(report.to_json(), indent=2) if args.format == "json" else report.table())
     return 0 if report.targets.met else 1

@@ -4,7 +4,9 @@
 responses); ``evaluate`` runs one check on an engine against it: the matrices, the modes, one
 scenario's response, the convergence order of the engine's default integrator, with the
 tolerances of ``harness.check.compare``, and (where the engine declares a scheme the harness
-knows) the integrator's identity at a large step (``harness.check.dissipation``). ``bisect``
+knows) the integrator's identity at a large step (``harness.check.dissipation``), and, where
+the study asks for it, the frequency response on the multisine road at ``ROAD_SPEED``
+(``harness.check.frequency``: every line's amplitude error within its bound). ``bisect``
 finds, on a log scale, the size at which a check starts to detect a fault (assuming detection
 is monotone in the size, which holds for every error that grows with the fault); ``control``
 runs the unmutated engine on another seed.
@@ -54,6 +56,7 @@ class CheckKind(enum.Enum):
     RESPONSE = "response"
     ORDER = "order"
     SCHEME = "scheme"
+    FREQUENCY = "frequency"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,6 +113,7 @@ class Study:
     convergence_excitation: Excitation
     steps: Steps
     serves: tuple = ()
+    frequency: bool = False
 
     def bounds(self, dt: float) -> list[tuple[str, str, float, float]]:
         """(source, integrator, step, omega_max) of every engine the references serve, on a
@@ -128,7 +132,7 @@ class Study:
         scheme = ((f"scheme {integrator}",) if declared_scheme(self.engine.name, integrator)
                   else ())
         return ("matrices", "modes", *(f"response {s.name}" for s in self.scenarios),
-                f"order {integrator}", *scheme)
+                f"order {integrator}", *scheme, *(("frequency",) if self.frequency else ()))
 
 
 def _bounds(engines, steps: Steps, omega_max: float, dt: float) -> list[tuple]:
@@ -136,10 +140,12 @@ def _bounds(engines, steps: Steps, omega_max: float, dt: float) -> list[tuple]:
              omega_max) for e in engines]
 
 
-def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=()) -> Study:
+def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=(),
+            frequency: bool = False) -> Study:
     """The true reference for ``engine``'s checks: matrices, modes, each engine's step
     (``harness.check.substeps``), exact responses (accurate for the bounds of ``engine`` and of
-    the other engines ``serves`` too)."""
+    the other engines ``serves`` too); with ``frequency``, the frequency check too (its exact
+    transfer is computed per check, in microseconds)."""
     steps = steps_of(model)
     reference = assemble(model)
     table = modes(reference)
@@ -157,7 +163,8 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=())
     convergence = get_scenario(CONVERGENCE_SCENARIO)
     return Study(engine, model, reference, table, omega_max, tuple(scenarios), excitations,
                  responses, convergence,
-                 memoised(convergence.excitation(model), convergence, model), steps, engines)
+                 memoised(convergence.excitation(model), convergence, model), steps, engines,
+                 frequency)
 
 
 def _matrices(study_: Study, engine) -> CheckResult:
@@ -206,6 +213,16 @@ def _scheme(study_: Study, engine) -> CheckResult:
                        result.difference, f"{tol.name} = {tol.value:.3g}")
 
 
+def _frequency(study_: Study, engine) -> CheckResult:
+    from harness.check.frequency import ROAD_SPEED, check_frequency, multisine
+
+    drive = multisine(study_.model, speed=ROAD_SPEED)
+    result = check_frequency(engine, study_.model, drive, label=f"road at {ROAD_SPEED:g} m/s")
+    return CheckResult("frequency", CheckKind.FREQUENCY, result.verdict,
+                       float(result.ratio.max()), "every line's amplitude error within its "
+                       "bound (ratio <= 1)")
+
+
 def evaluate(study_: Study, engine, check: str) -> CheckResult:
     """Run one check (by name, from ``study_.checks``) on ``engine``.
 
@@ -225,6 +242,8 @@ def evaluate(study_: Study, engine, check: str) -> CheckResult:
                 return _order(study_, engine)
             case CheckKind.SCHEME:
                 return _scheme(study_, engine)
+            case CheckKind.FREQUENCY:
+                return _frequency(study_, engine)
     except Exception as exc:  # noqa: BLE001 - a faulty engine's error is that check's ERROR
         return CheckResult(check, kind, Verdict.ERROR, float("nan"),
                            f"{type(exc).__name__}: {exc}".splitlines()[0])

@@ -74,6 +74,9 @@ class SensitivityConfig:
     own_controls : bool
         Whether the control runs every check of the unmutated engine too (the nightly job's
         own verdicts are that control).
+    frequency : bool
+        Whether the frequency check (the multisine road, ``harness.check.frequency``) is one of
+        the checks: ``crosscheck sensitivity`` runs it, the nightly's detection stage not.
     """
 
     engines: tuple[str, ...] = ("mujoco", "exudyn", "drake")
@@ -84,6 +87,7 @@ class SensitivityConfig:
     vehicle: str = DEFAULT_VEHICLE
     stop_at_detection: bool = False
     own_controls: bool = True
+    frequency: bool = False
 
     def to_json(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v
@@ -206,9 +210,35 @@ class SensitivityReport:
                 size = f"{o.fault.size:g} {o.fault.unit}" if o.fault.continuous else "-"
                 lines.append(f"| {o.fault.name} | {size} | " + " | ".join(cells) + " |")
             lines.append("")
-        lines += [_legend(), "", *self._target_lines(),
+        lines += [_legend(), "", *self._target_lines(), *self.frequency_lines(),
                   f"Wall time: {self.seconds:.0f} s."]
         return "\n".join(lines)
+
+    def domains(self) -> dict[str, tuple[str, ...]]:
+        """The faults (``"engine fault"``) the frequency check caught and no time response
+        did, and the reverse, among the outcomes where both ran (empty without the
+        frequency check)."""
+        only = {"frequency only": [], "time responses only": []}
+        for o in self.outcomes:
+            ran = {r.kind for r in o.results}
+            if not {detection.CheckKind.FREQUENCY, detection.CheckKind.RESPONSE} <= ran:
+                continue
+            caught = {r.kind for r in o.results if r.detected}
+            frequency = detection.CheckKind.FREQUENCY in caught
+            time_domain = detection.CheckKind.RESPONSE in caught
+            if frequency != time_domain:
+                only["frequency only" if frequency else "time responses only"].append(
+                    f"{o.engine} {o.fault.name}")
+        return {k: tuple(v) for k, v in only.items()}
+
+    def frequency_lines(self) -> list[str]:
+        """Which faults the frequency domain catches that the time responses miss, and the
+        reverse (none without the frequency check)."""
+        if not any("frequency" in checks for checks in self.checks.values()):
+            return []
+        return [f"- caught by the {k.replace(' only', '')} and missed by the "
+                f"{'time responses' if k.startswith('frequency') else 'frequency check'}: "
+                + (", ".join(v) if v else "none") for k, v in self.domains().items()]
 
     def _target_lines(self) -> list[str]:
         t = self.targets
@@ -315,7 +345,8 @@ def plan(config: SensitivityConfig = SensitivityConfig(), *, model=None,
     if not engines:
         raise BadInput("--engines: give at least one engine")
     progress("sensitivity references")
-    shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:])
+    shared = detection.prepare(engines[0], model, scenarios, serves=engines[1:],
+                               frequency=config.frequency)
     random = [s for s in scenarios if s.seed is not None]
     roads = tuple(detection.Road.of(shared, random[k % len(random)], seed)
                   for k, seed in enumerate(config.seeds if random else ()))

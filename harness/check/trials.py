@@ -126,15 +126,17 @@ class ControlTrial:
 
 def _likeliest_first(study: Study) -> tuple[str, ...]:
     """The checks, cheapest and most sensitive first: matrices, modes, the responses by the
-    engine's bound on them (tightest first), the order study."""
+    engine's bound on them (tightest first), the order study, the frequency check (its drive
+    runs about 20 s of simulated time)."""
     integrator = study.engine.default_integrator.value
     name = study.engine.name
     bound = {f"response {s.name}": r.bound(name, integrator,
                                            study.steps.step(name, integrator, s.dt),
                                            study.omega_max).value
              for s, r in zip(study.scenarios, study.responses, strict=True)}
+    later = {detection.CheckKind.ORDER: 1, detection.CheckKind.FREQUENCY: 2}
     return tuple(sorted(study.checks, key=lambda c: (
-        detection.CheckKind(c.split()[0]) is detection.CheckKind.ORDER, bound.get(c, 0.0))))
+        later.get(detection.CheckKind(c.split()[0]), 0), bound.get(c, 0.0))))
 
 
 def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ...]:
@@ -152,5 +154,10 @@ def _until_detected(study: Study, faulty: FaultyEngine) -> tuple[CheckResult, ..
 
 
 def _bisected(check: str) -> bool:
+    """Whether ``check`` is bisected: not the frequency check (each of its runs is about 20 s
+    of simulated time; its nominal size is reported), nor responses off the short
+    deterministic scenarios."""
     kind, _, scenario = check.partition(" ")
+    if kind == detection.CheckKind.FREQUENCY.value:
+        return False
     return kind != detection.CheckKind.RESPONSE.value or scenario in BISECTION_SCENARIOS

@@ -15,9 +15,10 @@ harness could avoid:
 
 The calls are seen through the registry's own plug-in point (``harness.engines.register``):
 each engine is registered wrapped, its ``simulate`` followed by its native counterpart, whose
-time goes into the floor and is taken off the job's wall time. The job's linear references and
-everything else it does are its own cost. Peak memory is reported (``ru_maxrss`` of this
-process), not targeted.
+time goes into the floor and is taken off the job's wall time. The job's references, linear
+and nonlinear (the exact motion of the bump's work-precision ladder, of a vehicle off the
+pitch axes), and everything else it does are its own cost. Peak memory is reported
+(``ru_maxrss`` of this process), not targeted.
 """
 
 from __future__ import annotations

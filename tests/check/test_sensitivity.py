@@ -446,3 +446,47 @@ def test_a_unit_that_raises_is_a_failure_of_its_engine(half_car):
     assert isinstance(got, Failure) and got.source == "mujoco"
     assert got.stage == "sensitivity mujoco c3"
     assert got.message == "RuntimeError: no Integrator"
+
+
+@pytest.mark.crosscheck
+def test_the_frequency_check_is_a_column_that_catches_a_damping_fault(half_car):
+    """``crosscheck sensitivity``'s frequency column (the nightly leaves it out): k3 x 1.001
+    inside MuJoCo fails the multisine road, the unmutated engine passes it."""
+    from harness.check.sensitivity import SensitivityConfig, run
+
+    config = SensitivityConfig(engines=("mujoco",), faults=("k3",), scenarios=("cleat-10",),
+                               seeds=(), bisection=False, frequency=True)
+    report = run(config, model=half_car)
+    assert report.checks["mujoco"][-1] == "frequency"
+    (outcome,) = report.outcomes
+    assert "frequency" in outcome.caught_by
+    assert not any(r.detected for r in report.controls["mujoco"])  # own checks, unmutated
+    assert "- caught by the frequency and missed by the time responses:" in report.table()
+
+
+def test_the_domains_say_what_only_one_of_them_catches():
+    """Made outcomes: one fault only the frequency check sees, one only a response; a fault
+    both see, or one the frequency check did not run on, is in neither list."""
+    from harness.check.detection import CheckKind, CheckResult
+    from harness.check.sensitivity import SensitivityConfig, SensitivityReport, Targets
+    from harness.check.trials import FaultOutcome
+
+    def result(kind, detected):
+        check = "frequency" if kind is CheckKind.FREQUENCY else "response bump-10"
+        return CheckResult(check, kind, Verdict.FAIL if detected else Verdict.PASS, 0.0, "")
+
+    def outcome(name, frequency, response):
+        fault = Fault(name, FaultKind.SIGN, 1.0, name, ("q1",))
+        results = (result(CheckKind.RESPONSE, response),
+                   *(() if frequency is None else (result(CheckKind.FREQUENCY, frequency),)))
+        return FaultOutcome("mujoco", fault, results, {}, 0.0)
+
+    outcomes = (outcome("a", True, False), outcome("b", False, True), outcome("c", True, True),
+                outcome("d", None, False))
+    report = SensitivityReport(SensitivityConfig(frequency=True),
+                               {"mujoco": ("response bump-10", "frequency")}, outcomes, {},
+                               Targets((), (), (), ()), {}, 0.0)
+    assert report.domains() == {"frequency only": ("mujoco a",),
+                                "time responses only": ("mujoco b",)}
+    no_frequency = dataclasses.replace(report, checks={"mujoco": ("response bump-10",)})
+    assert no_frequency.frequency_lines() == []
