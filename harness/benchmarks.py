@@ -39,6 +39,8 @@ BENCHMARKS: dict[str, tuple[str, str, dict]] = {
     "assemble": ("harness.equations.scaling", "assemble_benchmark", {}),
     "sweep": ("harness.sweep.benchmark", "sweep_benchmark", {}),
     "nightly": ("harness.nightly.floor", "nightly_floor", {}),
+    "nonlinear-derive": ("harness.nonlinear.bench", "derive_benchmark", {}),
+    "nonlinear-integrate": ("harness.nonlinear.bench", "integrate_benchmark", {}),
     "nightly-jobs": ("harness.nightly.jobsbench", "jobs_benchmark", {}),
 }
 
