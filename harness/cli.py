@@ -202,6 +202,12 @@ def build_parser() -> argparse.ArgumentParser:
                        "engine and integrator; --fit refits the error model")
     p.add_argument("--fit", action="store_true",
                    help="measure orders and errors and print the fitted constants")
+    p.add_argument("--frequency", action="store_true",
+                   help="bound / observed gain and phase error of every engine and "
+                        "integrator on the multisine lines (harness.check.frequency_model)")
+    p.add_argument("--fit-frequency", action="store_true",
+                   help="measure the line errors' orders and print the fitted constants of "
+                        "the line error model")
     p.add_argument("--scenarios", nargs="+", default=None, help="default: all")
     p.add_argument("--engines", nargs="+", default=None, help="default: every engine")
     _model_options(p)

@@ -268,6 +268,8 @@ def cmd_tolerances(args: argparse.Namespace) -> int:
     names = args.scenarios or None
     as_json = Format(args.format) is Format.JSON
     sources = args.engines or None
+    if args.fit_frequency or args.frequency:
+        return _frequency_tolerances(model, sources, fit=args.fit_frequency, as_json=as_json)
     if args.fit:
         orders = calibration.measure_orders(model, _progress, sources)
         coefficients, geometric = calibration.fit(
@@ -281,6 +283,24 @@ def cmd_tolerances(args: argparse.Namespace) -> int:
     rows = calibration.ratio_table(model, _progress, names, sources)
     print(json.dumps([r.to_json() for r in rows], indent=1) if as_json
           else calibration.ratio_text(rows))
+    return 0
+
+
+def _frequency_tolerances(model, sources, *, fit: bool, as_json: bool) -> int:
+    """``crosscheck tolerances --fit-frequency`` / ``--frequency``."""
+    from harness.check import frequency_fit
+
+    if fit:
+        geometric = frequency_fit.geometric_coefficient(model, _progress)
+        fits = frequency_fit.fit_lines(model, _progress, geometric, sources)
+        print(json.dumps({"lines": {f"{f.source} {f.integrator}":
+                                    dataclasses.asdict(f.coefficients) for f in fits},
+                          "geometric_line_coefficient": geometric}, indent=1) if as_json
+              else frequency_fit.fit_text(fits, geometric))
+        return 0
+    rows = frequency_fit.line_ratios(model, _progress, sources)
+    print(json.dumps([r.to_json() for r in rows], indent=1) if as_json
+          else frequency_fit.ratio_text(rows))
     return 0
 
 

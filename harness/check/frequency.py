@@ -10,12 +10,13 @@ fade and then ``SETTLE_DECADES`` of the slowest mode's decay); over the last
 read without a window. Drive one input at a time (the others at zero) for the transfer per
 input, or all of them with the wheelbase delays at a speed for the summed transfer.
 
-The bound is the error model's, carried over from the time domain: where the engine's error
-``e(t)`` on a coordinate is within ``tol * peak`` (``harness.check.error_model``, at the
-engine's step, for this C2 input), Parseval over the window gives, for the complex amplitude
-at every line, ``|E_i| <= sqrt(2) rms(e) <= sqrt(2) tol peak``. So each line's amplitude error
-is judged against ``sqrt(2) tol peak`` of its coordinate: absolute, which also holds where the
-summed transfer has a zero. Gain and phase errors are reported per line, informatively.
+Two bounds, both must hold. The amplitude error, absolute: where the engine's error ``e(t)``
+on a coordinate is within ``tol * peak`` (``harness.check.error_model``, at the engine's
+step, for this C2 input), Parseval over the window gives, for the complex amplitude at every
+line, ``|E_i| <= sqrt(2) rms(e) <= sqrt(2) tol peak``; it also holds at a zero of the summed
+transfer. And each line's gain and phase error, relative, against ``SAFETY_FACTOR`` times the
+line error model (``harness.check.frequency_model``: ``kappa c (omega h)^p`` for the step
+plus the geometric floor), at every line not near a zero of the summed transfer.
 """
 
 from __future__ import annotations
@@ -27,9 +28,17 @@ import numpy as np
 
 from harness.analysis.linear import exact_response, modes, state_space
 from harness.analysis.outputs import derived_outputs
-from harness.analysis.spectra import delays, summed, transfer
+from harness.analysis.spectra import delays, transfer
 from harness.check.compare import Verdict
-from harness.check.error_model import input_scale, response_tolerance
+from harness.check.error_model import SAFETY_FACTOR, input_scale, response_tolerance
+from harness.check.frequency_model import (
+    GEOMETRIC_LINE_COEFFICIENT,
+    NEAR_ZERO_CANCELLATION,
+    LineCoefficients,
+    cancellation,
+    geometric_scale,
+    line_coefficients,
+)
 from harness.check.substeps import simulate, steps_of
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
@@ -136,6 +145,18 @@ class FrequencyCheck:
         The error model's ``tol`` at the engine's step [-].
     amplitude : ndarray, shape (lines,), complex
         The drive's road amplitude per line [m]: measured / amplitude is the gain.
+    step : float
+        The engine's own step [s].
+    cancellation : ndarray, shape (lines, coordinates)
+        ``kappa``, how far the driven inputs' contributions cancel at each line [-] (1 for
+        one input; ``frequency_model.cancellation``).
+    geometry : ndarray, shape (lines, coordinates)
+        ``theta^2 peak / |exact line|`` [rad^2] (``frequency_model.geometric_scale``): the
+        relative error's geometric floor is ``GEOMETRIC_LINE_COEFFICIENT`` times it; 0 off the
+        pitch axes, where the exact lines are the exact motion's.
+    model : LineCoefficients or None
+        The line error model of this engine and integrator (None: none fitted, and no line's
+        gain or phase passes).
     """
 
     source: str
@@ -147,6 +168,10 @@ class FrequencyCheck:
     bound: np.ndarray
     tolerance: float
     amplitude: np.ndarray
+    step: float
+    cancellation: np.ndarray
+    geometry: np.ndarray
+    model: LineCoefficients | None
 
     @property
     def ratio(self) -> np.ndarray:
@@ -158,51 +183,95 @@ class FrequencyCheck:
                         np.where(error == 0, 0.0, np.inf))
 
     @property
+    def near_zero(self) -> np.ndarray:
+        """Where a line is near a zero of the summed transfer (``kappa >
+        NEAR_ZERO_CANCELLATION``) or at one: judged by its amplitude error alone, (lines,
+        coordinates) of bool."""
+        return (self.cancellation > NEAR_ZERO_CANCELLATION) | (self.exact == 0)
+
+    @property
+    def gain_ratio(self) -> np.ndarray:
+        """``|gain error| / gain_bound`` per line and coordinate [-] (0 near a zero, where it
+        is not judged; inf without a model), shape (lines, coordinates)."""
+        return _relative_ratio(self.gain_error, self.gain_bound, self.near_zero)
+
+    @property
+    def phase_ratio(self) -> np.ndarray:
+        """``|phase error| / phase_bound`` per line and coordinate [-], as ``gain_ratio``."""
+        return _relative_ratio(self.phase_error, self.phase_bound, self.near_zero)
+
+    @property
     def verdict(self) -> Verdict:
-        return Verdict.PASS if np.all(self.ratio <= 1.0) else Verdict.FAIL
+        """PASS when every line is within its amplitude bound and, away from the zeros,
+        within its gain and phase bounds."""
+        return Verdict.PASS if np.all(self.line_ratio <= 1.0) else Verdict.FAIL
 
     def to_json(self) -> dict:
-        """Per line: the worst amplitude error over its bound, gain and phase errors."""
+        """Per line: the worst of the amplitude, gain and phase errors over their bounds,
+        each of them, the errors and the bounds (the worst coordinate's)."""
         return {"source": self.source, "integrator": self.integrator, "drive": self.drive,
                 "verdict": self.verdict.value, "tolerance": self.tolerance,
-                "worst_ratio": float(self.ratio.max()),
+                "step_s": self.step,
+                "model": None if self.model is None else dataclasses.asdict(self.model),
+                "worst_ratio": float(self.line_ratio.max()),
                 "frequency_hz": self.frequency_hz.tolist(),
-                "ratio": self.ratio.max(axis=1).tolist(),
-                "gain_error": self.line_gain_error.tolist(),
-                "phase_error_rad": self.line_phase_error.tolist()}
+                "ratio": self.line_ratio.tolist(),
+                "amplitude_ratio": self.ratio.max(axis=1).tolist(),
+                "gain_ratio": self.gain_ratio.max(axis=1).tolist(),
+                "phase_ratio": self.phase_ratio.max(axis=1).tolist(),
+                "gain_error": _listed(self.line_gain_error),
+                "phase_error_rad": _listed(self.line_phase_error),
+                "gain_bound": _listed(self.line_gain_bound),
+                "phase_bound_rad": _listed(self.line_phase_bound)}
 
     @property
     def line_gain_error(self) -> np.ndarray:
         """The worst coordinate's ``|gain error|`` per line [-] (what ``frequency.png``
-        draws), shape (lines,)."""
-        return _worst(np.abs(self.gain_error))
+        draws), shape (lines,), of the coordinates judged there (not near a zero)."""
+        return _worst(np.where(self.near_zero, np.nan, np.abs(self.gain_error)))
 
     @property
     def line_phase_error(self) -> np.ndarray:
-        """The worst coordinate's ``|phase error|`` per line [rad], shape (lines,)."""
-        return _worst(np.abs(self.phase_error))
+        """The worst coordinate's ``|phase error|`` per line [rad], shape (lines,), of the
+        coordinates judged there (NaN where every one is near a zero)."""
+        return _worst(np.where(self.near_zero, np.nan, np.abs(self.phase_error)))
+
+    @property
+    def floor(self) -> np.ndarray:
+        """The geometric floor of the relative gain and phase errors per line and coordinate
+        [-]: ``GEOMETRIC_LINE_COEFFICIENT theta^2 peak / |exact line|``."""
+        return GEOMETRIC_LINE_COEFFICIENT * self.geometry
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Each line's angular frequency [rad/s], shape (lines,)."""
+        return 2 * np.pi * self.frequency_hz
 
     @property
     def gain_bound(self) -> np.ndarray:
-        """The largest ``|gain error|`` the bound allows per line and coordinate [-]:
-        ``|measured - exact| <= bound`` gives ``||measured| - |exact|| <= bound``, so
-        ``bound / |exact|`` (NaN at a zero of the exact transfer)."""
-        exact = np.abs(np.where(self.exact != 0, self.exact, np.nan))
-        return self.bound[None, :] / exact
+        """The largest ``|gain error|`` allowed per line and coordinate [-]: ``SAFETY_FACTOR``
+        x (``kappa c_gain (omega h)^p`` + the geometric floor); NaN near a zero (not judged)
+        and without a model, shape (lines, coordinates)."""
+        if self.model is None:
+            return np.full(self.exact.shape, np.nan)
+        step = self.cancellation * self.model.gain(self.omega, self.step)[:, None]
+        return np.where(self.near_zero, np.nan, SAFETY_FACTOR * (step + self.floor))
 
     @property
     def phase_bound(self) -> np.ndarray:
-        """The largest ``|phase error|`` the bound allows per line and coordinate [rad]:
-        within a disc of relative radius ``r = bound / |exact| < 1`` about the exact value the
-        phase differs by at most ``arcsin r``; with ``r >= 1`` by up to pi."""
-        r = self.gain_bound
-        return np.where(r < 1.0, np.arcsin(np.minimum(r, 1.0)), np.where(np.isnan(r), r, np.pi))
+        """The largest ``|phase error|`` allowed per line and coordinate [rad], as
+        ``gain_bound`` with ``c_phase``."""
+        if self.model is None:
+            return np.full(self.exact.shape, np.nan)
+        step = self.cancellation * self.model.phase(self.omega, self.step)[:, None]
+        return np.where(self.near_zero, np.nan, SAFETY_FACTOR * (step + self.floor))
 
     @property
     def line_gain_bound(self) -> np.ndarray:
         """The largest coordinate's ``gain_bound`` per line [-]: a line within its bound on
         every coordinate has ``line_gain_error`` at most this (each coordinate's error is
-        within its own bound, which this exceeds), shape (lines,)."""
+        within its own bound, which this exceeds), shape (lines,); NaN where no coordinate is
+        judged."""
         return _worst(self.gain_bound)
 
     @property
@@ -212,9 +281,9 @@ class FrequencyCheck:
 
     @property
     def line_ratio(self) -> np.ndarray:
-        """The worst coordinate's amplitude error over its bound per line [-] (pass at most
-        1), shape (lines,)."""
-        return self.ratio.max(axis=1)
+        """The worst of every coordinate's amplitude, gain and phase error over its bound per
+        line [-] (the verdict's own quantity: pass at most 1), shape (lines,)."""
+        return np.maximum(self.ratio, np.maximum(self.gain_ratio, self.phase_ratio)).max(axis=1)
 
     @property
     def gain_error(self) -> np.ndarray:
@@ -228,6 +297,18 @@ class FrequencyCheck:
         """``arg(measured / exact)`` per line and coordinate [rad] (NaN at a zero)."""
         exact = np.where(self.exact != 0, self.exact, np.nan)
         return np.angle(self.measured / exact)
+
+
+def _relative_ratio(error: np.ndarray, bound: np.ndarray, skip: np.ndarray) -> np.ndarray:
+    """``|error| / bound`` where judged (not ``skip``), 0 where skipped; a missing bound
+    (NaN) where judged scores inf."""
+    ratio = np.abs(error) / np.where(np.isnan(bound), 0.0, bound)
+    return np.where(skip, 0.0, np.where(np.isnan(bound) | np.isnan(ratio), np.inf, ratio))
+
+
+def _listed(values: np.ndarray) -> list:
+    """Values as a JSON list, NaN as None."""
+    return [None if np.isnan(v) else float(v) for v in values]
 
 
 def _worst(values: np.ndarray) -> np.ndarray:
@@ -290,8 +371,9 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
+    parts = _exact_parts(model, matrices, drive, outputs)
     if on_pitch_axes(model):
-        exact = _exact_lines(model, matrices, drive, outputs)
+        exact = parts.sum(axis=2)
         reference, geometry = exact_response(matrices, excitation, t_end=t_end, dt=dt), None
     else:  # the lines of the exact motion, whose geometry leaves the linear one at first order
         from harness.nonlinear.integrate import exact_motion
@@ -306,26 +388,30 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                              geometry=geometry).value
     window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
+    scale_of_geometry = (geometric_scale(exact, peak, scale.pitch) if geometry is None
+                         else np.zeros(exact.shape))
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
-                          measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude)
+                          measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude,
+                          response.dt, cancellation(parts, parts.sum(axis=2)),
+                          scale_of_geometry,
+                          line_coefficients(engine.name, response.integrator))
 
 
-
-
-def _exact_lines(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
-    """Each line's complex amplitude from the exact transfer, per chosen output."""
+def _exact_parts(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
+    """Each driven input's contribution to each line from the exact transfer, at its delay,
+    shape (lines, outputs, inputs); their sum is the exact line."""
     h = transfer(model, matrices, drive.frequency_hz)
     chosen = [h.outputs.index(o) for o in (outputs or model.coordinate_names)]
-    if drive.speed is not None:
-        return summed(h, model, drive.speed)[:, chosen] * drive.amplitude[:, None]
-    return sum(h.values[:, chosen, k] for k in drive.driven) * drive.amplitude[:, None]
+    driven = list(drive.driven)
+    lag = np.exp(-2j * np.pi * drive.frequency_hz[:, None] * drive.delay[None, driven])
+    return h.values[:, chosen, :][:, :, driven] * (lag * drive.amplitude[:, None])[:, None, :]
 
 
 def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,
         speed: float | None = None) -> tuple[list[FrequencyCheck], list[str]]:
     """Every source's check over one drive (the first input, or the road at ``speed``
     [m/s]) on the coordinates or on ``output``, and its table (text lines: per line the exact
-    and measured gain and phase, and the amplitude error over its bound)."""
+    and measured gain and phase, and the amplitude, gain and phase errors over their bounds)."""
     from harness.engines import engine
 
     drive = multisine(model, driven=None if speed is not None else (0,), speed=speed)
@@ -337,16 +423,20 @@ def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,
     lines = []
     for c in checks:
         lines.append(f"# {c.source} {c.integrator}, {c.drive}: {c.verdict.value} (worst line "
-                     f"{c.ratio.max():.3g} of its bound, tol {c.tolerance:.2g})")
+                     f"{c.line_ratio.max():.3g} of its bounds: amplitude {c.ratio.max():.3g}, "
+                     f"gain {c.gain_ratio.max():.3g}, phase {c.phase_ratio.max():.3g}; tol "
+                     f"{c.tolerance:.2g}, step {c.step:.3g} s)")
         lines.append(f"{'f [Hz]':>7} {'output':<24} {'exact gain':>11} {'gain':>11} "
-                     f"{'exact deg':>9} {'deg':>9} {'err/bound':>9}")
+                     f"{'exact deg':>9} {'deg':>9} {'err/bound':>9} {'gain/bd':>9} "
+                     f"{'phase/bd':>9}")
         for i, f in enumerate(c.frequency_hz):
             for j, name in enumerate(names):
                 road = c.amplitude[i]  # gains per metre of road
                 h, g = c.exact[i, j] / road, c.measured[i, j] / road
                 lines.append(f"{f:7.2f} {name:<24} {abs(h):11.4g} {abs(g):11.4g} "
                              f"{np.degrees(np.angle(h)):9.2f} {np.degrees(np.angle(g)):9.2f} "
-                             f"{c.ratio[i, j]:9.3g}")
+                             f"{c.ratio[i, j]:9.3g} {c.gain_ratio[i, j]:9.3g} "
+                             f"{c.phase_ratio[i, j]:9.3g}")
     return checks, lines
 
 
@@ -368,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
             c = check_frequency(engine(name), model, drive, label=label)
             failed |= c.verdict is not Verdict.PASS
             print(f"{name:<7} {c.integrator:<18} {label:<15} {c.verdict.value:<5} "
-                  f"worst line {c.ratio.max():.3g} of its bound (tol {c.tolerance:.2g}); "
+                  f"worst line {c.line_ratio.max():.3g} of its bounds (tol {c.tolerance:.2g}); "
                   f"gain error <= {np.nanmax(np.abs(c.gain_error)):.2g}, phase error <= "
                   f"{np.nanmax(np.abs(c.phase_error)):.2g} rad")
     return int(failed)

@@ -19,6 +19,7 @@ from harness.check.compare import (
     Verdict,
 )
 from harness.check.convergence import ConvergenceCheck
+from harness.check.error_model import SAFETY_FACTOR
 from harness.check.reach import RESPONSE_TARGET
 from harness.check.sensitivity import SensitivityReport
 from harness.check.tolerances import MODAL_TOLERANCES
@@ -150,9 +151,10 @@ def convergence_row(c: ConvergenceCheck) -> VerdictRow:
 
 def frequency_row(c) -> VerdictRow:
     """One engine's frequency check (``harness.check.frequency.FrequencyCheck``): the worst
-    line's amplitude error over its bound."""
+    line's amplitude, gain or phase error over its bound."""
     return VerdictRow(Check.FREQUENCY, c.source, scenario=c.drive, integrator=c.integrator,
-                      measured=float(c.ratio.max()), bound="1 (sqrt(2) tol peak per line)",
+                      measured=float(c.line_ratio.max()),
+                      bound=f"1 (sqrt(2) tol peak; {SAFETY_FACTOR:g} x line error model)",
                       bound_name="FREQUENCY_LINE_BOUND", verdict=c.verdict,
                       message=f"{len(c.frequency_hz)} lines, tol {c.tolerance:.2g}")
 

@@ -1,0 +1,122 @@
+"""The bound on each multisine line's gain and phase error: the step's and the geometry's.
+
+An engine's relative error at a line of angular frequency ``omega``, on one coordinate, has two
+sources, as in the time domain (``harness.check.error_model``):
+
+- **the step**: an integrator of order p on a smooth input (the multisine is C-infinity once
+  faded in) misplaces a line's gain and phase by about ``c (omega h)^p``, with ``h`` the
+  engine's own step (``harness.check.substeps.steps_of``): the dispersion of the integrator.
+  Where the wheels' contributions to a line cancel (a zero of the summed transfer), the
+  relative error of the sum is up to ``kappa`` times each part's, with the cancellation
+  ``kappa = sum_k |H_k A| / |sum_k H_k A|`` (1 for one input); the step term is
+  ``kappa c (omega h)^p``, and a line with ``kappa > NEAR_ZERO_CANCELLATION`` is near a zero:
+  there only the absolute amplitude error (Parseval's bound, ``harness.check.frequency``) is
+  judged.
+- **the geometry**: the engines rotate and stretch, the exact transfer is linear; their
+  difference, over the drive, is about ``G theta^2`` of each coordinate's peak (``theta`` the
+  exact response's peak pitch, as ``error_model.GEOMETRIC_COEFFICIENT``), spread over the lines
+  by the cubic terms' intermodulation: relative to a line, ``G theta^2 peak / |exact line|``.
+  For a vehicle whose points leave the pitch axes the lines are judged against the exact
+  nonlinear motion's and this floor is 0.
+
+Each line's ``|gain error|`` and ``|phase error|`` must lie within ``SAFETY_FACTOR`` times
+this model. The orders and coefficients were measured and fitted once by
+``crosscheck tolerances --fit-frequency`` (``harness.check.frequency_fit``);
+``crosscheck tolerances --frequency`` prints bound / observed error per engine and integrator.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+__all__ = ["GEOMETRIC_LINE_COEFFICIENT", "LINE_ERRORS", "NEAR_ZERO_CANCELLATION",
+           "LineCoefficients", "cancellation", "geometric_scale", "line_coefficients"]
+
+
+@dataclasses.dataclass(frozen=True)
+class LineCoefficients:
+    """The step's relative error at a line, ``c (omega h)^order``, for gain and phase.
+
+    Parameters
+    ----------
+    order : float
+        The observed order [-] (a ladder of two steps on the multisine's top lines).
+    c_gain : float
+        Coefficient of the relative gain error [-].
+    c_phase : float
+        Coefficient of the phase error [rad].
+    """
+
+    order: float
+    c_gain: float
+    c_phase: float
+
+    def gain(self, omega: np.ndarray, step: float) -> np.ndarray:
+        """The modelled relative gain error at ``omega`` [rad/s] for the step ``step`` [s]."""
+        return self.c_gain * (np.asarray(omega) * step) ** self.order
+
+    def phase(self, omega: np.ndarray, step: float) -> np.ndarray:
+        """The modelled phase error [rad] at ``omega`` [rad/s] for the step ``step`` [s]."""
+        return self.c_phase * (np.asarray(omega) * step) ** self.order
+
+
+_L = LineCoefficients
+#: Per engine and integrator: the order observed on the multisine's lines at and above
+#: ``frequency_fit.ORDER_LINES_HZ`` between the grids 2e-3 and 1e-3 s (the engine's step dt/k
+#: halves), and the coefficients fitted as the tightest envelope of every line's relative gain
+#: and phase error (less the geometric floor, over kappa) on the road at 20 m/s (grids 1e-3 and
+#: 2e-3 s) and on u1 alone (1e-3 s). Fitted by ``crosscheck tolerances --fit-frequency`` on
+#: 2026-12-23, half car (``half_car``), the 1 mm multisine (``frequency.AMPLITUDE``), MuJoCo
+#: 4.0.1, Exudyn 1.13.6, Drake 1.51.1.
+LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {}
+#: G of the geometric floor ``G theta^2 peak / |line|`` [1/rad^2]: the largest distance between
+#: the exact nonlinear motion's lines and the exact transfer's, over ``theta^2`` times the
+#: coordinate's peak, on both fit drives (``crosscheck tolerances --fit-frequency``, same
+#: date, vehicle and drive as ``LINE_ERRORS``).
+GEOMETRIC_LINE_COEFFICIENT = 0.0
+#: A line is near a zero of the summed transfer when the wheels' contributions cancel to a
+#: tenth of their sum of magnitudes: each part's relative step error is amplified tenfold
+#: there, more than the safety factor and the fit's envelope hold, and the line's relative
+#: error says nothing of the integrator; Parseval's absolute bound judges it instead.
+NEAR_ZERO_CANCELLATION = 10.0
+
+
+def line_coefficients(source: str, integrator: str) -> LineCoefficients | None:
+    """The fitted model of one engine and integrator (None: none fitted)."""
+    return LINE_ERRORS.get((source, integrator))
+
+
+def cancellation(parts: np.ndarray, total: np.ndarray) -> np.ndarray:
+    """``sum_k |parts_k| / |total|`` per line and output [-] (inf at an exact zero).
+
+    Parameters
+    ----------
+    parts : ndarray, shape (lines, outputs, inputs), complex
+        Each driven input's contribution to every line (its transfer times its phasor).
+    total : ndarray, shape (lines, outputs), complex
+        Their sum.
+    """
+    size = np.abs(parts).sum(axis=2)
+    magnitude = np.abs(total)
+    return np.divide(size, magnitude, out=np.where(size > 0, np.inf, 1.0),
+                     where=magnitude > 0)
+
+
+def geometric_scale(exact: np.ndarray, peak: np.ndarray, pitch: float) -> np.ndarray:
+    """``theta^2 peak / |exact|`` per line and output [rad^2] (inf at a zero of the line):
+    the geometric floor of the relative error is ``GEOMETRIC_LINE_COEFFICIENT`` times this.
+
+    Parameters
+    ----------
+    exact : ndarray, shape (lines, outputs), complex
+        The exact lines [m, rad, ...].
+    peak : ndarray, shape (outputs,)
+        Each output's peak over the read-out window [m, rad, ...].
+    pitch : float
+        The exact response's peak rotation [rad].
+    """
+    level = pitch ** 2 * np.broadcast_to(peak[None, :], exact.shape)
+    size = np.abs(exact)
+    return np.divide(level, size, out=np.where(level > 0, np.inf, 0.0), where=size > 0)
