@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator, NullFormatter  # noqa: E402
 
+from harness.check.error_model import SAFETY_FACTOR  # noqa: E402
 from harness.nightly.metrics import key_metrics  # noqa: E402
 from harness.nightly.pipeline import RunResult, ScenarioResult  # noqa: E402
 from harness.nightly.units import display_unit  # noqa: E402
@@ -237,12 +238,18 @@ def _frequency_figure(checks):
                     mfc="none", color=f"C{k}", label=label)
         phase.loglog(c.frequency_hz, c.line_phase_error, marker="o",
                      mfc="none", color=f"C{k}")
+        # the bound: the fitted line error model (harness.check.frequency_model), the largest
+        # coordinate's at each line
+        gain.loglog(c.frequency_hz, c.line_gain_bound, ls="--", lw=0.8, color=f"C{k}",
+                    label=f"{label}: bound")
+        phase.loglog(c.frequency_hz, c.line_phase_bound, ls="--", lw=0.8, color=f"C{k}")
     gain.set_ylabel("|gain error| [-]")
     phase.set_ylabel("|phase error| [rad]")
     phase.set_xlabel("frequency [Hz]")
     for ax in (gain, phase):
         ax.grid(True, which="both", alpha=0.3)
-    gain.set_title("each engine's frequency response against the exact transfer", fontsize=9)
+    gain.set_title("each engine's frequency response against the exact transfer; dashed: "
+                   f"its bound ({SAFETY_FACTOR:g} x the fitted line error model)", fontsize=9)
     fig.legend(loc="outside lower center", ncol=2, fontsize=7)
     return fig
 

@@ -10,6 +10,7 @@ import pytest
 from harness.check.compare import Tolerance, Verdict
 from harness.check.faults import FaultyEngine, catalogue, find_fault
 from harness.check.frequency import PERIOD, check_frequency, multisine, read_lines
+from harness.check.frequency_model import NEAR_ZERO_CANCELLATION, LineCoefficients
 from harness.engines import engine
 from harness.model.zoo import load_vehicle
 from harness.testing import assert_close
@@ -69,16 +70,38 @@ def test_a_damping_fault_inside_an_engine_fails(half_car):
     check = check_frequency(FaultyEngine(engine("exudyn"), fault), half_car,
                             multisine(half_car, driven=(0,)), label="u1")
     assert check.verdict is Verdict.FAIL
+    # the line error model sees it on its own too, not only Parseval's amplitude bound
+    assert max(check.gain_ratio.max(), check.phase_ratio.max()) > 1.0
+
+
+@pytest.fixture(scope="module")
+def mujoco_u1(half_car):
+    """MuJoCo RK4 (its default) on u1 alone: the fit's tightest engine."""
+    return check_frequency(engine("mujoco"), half_car, multisine(half_car, driven=(0,)),
+                           label="u1")
 
 
 @pytest.mark.crosscheck
-def test_a_sign_flipped_phase_fails(half_car):
+def test_a_sign_flipped_phase_fails(mujoco_u1):
     """Negative control: the measured lines with their phase negated (complex conjugate)."""
-    good = check_frequency(engine("mujoco"), half_car, multisine(half_car, driven=(0,)),
-                           label="u1")
-    assert good.verdict is Verdict.PASS
-    flipped = dataclasses.replace(good, measured=np.conj(good.measured))
+    assert mujoco_u1.verdict is Verdict.PASS
+    flipped = dataclasses.replace(mujoco_u1, measured=np.conj(mujoco_u1.measured))
     assert flipped.verdict is Verdict.FAIL
+    assert flipped.phase_ratio.max() > 1.0
+
+
+@pytest.mark.crosscheck
+def test_the_line_model_is_tight_and_its_order_counts(mujoco_u1):
+    """Negative controls of the fit: the honest engine passes its fitted line error model,
+    but not one order higher (the bound falls by omega h, 0.19 at 30 Hz), nor with the
+    coefficients a tenth (the step dominates the tightest line)."""
+    model = mujoco_u1.model
+    assert model is not None and mujoco_u1.verdict is Verdict.PASS
+    assert max(mujoco_u1.gain_ratio.max(), mujoco_u1.phase_ratio.max()) > 0.1  # not slack
+    steeper = dataclasses.replace(model, order=model.order + 1)
+    smaller = dataclasses.replace(model, c_gain=model.c_gain / 10, c_phase=model.c_phase / 10)
+    for wrong in (steeper, smaller):
+        assert dataclasses.replace(mujoco_u1, model=wrong).verdict is Verdict.FAIL, wrong
 
 
 def test_settle_counts_the_slower_root_of_an_overdamped_mode_and_the_last_wheel():
@@ -102,13 +125,45 @@ def test_settle_counts_the_slower_root_of_an_overdamped_mode_and_the_last_wheel(
     assert got > FADE + SETTLE_DECADES * math.log(10) / mean
 
 
-def test_an_output_at_rest_scores_zero_and_a_moving_one_inf():
+def _check(measured, exact, bound, *, kappa=1.0):
+    """A made-up check of two lines and two coordinates, model ``2e-2 (omega h)^2``."""
     from harness.check.frequency import FrequencyCheck
 
     f = np.array([1.0, 2.0])
-    base = FrequencyCheck("x", "y", "u1", f, np.zeros((2, 2), complex), np.zeros((2, 2), complex),
-                          np.array([1.0, 0.0]), 1e-6, np.ones(2, complex))
+    return FrequencyCheck("x", "y", "u1", f, np.asarray(measured, complex),
+                          np.asarray(exact, complex), np.asarray(bound), 1e-6,
+                          np.ones(2, complex), 1e-3, np.full((2, 2), kappa),
+                          np.zeros((2, 2)), LineCoefficients(2.0, 2e-2, 2e-2))
+
+
+def test_an_output_at_rest_scores_zero_and_a_moving_one_inf():
+    base = _check(np.zeros((2, 2)), np.zeros((2, 2)), [1.0, 0.0])
     assert np.all(base.ratio == 0.0) and base.verdict is Verdict.PASS
     moved = dataclasses.replace(base, measured=np.array([[0, 1e-3], [0, 0]], complex))
     assert np.isinf(moved.ratio[0, 1]) and moved.verdict is Verdict.FAIL
     assert np.all(np.isnan(base.gain_error))  # a zero of the exact transfer: no relative error
+
+
+def test_a_line_near_a_zero_is_judged_by_its_amplitude_alone():
+    """A relative error of 1e-3 is far beyond the model (3 x 2e-2 (2 pi 2e-3)^2 = 1e-5) but
+    within the amplitude bound: it fails where the line is judged relatively, passes where the
+    wheels cancel beyond ``NEAR_ZERO_CANCELLATION``; and the amplitude bound still holds
+    there (negative control)."""
+    exact = np.full((2, 2), 1e-3)
+    far = _check(exact * (1 + 1e-3), exact, [1e-5, 1e-5])
+    assert far.verdict is Verdict.FAIL and far.gain_ratio.max() > 1
+    near = dataclasses.replace(far, cancellation=np.full((2, 2), 2 * NEAR_ZERO_CANCELLATION))
+    assert near.verdict is Verdict.PASS and np.all(np.isnan(near.gain_bound))
+    wide = dataclasses.replace(near, measured=exact * 1.1)
+    assert wide.verdict is Verdict.FAIL and wide.ratio.max() > 1
+
+
+def test_the_cancellation_of_two_wheels():
+    """kappa = sum |parts| / |sum|: 1 for one part, 1 for parts in phase, 19 for parts 1
+    and -0.9 (0.1 left of 1.9), inf at an exact zero."""
+    from harness.check.frequency_model import cancellation
+
+    parts = np.array([[[1.0, 0.0]], [[1.0, 1.0]], [[1.0, -0.9]], [[1.0, -1.0]]], complex)
+    got = cancellation(parts, parts.sum(axis=2))[:, 0]
+    np.testing.assert_allclose(got[:3], [1.0, 1.0, 19.0])
+    assert np.isinf(got[3])

@@ -16,6 +16,7 @@ from recording_case import record_case
 from harness.check.compare import Tolerance, Verdict
 from harness.check.convergence import ConvergenceStudy
 from harness.check.frequency import FrequencyCheck
+from harness.check.frequency_model import LineCoefficients
 from harness.errors import BadInput
 from harness.nightly import record
 from harness.nightly.record.studies import (
@@ -40,16 +41,21 @@ STUDIES = (
 
 def frequency_check(source: str = "mujoco", error: float = 0.3, seed: int = 0
                     ) -> FrequencyCheck:
-    """A check whose measured lines are off the exact ones by ``error`` of the bound (a
-    random direction per line and coordinate): passes for ``error`` < 1."""
+    """A check whose measured lines are off the exact ones by ``error`` of the tightest of
+    its bounds (amplitude, gain, phase; a random direction per line and coordinate): passes
+    for ``error`` < 1."""
     rng = np.random.default_rng(seed)
     f = np.geomspace(0.5, 30.0, 8)
     exact = (1e-3 / (1 + 1j * f[:, None] / np.array([1.2, 9.0])[None, :])).astype(complex)
     bound = np.array([2e-8, 5e-9])
+    at = FrequencyCheck(source, "rk4", "road at 20 m/s", f, exact, exact, bound, 1e-6,
+                        np.full(len(f), 1e-3, complex), 1e-3, np.ones(exact.shape),
+                        np.full(exact.shape, 1e-7), LineCoefficients(2.0, 0.05, 0.02))
+    # |delta| relative moves the gain by at most |delta| and the phase by arcsin |delta|
+    relative = np.minimum(bound[None, :] / np.abs(exact),
+                          np.minimum(at.gain_bound, np.sin(at.phase_bound)))
     turn = np.exp(2j * np.pi * rng.random(exact.shape))
-    measured = exact + error * bound[None, :] * turn
-    return FrequencyCheck(source, "rk4", "road at 20 m/s", f, measured, exact, bound, 1e-6,
-                          np.full(len(f), 1e-3, complex))
+    return dataclasses.replace(at, measured=exact * (1 + error * relative * turn))
 
 
 def test_work_precision_tab_holds_each_timed_study(tmp_path):
