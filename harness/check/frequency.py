@@ -48,7 +48,7 @@ from harness.sources import on_pitch_axes, reference_matrices
 
 __all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
            "FrequencyCheck",
-           "Multisine", "check_frequency", "frf", "multisine", "read_lines"]
+           "Multisine", "check_frequency", "exact_parts", "frf", "multisine", "read_lines"]
 
 #: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
 LINES = 16
@@ -302,8 +302,11 @@ class FrequencyCheck:
 def _relative_ratio(error: np.ndarray, bound: np.ndarray, skip: np.ndarray) -> np.ndarray:
     """``|error| / bound`` where judged (not ``skip``), 0 where skipped; a missing bound
     (NaN) where judged scores inf."""
-    ratio = np.abs(error) / np.where(np.isnan(bound), 0.0, bound)
-    return np.where(skip, 0.0, np.where(np.isnan(bound) | np.isnan(ratio), np.inf, ratio))
+    size = np.abs(error)
+    usable = ~np.isnan(bound) & (bound > 0) & ~np.isnan(size)
+    ratio = np.divide(size, bound, out=np.full(size.shape, np.inf), where=usable)
+    ratio = np.where(~np.isnan(bound) & (bound == 0) & (size == 0), 0.0, ratio)
+    return np.where(skip, 0.0, ratio)
 
 
 def _listed(values: np.ndarray) -> list:
@@ -371,7 +374,7 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
-    parts = _exact_parts(model, matrices, drive, outputs)
+    parts = exact_parts(model, matrices, drive, outputs)
     if on_pitch_axes(model):
         exact = parts.sum(axis=2)
         reference, geometry = exact_response(matrices, excitation, t_end=t_end, dt=dt), None
@@ -397,7 +400,7 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                           line_coefficients(engine.name, response.integrator))
 
 
-def _exact_parts(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
+def exact_parts(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
     """Each driven input's contribution to each line from the exact transfer, at its delay,
     shape (lines, outputs, inputs); their sum is the exact line."""
     h = transfer(model, matrices, drive.frequency_hz)

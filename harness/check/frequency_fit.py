@@ -24,15 +24,18 @@ import numpy as np
 
 from harness.check.error_model import ORDERS, input_scale
 from harness.check.frequency import (
+    PERIOD,
     ROAD_SPEED,
     FrequencyCheck,
     Multisine,
     check_frequency,
+    exact_parts,
     multisine,
     read_lines,
     settle_time,
 )
 from harness.check.frequency_model import LineCoefficients
+from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 from harness.sources import Source, engine_of, reference_matrices
 
@@ -59,7 +62,12 @@ def _drives(model: Model) -> dict[str, Multisine]:
 
 def geometric_coefficient(model: Model, progress: Progress) -> float:
     """The largest ``|exact motion's line - exact transfer's line| / (theta^2 peak)`` over
-    both drives' lines and coordinates [1/rad^2]: the geometry's share, per coordinate's peak."""
+    both drives' lines and coordinates [1/rad^2]: the geometry's share, per coordinate's peak.
+
+    The lines are the transfer's (``frequency.exact_parts``), as the check's: the exact
+    linear response on the grid (``analysis.linear.exact_response``, for the peak and the
+    pitch only) holds the input between samples, which moves its lines by up to 3e-3 at 30 Hz
+    on the 1e-3 s grid, far more than the geometry."""
     from harness.analysis.linear import exact_response
     from harness.nonlinear.integrate import exact_motion
 
@@ -68,21 +76,17 @@ def geometric_coefficient(model: Model, progress: Progress) -> float:
         progress(f"exact motion, {label}")
         excitation = drive.excitation(model)
         settle = settle_time(matrices, dt, delay=float(np.max(drive.delay[list(drive.driven)])))
-        t_end = settle + 10.0
-        linear = exact_response(matrices, excitation, t_end=t_end, dt=dt)
+        linear = exact_response(matrices, excitation, t_end=settle + PERIOD, dt=dt)
         motion = exact_motion(model, excitation, linear.t)
-        gap = np.abs(read_lines(motion.t, motion.q, drive.frequency_hz)
-                     - read_lines(linear.t, linear.q, drive.frequency_hz))
+        exact = exact_parts(model, matrices, drive, None).sum(axis=2)
+        gap = np.abs(read_lines(motion.t, motion.q, drive.frequency_hz) - exact)
         peak = np.abs(linear.q[linear.t >= settle]).max(axis=0)
-        pitch = input_scale(model, excitation, linear, _c2()).pitch
-        out = max(out, float(np.max(gap / (pitch ** 2 * peak[None, :]))))
+        pitch = input_scale(model, excitation, linear, Smoothness.C2).pitch
+        ratio = gap / (pitch ** 2 * peak[None, :])
+        progress(f"  largest at {drive.frequency_hz[np.argmax(ratio.max(axis=1))]:g} Hz: "
+                 f"{ratio.max():.3g}")
+        out = max(out, float(ratio.max()))
     return out
-
-
-def _c2():
-    from harness.inputs.profiles import Smoothness
-
-    return Smoothness.C2
 
 
 @dataclasses.dataclass(frozen=True)
