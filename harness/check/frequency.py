@@ -48,7 +48,8 @@ from harness.sources import on_pitch_axes, reference_matrices
 
 __all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
            "FrequencyCheck",
-           "Multisine", "check_frequency", "exact_parts", "frf", "multisine", "read_lines"]
+           "Multisine", "check_frequency", "exact_parts", "frf", "motion_scale",
+           "multisine", "read_lines"]
 
 #: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
 LINES = 16
@@ -391,13 +392,25 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                              geometry=geometry).value
     window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
-    scale_of_geometry = (geometric_scale(exact, peak, scale.pitch) if geometry is None
-                         else np.zeros(exact.shape))
+    scale_of_geometry = (geometric_scale(exact, motion_scale(model, outputs, peak), scale.pitch)
+                         if geometry is None else np.zeros(exact.shape))
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
                           measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude,
                           response.dt, cancellation(parts, parts.sum(axis=2)),
                           scale_of_geometry,
                           line_coefficients(engine.name, response.integrator))
+
+
+def motion_scale(model: Model, outputs, peak: np.ndarray) -> np.ndarray:
+    """Each output's scale of motion for the geometric floor: on the coordinates, the largest
+    peak of its kind (translations [m], rotations [rad]), since the cubic terms couple every
+    coordinate to the others (an axle the drive leaves nearly at rest still moves with the
+    body's geometry: u1's rear axle on the half car peaks at 4e-3 of the front's, and its
+    geometric error is set by the front's); a named output its own peak."""
+    if outputs is not None:
+        return peak
+    units = np.array([c.unit for c in model.coordinates])
+    return np.array([peak[units == u].max() for u in units])
 
 
 def exact_parts(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:

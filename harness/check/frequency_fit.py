@@ -30,6 +30,7 @@ from harness.check.frequency import (
     Multisine,
     check_frequency,
     exact_parts,
+    motion_scale,
     multisine,
     read_lines,
     settle_time,
@@ -62,7 +63,8 @@ def _drives(model: Model) -> dict[str, Multisine]:
 
 def geometric_coefficient(model: Model, progress: Progress) -> float:
     """The largest ``|exact motion's line - exact transfer's line| / (theta^2 peak)`` over
-    both drives' lines and coordinates [1/rad^2]: the geometry's share, per coordinate's peak.
+    both drives' lines and coordinates [1/rad^2], ``peak`` the largest of the coordinate's
+    kind: the geometry's share of the motion.
 
     The lines are the transfer's (``frequency.exact_parts``), as the check's: the exact
     linear response on the grid (``analysis.linear.exact_response``, for the peak and the
@@ -80,7 +82,7 @@ def geometric_coefficient(model: Model, progress: Progress) -> float:
         motion = exact_motion(model, excitation, linear.t)
         exact = exact_parts(model, matrices, drive, None).sum(axis=2)
         gap = np.abs(read_lines(motion.t, motion.q, drive.frequency_hz) - exact)
-        peak = np.abs(linear.q[linear.t >= settle]).max(axis=0)
+        peak = motion_scale(model, None, np.abs(linear.q[linear.t >= settle]).max(axis=0))
         pitch = input_scale(model, excitation, linear, Smoothness.C2).pitch
         ratio = gap / (pitch ** 2 * peak[None, :])
         progress(f"  largest at {drive.frequency_hz[np.argmax(ratio.max(axis=1))]:g} Hz: "

@@ -13,9 +13,11 @@ sources, as in the time domain (``harness.check.error_model``):
   there only the absolute amplitude error (Parseval's bound, ``harness.check.frequency``) is
   judged.
 - **the geometry**: the engines rotate and stretch, the exact transfer is linear; their
-  difference, over the drive, is about ``G theta^2`` of each coordinate's peak (``theta`` the
-  exact response's peak pitch, as ``error_model.GEOMETRIC_COEFFICIENT``), spread over the lines
-  by the cubic terms' intermodulation: relative to a line, ``G theta^2 peak / |exact line|``.
+  difference, over the drive, is about ``G theta^2`` of the motion (``theta`` the exact
+  response's peak pitch, as ``error_model.GEOMETRIC_COEFFICIENT``; the motion the largest
+  peak among the coordinates of the line's kind, translations or rotations, as the cubic
+  terms couple every coordinate to the others), spread over the lines by the cubic terms'
+  intermodulation: relative to a line, ``G theta^2 peak / |exact line|``.
   For a vehicle whose points leave the pitch axes the lines are judged against the exact
   nonlinear motion's and this floor is 0.
 
@@ -83,8 +85,8 @@ LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {
 }
 #: G of the geometric floor ``G theta^2 peak / |line|`` [1/rad^2]: the largest distance between
 #: the exact nonlinear motion's lines and the exact transfer's, over ``theta^2`` times the
-#: coordinate's peak, on both fit drives (``crosscheck tolerances --fit-frequency``, same
-#: date, vehicle and drive as ``LINE_ERRORS``).
+#: largest peak of the coordinate's kind, on both fit drives (``crosscheck tolerances
+#: --fit-frequency``, same date, vehicle and drive as ``LINE_ERRORS``).
 GEOMETRIC_LINE_COEFFICIENT = 1.18
 #: A line is near a zero of the summed transfer when the wheels' contributions cancel to a
 #: tenth of their sum of magnitudes: each part's relative step error is amplified tenfold
@@ -123,7 +125,8 @@ def geometric_scale(exact: np.ndarray, peak: np.ndarray, pitch: float) -> np.nda
     exact : ndarray, shape (lines, outputs), complex
         The exact lines [m, rad, ...].
     peak : ndarray, shape (outputs,)
-        Each output's peak over the read-out window [m, rad, ...].
+        Each output's scale of motion over the read-out window [m, rad, ...] (on the
+        coordinates, the largest peak of its kind: ``frequency.motion_scale``).
     pitch : float
         The exact response's peak rotation [rad].
     """
