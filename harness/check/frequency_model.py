@@ -73,21 +73,21 @@ _L = LineCoefficients
 #: 2026-12-23, half car (``half_car``), the 1 mm multisine (``frequency.AMPLITUDE``), MuJoCo
 #: 4.0.1, Exudyn 1.13.6, Drake 1.51.1.
 LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {
-    ("mujoco", "euler"): _L(1.04, 1.08, 0.958),
-    ("mujoco", "implicit"): _L(1.04, 1.08, 0.958),
-    ("mujoco", "implicitfast"): _L(1.04, 1.08, 0.958),
-    ("mujoco", "rk4"): _L(4.01, 0.0141, 0.0209),
-    ("exudyn", "generalized-alpha"): _L(2.00, 0.395, 0.403),
-    ("exudyn", "trapezoidal"): _L(2.00, 0.389, 0.398),
-    ("drake", "rk3-fixed"): _L(3.00, 0.184, 0.176),
-    ("drake", "rk2"): _L(2.00, 0.706, 0.777),
+    ("mujoco", "euler"): _L(1.04, 1.08, 0.946),
+    ("mujoco", "implicit"): _L(1.04, 1.08, 0.946),
+    ("mujoco", "implicitfast"): _L(1.04, 1.08, 0.946),
+    ("mujoco", "rk4"): _L(4.01, 0.0186, 0.0231),
+    ("exudyn", "generalized-alpha"): _L(2.00, 0.289, 0.22),
+    ("exudyn", "trapezoidal"): _L(2.00, 0.286, 0.217),
+    ("drake", "rk3-fixed"): _L(3.00, 0.109, 0.138),
+    ("drake", "rk2"): _L(2.00, 0.549, 0.441),
     ("drake", "explicit-euler"): _L(1.05, 3.26, 2.95),
 }
 #: G of the geometric floor ``G theta^2 peak / |line|`` [1/rad^2]: the largest distance between
 #: the exact nonlinear motion's lines and the exact transfer's, over ``theta^2`` times the
 #: largest peak of the coordinate's kind, on both fit drives (``crosscheck tolerances
 #: --fit-frequency``, same date, vehicle and drive as ``LINE_ERRORS``).
-GEOMETRIC_LINE_COEFFICIENT = 1.18
+GEOMETRIC_LINE_COEFFICIENT = 0.099
 #: A line is near a zero of the summed transfer when the wheels' contributions cancel to a
 #: tenth of their sum of magnitudes: each part's relative step error is amplified tenfold
 #: there, more than the safety factor and the fit's envelope hold, and the line's relative
