@@ -71,7 +71,10 @@ _L = LineCoefficients
 #: and phase error (less the geometric floor, over kappa) on the road at 20 m/s (grids 1e-3 and
 #: 2e-3 s) and on u1 alone (1e-3 s). Fitted by ``crosscheck tolerances --fit-frequency`` on
 #: 2026-12-23, half car (``half_car``), the 1 mm multisine (``frequency.AMPLITUDE``), MuJoCo
-#: 4.0.1, Exudyn 1.13.6, Drake 1.51.1.
+#: 4.2.0, Exudyn 1.13.6, Drake 1.51.1 (their versions in this environment). The orders are the
+#: integrators' own (the lines are C-infinity): Euler 1.04 and 1.05, RK4 4.01, RK3 3.00, RK2,
+#: generalized-alpha and trapezoidal 2.00; MuJoCo's three first-order integrators give the same
+#: lines on the half car (to 3e-15), hence one row thrice.
 LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {
     ("mujoco", "euler"): _L(1.04, 1.08, 0.946),
     ("mujoco", "implicit"): _L(1.04, 1.08, 0.946),
