@@ -227,15 +227,16 @@ class FrequencyCheck:
 
     @property
     def line_gain_error(self) -> np.ndarray:
-        """The worst coordinate's ``|gain error|`` per line [-] (what ``frequency.png``
-        draws), shape (lines,), of the coordinates judged there (not near a zero)."""
-        return _worst(np.where(self.near_zero, np.nan, np.abs(self.gain_error)))
+        """Per line, the ``|gain error|`` [-] of the coordinate closest to its bound (the
+        largest ``gain_ratio`` of those judged there; what ``frequency.png`` draws), shape
+        (lines,); NaN where every coordinate is near a zero."""
+        return _tightest(self.gain_ratio, self.near_zero, np.abs(self.gain_error))
 
     @property
     def line_phase_error(self) -> np.ndarray:
-        """The worst coordinate's ``|phase error|`` per line [rad], shape (lines,), of the
-        coordinates judged there (NaN where every one is near a zero)."""
-        return _worst(np.where(self.near_zero, np.nan, np.abs(self.phase_error)))
+        """Per line, the ``|phase error|`` [rad] of the coordinate closest to its bound, as
+        ``line_gain_error``."""
+        return _tightest(self.phase_ratio, self.near_zero, np.abs(self.phase_error))
 
     @property
     def floor(self) -> np.ndarray:
@@ -269,16 +270,15 @@ class FrequencyCheck:
 
     @property
     def line_gain_bound(self) -> np.ndarray:
-        """The largest coordinate's ``gain_bound`` per line [-]: a line within its bound on
-        every coordinate has ``line_gain_error`` at most this (each coordinate's error is
-        within its own bound, which this exceeds), shape (lines,); NaN where no coordinate is
-        judged."""
-        return _worst(self.gain_bound)
+        """Per line, the ``gain_bound`` [-] of the coordinate ``line_gain_error`` is read from:
+        the line passes its gain bounds when the error is at most this, shape (lines,)."""
+        return _tightest(self.gain_ratio, self.near_zero, self.gain_bound)
 
     @property
     def line_phase_bound(self) -> np.ndarray:
-        """The largest coordinate's ``phase_bound`` per line [rad], shape (lines,)."""
-        return _worst(self.phase_bound)
+        """Per line, the ``phase_bound`` [rad] of the coordinate ``line_phase_error`` is read
+        from, shape (lines,)."""
+        return _tightest(self.phase_ratio, self.near_zero, self.phase_bound)
 
     @property
     def line_ratio(self) -> np.ndarray:
@@ -315,12 +315,13 @@ def _listed(values: np.ndarray) -> list:
     return [None if np.isnan(v) else float(v) for v in values]
 
 
-def _worst(values: np.ndarray) -> np.ndarray:
-    """The largest value of each row (line) over the coordinates, NaN where all are NaN."""
-    out = np.full(values.shape[0], np.nan)
-    some = ~np.all(np.isnan(values), axis=1)
-    out[some] = np.nanmax(values[some], axis=1)
-    return out
+def _tightest(ratio: np.ndarray, skip: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Per row (line), ``values`` at the column of the largest ``ratio`` among those not
+    ``skip``ped, NaN where all are skipped, shape (lines,)."""
+    ranked = np.where(skip, -np.inf, ratio)
+    pick = np.argmax(ranked, axis=1)
+    out = values[np.arange(len(pick)), pick].astype(float)
+    return np.where(np.all(skip, axis=1), np.nan, out)
 
 
 def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.ndarray:

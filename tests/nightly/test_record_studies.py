@@ -115,7 +115,7 @@ def test_frequency_tab_holds_gain_phase_and_ratio_with_bounds(frequency_file):
         np.testing.assert_allclose(ratio[name][:, 1], c.line_ratio, rtol=DECADES.value)
     assert contents.texts["/report"].startswith("# Frequency")
     titles = contents.view_names
-    for quantity in ("|gain error|", "|phase error|", "amplitude error over its bound"):
+    for quantity in ("|gain error|", "|phase error|", "error over its bound"):
         assert any(t.startswith(quantity) for t in titles), (quantity, titles)
 
 

@@ -77,9 +77,10 @@ def work_precision_tab(diagram: Diagram) -> rrb.Container:
 
 def frequency_diagrams(checks: Sequence[FrequencyCheck],
                        order: Sequence[str]) -> tuple[Diagram, ...]:
-    """Gain error, phase error (the worst coordinate per line, each over the largest error
-    its bound allows there) and each line's amplitude error over its bound (the verdict's own
-    quantity, pass at or below 1), against frequency, one curve per check."""
+    """Gain error and phase error (per line, of the coordinate closest to its bound, over that
+    bound: the fitted line error model's, ``harness.check.frequency_model``) and each line's
+    worst amplitude, gain or phase error over its bound (the verdict's own quantity, pass at
+    or below 1), against frequency, one curve per check."""
     if not checks:
         return ()
     seen: dict[str, int] = {}
@@ -98,15 +99,15 @@ def frequency_diagrams(checks: Sequence[FrequencyCheck],
     ratio.append(Curve("bound (pass at or below)", span, [PASS_RATIO] * 2, BOUND_COLOUR,
                        markers=False))
     drive = checks[0].drive
-    return (Diagram(f"{FREQUENCY_ROOT}/gain", f"|gain error| [-], worst coordinate per line, "
-                    f"and its bound, against frequency [Hz], {drive}, log-log", "Hz", "",
-                    tuple(gain)),
-            Diagram(f"{FREQUENCY_ROOT}/phase", f"|phase error| [rad], worst coordinate per "
-                    f"line, and its bound, against frequency [Hz], {drive}, log-log", "Hz",
-                    "rad", tuple(phase)),
-            Diagram(f"{FREQUENCY_ROOT}/ratio", "amplitude error over its bound [-], worst "
-                    "coordinate per line (pass at or below 1), against frequency [Hz], log-log",
-                    "Hz", "", tuple(ratio)))
+    return (Diagram(f"{FREQUENCY_ROOT}/gain", f"|gain error| [-], the coordinate closest to "
+                    f"its bound per line, and that bound, against frequency [Hz], {drive}, "
+                    "log-log", "Hz", "", tuple(gain)),
+            Diagram(f"{FREQUENCY_ROOT}/phase", f"|phase error| [rad], the coordinate closest "
+                    f"to its bound per line, and that bound, against frequency [Hz], {drive}, "
+                    "log-log", "Hz", "rad", tuple(phase)),
+            Diagram(f"{FREQUENCY_ROOT}/ratio", "error over its bound [-], the worst of "
+                    "amplitude, gain and phase per line (pass at or below 1), against "
+                    "frequency [Hz], log-log", "Hz", "", tuple(ratio)))
 
 
 def frequency_tab(diagrams: Sequence[Diagram]) -> rrb.Container:
