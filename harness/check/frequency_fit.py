@@ -26,7 +26,6 @@ from harness.check.error_model import ORDERS, input_scale
 from harness.check.frequency import (
     PERIOD,
     ROAD_SPEED,
-    FrequencyCheck,
     Multisine,
     check_frequency,
     exact_parts,
@@ -35,6 +34,7 @@ from harness.check.frequency import (
     read_lines,
     settle_time,
 )
+from harness.check.frequency_check import FrequencyCheck
 from harness.check.frequency_model import LineCoefficients
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model

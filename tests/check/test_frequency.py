@@ -127,7 +127,7 @@ def test_settle_counts_the_slower_root_of_an_overdamped_mode_and_the_last_wheel(
 
 def _check(measured, exact, bound, *, kappa=1.0):
     """A made-up check of two lines and two coordinates, model ``2e-2 (omega h)^2``."""
-    from harness.check.frequency import FrequencyCheck
+    from harness.check.frequency_check import FrequencyCheck
 
     f = np.array([1.0, 2.0])
     return FrequencyCheck("x", "y", "u1", f, np.asarray(measured, complex),

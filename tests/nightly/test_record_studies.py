@@ -15,7 +15,7 @@ from recording_case import record_case
 
 from harness.check.compare import Tolerance, Verdict
 from harness.check.convergence import ConvergenceStudy
-from harness.check.frequency import FrequencyCheck
+from harness.check.frequency_check import FrequencyCheck
 from harness.check.frequency_model import LineCoefficients
 from harness.errors import BadInput
 from harness.nightly import record

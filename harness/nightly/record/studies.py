@@ -28,7 +28,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from harness.check.convergence import ConvergenceStudy
-from harness.check.frequency import FrequencyCheck
+from harness.check.frequency_check import FrequencyCheck
 from harness.errors import BadInput
 from harness.nightly.record.diagrams import BOUND_WIDTH, Curve, Diagram, shade
 from harness.nightly.record.properties import (
