@@ -75,33 +75,35 @@ def test_a_damping_fault_inside_an_engine_fails(half_car):
 
 
 @pytest.fixture(scope="module")
-def mujoco_u1(half_car):
-    """MuJoCo RK4 (its default) on u1 alone: the fit's tightest engine."""
-    return check_frequency(engine("mujoco"), half_car, multisine(half_car, driven=(0,)),
+def exudyn_u1(half_car):
+    """Exudyn generalized-alpha (its default) on u1 alone: its tightest lines are the step's
+    (MuJoCo RK4's, at 1e-3 s, are the geometric floor's, whose G is the tractor's: there the
+    controls below would not show the step model)."""
+    return check_frequency(engine("exudyn"), half_car, multisine(half_car, driven=(0,)),
                            label="u1")
 
 
 @pytest.mark.crosscheck
-def test_a_sign_flipped_phase_fails(mujoco_u1):
+def test_a_sign_flipped_phase_fails(exudyn_u1):
     """Negative control: the measured lines with their phase negated (complex conjugate)."""
-    assert mujoco_u1.verdict is Verdict.PASS
-    flipped = dataclasses.replace(mujoco_u1, measured=np.conj(mujoco_u1.measured))
+    assert exudyn_u1.verdict is Verdict.PASS
+    flipped = dataclasses.replace(exudyn_u1, measured=np.conj(exudyn_u1.measured))
     assert flipped.verdict is Verdict.FAIL
     assert flipped.phase_ratio.max() > 1.0
 
 
 @pytest.mark.crosscheck
-def test_the_line_model_is_tight_and_its_order_counts(mujoco_u1):
+def test_the_line_model_is_tight_and_its_order_counts(exudyn_u1):
     """Negative controls of the fit: the honest engine passes its fitted line error model,
-    but not one order higher (the bound falls by omega h, 0.19 at 30 Hz), nor with the
+    but not one order higher (the bound falls by omega h, 0.024 at 30 Hz), nor with the
     coefficients a tenth (the step dominates the tightest line)."""
-    model = mujoco_u1.model
-    assert model is not None and mujoco_u1.verdict is Verdict.PASS
-    assert max(mujoco_u1.gain_ratio.max(), mujoco_u1.phase_ratio.max()) > 0.1  # not slack
+    model = exudyn_u1.model
+    assert model is not None and exudyn_u1.verdict is Verdict.PASS
+    assert max(exudyn_u1.gain_ratio.max(), exudyn_u1.phase_ratio.max()) > 0.1  # not slack
     steeper = dataclasses.replace(model, order=model.order + 1)
     smaller = dataclasses.replace(model, c_gain=model.c_gain / 10, c_phase=model.c_phase / 10)
     for wrong in (steeper, smaller):
-        assert dataclasses.replace(mujoco_u1, model=wrong).verdict is Verdict.FAIL, wrong
+        assert dataclasses.replace(exudyn_u1, model=wrong).verdict is Verdict.FAIL, wrong
 
 
 def test_settle_counts_the_slower_root_of_an_overdamped_mode_and_the_last_wheel():
