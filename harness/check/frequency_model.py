@@ -91,11 +91,12 @@ LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {
 #: largest peak of the coordinate's kind (``frequency_fit.geometric_coefficient``, on the road
 #: at 20 m/s and on u1, the 1 mm multisine, 2026-12-23), the largest over the vehicles it was
 #: computed on: half car 0.099 (1.1 Hz, u1; the coefficients above were fitted with it), three-
-#: axle 0.174 (1.1 Hz, road; u1 0.17), tractor-semitrailer 0.443 (1.5 Hz, road; u1 0.205). A vehicle's geometry
-#: is its own: with the half car's 0.099 MuJoCo RK4 and Drake RK3 failed the tractor's road at
-#: 1.5 Hz (on q6, a rotation, and q9), where their step models are 1e-4 of what they measured
-#: and the errors fall as the amplitude squared (0.1 of the drive: 1/20 .. 1/140): the
-#: tractor's geometry, which the exact motion measures at the same 1.5 Hz.
+#: axle 0.174 (1.1 Hz, road; u1 0.17), tractor-semitrailer 0.443 (1.5 Hz, road; u1 0.205).
+#: A vehicle's geometry is its own: with the half car's 0.099, MuJoCo RK4 and Drake RK3
+#: failed the tractor's road at 1.5 Hz (on q6, a rotation, and q9), where their step models
+#: are 1e-4 of what they measured and the errors fall as the amplitude squared (0.1 of the
+#: drive: 1/20 .. 1/140): the tractor's geometry, which the exact motion measures at the same
+#: 1.5 Hz.
 GEOMETRIC_LINE_COEFFICIENT = 0.443
 #: A line is near a zero of the summed transfer when the wheels' contributions cancel to a
 #: tenth of their sum of magnitudes: each part's relative step error is amplified tenfold
