@@ -192,7 +192,8 @@ class FrequencyCheck:
     def phase_error(self) -> np.ndarray:
         """``arg(measured / exact)`` per line and coordinate [rad] (NaN at a zero)."""
         exact = np.where(self.exact != 0, self.exact, np.nan)
-        return np.angle(self.measured / exact)
+        with np.errstate(invalid="ignore"):  # complex NaN at a zero: NaN, as documented
+            return np.angle(self.measured / exact)
 
 
 def _relative_ratio(error: np.ndarray, bound: np.ndarray, skip: np.ndarray) -> np.ndarray:
