@@ -46,9 +46,10 @@ __all__ = ["LADDER", "ORDER_LINES_HZ", "LineFit", "LineRatio", "fit_lines", "fit
 #: The grids of the order's ladder [s]: the engine's own step (dt / k) halves with them. At
 #: 1e-3 s, the nightly's grid, every error of the fit is also measured.
 LADDER = (2e-3, 1e-3)
-#: The order is read from the lines at and above this [Hz]: there the step's error is at least
-#: 100 times the geometric floor for every integrator on the half car (the smallest, MuJoCo RK4
-#: at 10.1 Hz, 2e-7 against 1e-9), so the ratio of two steps is the step's alone.
+#: The order is read from the lines at and above this [Hz]: there the step's error is above the
+#: geometry's for every integrator on the half car (the smallest, MuJoCo RK4 on the road at
+#: 10.1 Hz, 2e-8 .. 3.5e-7 against the exact motion's 6e-11 .. 3e-9, and growing as f^4 above),
+#: and the median over those lines' gain and phase errors shrugs off the few near the floor.
 ORDER_LINES_HZ = 10.0
 
 Progress = Callable[[str], None]
