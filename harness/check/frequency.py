@@ -10,12 +10,14 @@ fade and then ``SETTLE_DECADES`` of the slowest mode's decay); over the last
 read without a window. Drive one input at a time (the others at zero) for the transfer per
 input, or all of them with the wheelbase delays at a speed for the summed transfer.
 
-The bound is the error model's, carried over from the time domain: where the engine's error
-``e(t)`` on a coordinate is within ``tol * peak`` (``harness.check.error_model``, at the
-engine's step, for this C2 input), Parseval over the window gives, for the complex amplitude
-at every line, ``|E_i| <= sqrt(2) rms(e) <= sqrt(2) tol peak``. So each line's amplitude error
-is judged against ``sqrt(2) tol peak`` of its coordinate: absolute, which also holds where the
-summed transfer has a zero. Gain and phase errors are reported per line, informatively.
+Two bounds, both must hold. The amplitude error, absolute: where the engine's error ``e(t)``
+on a coordinate is within ``tol * peak`` (``harness.check.error_model``, at the engine's
+step, for this C2 input), Parseval over the window gives, for the complex amplitude at every
+line, ``|E_i| <= sqrt(2) rms(e) <= sqrt(2) tol peak``; it also holds at a zero of the summed
+transfer. And each line's gain and phase error, relative, against ``SAFETY_FACTOR`` times the
+line error model (``harness.check.frequency_model``: ``kappa c (omega h)^p`` for the step
+plus the geometric floor), at every line not near a zero of the summed transfer
+(``harness.check.frequency_check.FrequencyCheck`` holds the lines and judges them).
 """
 
 from __future__ import annotations
@@ -27,9 +29,15 @@ import numpy as np
 
 from harness.analysis.linear import exact_response, modes, state_space
 from harness.analysis.outputs import derived_outputs
-from harness.analysis.spectra import delays, summed, transfer
+from harness.analysis.spectra import delays, transfer
 from harness.check.compare import Verdict
 from harness.check.error_model import input_scale, response_tolerance
+from harness.check.frequency_check import FrequencyCheck
+from harness.check.frequency_model import (
+    cancellation,
+    geometric_scale,
+    line_coefficients,
+)
 from harness.check.substeps import simulate, steps_of
 from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
@@ -38,8 +46,8 @@ from harness.model.description import Model
 from harness.sources import on_pitch_axes, reference_matrices
 
 __all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
-           "FrequencyCheck",
-           "Multisine", "check_frequency", "frf", "multisine", "read_lines"]
+           "Multisine", "check_frequency", "exact_parts", "frf", "motion_scale",
+           "multisine", "read_lines"]
 
 #: Lines of the multisine [-], log-spaced from 0.5 to 30 Hz.
 LINES = 16
@@ -118,126 +126,6 @@ def multisine(model: Model, *, driven: tuple[int, ...] | None = None,
     return Multisine(f, AMPLITUDE / peak * drive, inputs, lag, speed)
 
 
-@dataclasses.dataclass(frozen=True)
-class FrequencyCheck:
-    """One engine's response to one drive, line by line, against the exact transfer.
-
-    Parameters
-    ----------
-    source, integrator : str
-    drive : str
-        ``"u1"`` (one input) or ``"road at 20 m/s"`` (all, delayed).
-    frequency_hz : ndarray, shape (lines,)
-    measured, exact : ndarray, shape (lines, coordinates), complex
-        The coordinates' complex amplitudes per line [m, rad].
-    bound : ndarray, shape (coordinates,)
-        ``sqrt(2) tol peak`` per coordinate [m, rad].
-    tolerance : float
-        The error model's ``tol`` at the engine's step [-].
-    amplitude : ndarray, shape (lines,), complex
-        The drive's road amplitude per line [m]: measured / amplitude is the gain.
-    """
-
-    source: str
-    integrator: str
-    drive: str
-    frequency_hz: np.ndarray
-    measured: np.ndarray
-    exact: np.ndarray
-    bound: np.ndarray
-    tolerance: float
-    amplitude: np.ndarray
-
-    @property
-    def ratio(self) -> np.ndarray:
-        """Each line's amplitude error over its coordinate's bound, (lines, coordinates); an
-        output the drive leaves at rest (bound 0) scores 0 if it stays at rest, else inf."""
-        error = np.abs(self.measured - self.exact)
-        bound = np.broadcast_to(self.bound[None, :], error.shape)
-        return np.where(bound > 0, error / np.where(bound > 0, bound, 1.0),
-                        np.where(error == 0, 0.0, np.inf))
-
-    @property
-    def verdict(self) -> Verdict:
-        return Verdict.PASS if np.all(self.ratio <= 1.0) else Verdict.FAIL
-
-    def to_json(self) -> dict:
-        """Per line: the worst amplitude error over its bound, gain and phase errors."""
-        return {"source": self.source, "integrator": self.integrator, "drive": self.drive,
-                "verdict": self.verdict.value, "tolerance": self.tolerance,
-                "worst_ratio": float(self.ratio.max()),
-                "frequency_hz": self.frequency_hz.tolist(),
-                "ratio": self.ratio.max(axis=1).tolist(),
-                "gain_error": self.line_gain_error.tolist(),
-                "phase_error_rad": self.line_phase_error.tolist()}
-
-    @property
-    def line_gain_error(self) -> np.ndarray:
-        """The worst coordinate's ``|gain error|`` per line [-] (what ``frequency.png``
-        draws), shape (lines,)."""
-        return _worst(np.abs(self.gain_error))
-
-    @property
-    def line_phase_error(self) -> np.ndarray:
-        """The worst coordinate's ``|phase error|`` per line [rad], shape (lines,)."""
-        return _worst(np.abs(self.phase_error))
-
-    @property
-    def gain_bound(self) -> np.ndarray:
-        """The largest ``|gain error|`` the bound allows per line and coordinate [-]:
-        ``|measured - exact| <= bound`` gives ``||measured| - |exact|| <= bound``, so
-        ``bound / |exact|`` (NaN at a zero of the exact transfer)."""
-        exact = np.abs(np.where(self.exact != 0, self.exact, np.nan))
-        return self.bound[None, :] / exact
-
-    @property
-    def phase_bound(self) -> np.ndarray:
-        """The largest ``|phase error|`` the bound allows per line and coordinate [rad]:
-        within a disc of relative radius ``r = bound / |exact| < 1`` about the exact value the
-        phase differs by at most ``arcsin r``; with ``r >= 1`` by up to pi."""
-        r = self.gain_bound
-        return np.where(r < 1.0, np.arcsin(np.minimum(r, 1.0)), np.where(np.isnan(r), r, np.pi))
-
-    @property
-    def line_gain_bound(self) -> np.ndarray:
-        """The largest coordinate's ``gain_bound`` per line [-]: a line within its bound on
-        every coordinate has ``line_gain_error`` at most this (each coordinate's error is
-        within its own bound, which this exceeds), shape (lines,)."""
-        return _worst(self.gain_bound)
-
-    @property
-    def line_phase_bound(self) -> np.ndarray:
-        """The largest coordinate's ``phase_bound`` per line [rad], shape (lines,)."""
-        return _worst(self.phase_bound)
-
-    @property
-    def line_ratio(self) -> np.ndarray:
-        """The worst coordinate's amplitude error over its bound per line [-] (pass at most
-        1), shape (lines,)."""
-        return self.ratio.max(axis=1)
-
-    @property
-    def gain_error(self) -> np.ndarray:
-        """``|measured| / |exact| - 1`` per line and coordinate [-] (NaN at a zero of the
-        exact transfer, where only the absolute error means something)."""
-        exact = np.where(self.exact != 0, self.exact, np.nan)
-        return np.abs(self.measured) / np.abs(exact) - 1.0
-
-    @property
-    def phase_error(self) -> np.ndarray:
-        """``arg(measured / exact)`` per line and coordinate [rad] (NaN at a zero)."""
-        exact = np.where(self.exact != 0, self.exact, np.nan)
-        return np.angle(self.measured / exact)
-
-
-def _worst(values: np.ndarray) -> np.ndarray:
-    """The largest value of each row (line) over the coordinates, NaN where all are NaN."""
-    out = np.full(values.shape[0], np.nan)
-    some = ~np.all(np.isnan(values), axis=1)
-    out[some] = np.nanmax(values[some], axis=1)
-    return out
-
-
 def read_lines(t: np.ndarray, y: np.ndarray, frequency_hz: np.ndarray) -> np.ndarray:
     """Complex amplitudes of ``y`` (nt, k) at ``frequency_hz`` over the last ``PERIOD`` of
     ``t`` (whole periods of every line: no window), shape (lines, k)."""
@@ -290,8 +178,9 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
     response = simulate(engine, model, excitation, t_end=t_end, dt=dt, steps=steps_of(model),
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
+    parts = exact_parts(model, matrices, drive, outputs)
     if on_pitch_axes(model):
-        exact = _exact_lines(model, matrices, drive, outputs)
+        exact = parts.sum(axis=2)
         reference, geometry = exact_response(matrices, excitation, t_end=t_end, dt=dt), None
     else:  # the lines of the exact motion, whose geometry leaves the linear one at first order
         from harness.nonlinear.integrate import exact_motion
@@ -306,26 +195,42 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                              geometry=geometry).value
     window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
+    scale_of_geometry = (geometric_scale(exact, motion_scale(model, outputs, peak), scale.pitch)
+                         if geometry is None else np.zeros(exact.shape))
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
-                          measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude)
+                          measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude,
+                          response.dt, cancellation(parts, parts.sum(axis=2)),
+                          scale_of_geometry,
+                          line_coefficients(engine.name, response.integrator))
 
 
+def motion_scale(model: Model, outputs, peak: np.ndarray) -> np.ndarray:
+    """Each output's scale of motion for the geometric floor: on the coordinates, the largest
+    peak of its kind (translations [m], rotations [rad]), since the cubic terms couple every
+    coordinate to the others (an axle the drive leaves nearly at rest still moves with the
+    body's geometry: u1's rear axle on the half car peaks at 4e-3 of the front's, and its
+    geometric error is set by the front's); a named output its own peak."""
+    if outputs is not None:
+        return peak
+    units = np.array([c.unit for c in model.coordinates])
+    return np.array([peak[units == u].max() for u in units])
 
 
-def _exact_lines(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
-    """Each line's complex amplitude from the exact transfer, per chosen output."""
+def exact_parts(model: Model, matrices, drive: Multisine, outputs) -> np.ndarray:
+    """Each driven input's contribution to each line from the exact transfer, at its delay,
+    shape (lines, outputs, inputs); their sum is the exact line."""
     h = transfer(model, matrices, drive.frequency_hz)
     chosen = [h.outputs.index(o) for o in (outputs or model.coordinate_names)]
-    if drive.speed is not None:
-        return summed(h, model, drive.speed)[:, chosen] * drive.amplitude[:, None]
-    return sum(h.values[:, chosen, k] for k in drive.driven) * drive.amplitude[:, None]
+    driven = list(drive.driven)
+    lag = np.exp(-2j * np.pi * drive.frequency_hz[:, None] * drive.delay[None, driven])
+    return h.values[:, chosen, :][:, :, driven] * (lag * drive.amplitude[:, None])[:, None, :]
 
 
 def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,
         speed: float | None = None) -> tuple[list[FrequencyCheck], list[str]]:
     """Every source's check over one drive (the first input, or the road at ``speed``
     [m/s]) on the coordinates or on ``output``, and its table (text lines: per line the exact
-    and measured gain and phase, and the amplitude error over its bound)."""
+    and measured gain and phase, and the amplitude, gain and phase errors over their bounds)."""
     from harness.engines import engine
 
     drive = multisine(model, driven=None if speed is not None else (0,), speed=speed)
@@ -337,16 +242,20 @@ def frf(model: Model, sources: tuple[str, ...], *, output: str | None = None,
     lines = []
     for c in checks:
         lines.append(f"# {c.source} {c.integrator}, {c.drive}: {c.verdict.value} (worst line "
-                     f"{c.ratio.max():.3g} of its bound, tol {c.tolerance:.2g})")
+                     f"{c.line_ratio.max():.3g} of its bounds: amplitude {c.ratio.max():.3g}, "
+                     f"gain {c.gain_ratio.max():.3g}, phase {c.phase_ratio.max():.3g}; tol "
+                     f"{c.tolerance:.2g}, step {c.step:.3g} s)")
         lines.append(f"{'f [Hz]':>7} {'output':<24} {'exact gain':>11} {'gain':>11} "
-                     f"{'exact deg':>9} {'deg':>9} {'err/bound':>9}")
+                     f"{'exact deg':>9} {'deg':>9} {'err/bound':>9} {'gain/bd':>9} "
+                     f"{'phase/bd':>9}")
         for i, f in enumerate(c.frequency_hz):
             for j, name in enumerate(names):
                 road = c.amplitude[i]  # gains per metre of road
                 h, g = c.exact[i, j] / road, c.measured[i, j] / road
                 lines.append(f"{f:7.2f} {name:<24} {abs(h):11.4g} {abs(g):11.4g} "
                              f"{np.degrees(np.angle(h)):9.2f} {np.degrees(np.angle(g)):9.2f} "
-                             f"{c.ratio[i, j]:9.3g}")
+                             f"{c.ratio[i, j]:9.3g} {c.gain_ratio[i, j]:9.3g} "
+                             f"{c.phase_ratio[i, j]:9.3g}")
     return checks, lines
 
 
@@ -368,7 +277,7 @@ def main(argv: list[str] | None = None) -> int:
             c = check_frequency(engine(name), model, drive, label=label)
             failed |= c.verdict is not Verdict.PASS
             print(f"{name:<7} {c.integrator:<18} {label:<15} {c.verdict.value:<5} "
-                  f"worst line {c.ratio.max():.3g} of its bound (tol {c.tolerance:.2g}); "
+                  f"worst line {c.line_ratio.max():.3g} of its bounds (tol {c.tolerance:.2g}); "
                   f"gain error <= {np.nanmax(np.abs(c.gain_error)):.2g}, phase error <= "
                   f"{np.nanmax(np.abs(c.phase_error)):.2g} rad")
     return int(failed)
