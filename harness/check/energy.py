@@ -277,8 +277,9 @@ class EnergyCheck:
 
     @property
     def verdict(self) -> Verdict:
-        """ERROR if the reference is not good enough, else the first failure, else PASS."""
-        if not self.reference_ok:
+        """ERROR if the reference is not good enough or no integrator could be judged (a
+        check that judged nothing passes nothing), else the first failure, else PASS."""
+        if not self.reference_ok or all(d.verdict is None for d in self.drifts):
             return Verdict.ERROR
         bad = [d.verdict for d in self.drifts if d.verdict not in (None, Verdict.PASS)]
         return bad[0] if bad else Verdict.PASS
@@ -292,7 +293,9 @@ class EnergyCheck:
 
 def _amplification(model: Model, reference: Response, t0: float, energy: float) -> float:
     """``a = sqrt(P^T |W| P / (2 energy))`` with ``W = diag(S, M)``, the peaks ``P`` over
-    ``t >= t0`` [-]."""
+    ``t >= t0`` [-]. The bound's Cauchy-Schwarz step needs W semi-definite: M is, and the
+    deformation method's ``S = sum c a a^T`` is, since a description's stiffnesses cannot be
+    negative (``model.validation`` refuses them)."""
     m = assemble(model)
     w = np.block([[m.S, np.zeros_like(m.S)], [np.zeros_like(m.M), m.M]])
     after = slice(_first(reference.t, t0), None)

@@ -67,7 +67,9 @@ __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", 
 
 @dataclasses.dataclass(frozen=True)
 class RunResult:
-    """The result of one nightly run. ``passed`` is the exit status's basis."""
+    """The result of one nightly run. ``passed`` is the exit status's basis; ``notes`` say
+    what was left out without a verdict depending on it (the bump's work-precision ladder
+    when the exact equations refuse the vehicle)."""
 
     run_id: str
     config: RunConfig
@@ -89,6 +91,7 @@ class RunResult:
     steps: Steps | None = None
     frequency: tuple = ()
     work_precision: tuple[ConvergenceStudy, ...] = ()
+    notes: tuple[str, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -156,23 +159,27 @@ def _study_tasks(model: Model, config: RunConfig, failures: list) -> list[StudyT
         if reference is not None:
             tasks += [StudyTask(model, engine, name, reference) for (source, name)
                       in EXPECTED_ORDERS if source == engine.value]
-    return tasks + _work_precision_tasks(model, loaded, failures)
+    return tasks
 
 
-def _work_precision_tasks(model: Model, engines, failures: list) -> list[StudyTask]:
+def _work_precision_tasks(model: Model, engines, notes: list[str]) -> list[StudyTask]:
     """The bump's work-precision ladder: each engine's integrators over the coarsest
     ``WORK_PRECISION_RUNGS`` of its convergence ladder, against the exact motion (computed
-    here once, on the finest rung of all, and subsampled to each engine's)."""
+    here once, on the finest rung of all, and subsampled to each engine's). A reference that
+    cannot be computed (the exact equations refuse the vehicle) leaves the ladder out with a
+    note: the diagram judges nothing, so it never fails the run."""
     bump = get_scenario(WORK_PRECISION_SCENARIO)
     rungs = {e: ladder(e)[:WORK_PRECISION_RUNGS] for e in engines}
     if not rungs:
         return []
     finest = min(min(r) for r in rungs.values())
-    reference = guard("nonlinear", "work-precision reference", failures,
+    refused: list[Failure] = []
+    reference = guard("nonlinear", "work-precision reference", refused,
                       lambda: work_precision_reference(
                           model, bump.excitation(model), t_end=bump.duration, dt=finest,
                           kinks=kink_times(bump, model)))
     if reference is None:
+        notes.append(f"the bump's work-precision ladder was left out: {refused[0].message}")
         return []
     return [StudyTask(model, engine, name, every(reference, round(min(steps) / finest)),
                       bump.name, steps)
@@ -201,11 +208,14 @@ def _studied(tasks: list[StudyTask], results: list, failures: list):
 
 
 def _simulations_stage(model: Model, config: RunConfig, names, steps: Steps | None,
-                       failures: list,
+                       failures: list, notes: list[str],
                        workers: Workers, progress: Progress):
     """Every engine over every scenario and every convergence study: independent units, in
     one batch for the pool, the studies (the longest units) first."""
     studies = _study_tasks(model, config, failures) if config.convergence else []
+    if config.convergence and WORK_PRECISION_SCENARIO in names:
+        loaded = {t.engine: None for t in studies}
+        studies += _work_precision_tasks(model, tuple(loaded), notes)
     responses = [ResponseTask(model, name, config.seed, engine, steps) for name in names
                  for engine in config.engines]
     done = workers.map([*studies, *responses], progress)
@@ -316,8 +326,9 @@ def run(config: RunConfig, *, run_id: str | None = None,
     # then fails alone (simulate derives them again), never the whole job
     steps = stage("steps", lambda: guard("linear", "steps", failures, lambda: steps_of(model)))
     study_failures: list[Failure] = []
+    notes: list[str] = []
     runs, study_tasks, study_results = stage("simulations", lambda: _simulations_stage(
-        model, config, scenarios, steps, study_failures, workers, progress))
+        model, config, scenarios, steps, study_failures, notes, workers, progress))
     results = stage("judgement", lambda: _judgement_stage(
         model, reference, config, scenarios, runs, omegas, workers, progress))
     for r in results:
@@ -335,4 +346,4 @@ def run(config: RunConfig, *, run_id: str | None = None,
     return RunResult(run_id, config, model, provenance(run_id, model, config), reference, mats,
                      tuple(checks), modal, tuple(modal_checks), tuple(findings), tuple(results),
                      tuple(studies), tuple(conv_checks), tuple(failures), timings, votes,
-                     detection, steps, frequency, work)
+                     detection, steps, frequency, work, tuple(notes))

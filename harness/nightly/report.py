@@ -72,6 +72,7 @@ def summary_json(result: RunResult, drift: DriftCheck, recordings: list[dict],
         "convergence": {"studies": [c.to_json() for c in result.convergence],
                         "checks": [c.to_json() for c in result.convergence_checks]},
         "work_precision": [c.to_json() for c in result.work_precision],
+        "notes": list(result.notes),
         "sensitivity": result.sensitivity.to_json() if result.sensitivity else None,
         "steps": result.steps.to_json() if result.steps else None,
         "frequency": [c.to_json() for c in result.frequency],
@@ -116,6 +117,7 @@ def summary_markdown(result: RunResult, drift: DriftCheck, plots: list[str],
     lines += _matrix_details(result) + _modal_details(result) + _convergence_details(result)
     lines += work_precision_lines(result.convergence)
     lines += work_precision_lines(result.work_precision, BUMP_TITLE)
+    lines += [*(f"- note: {n}" for n in result.notes), *([""] if result.notes else [])]
     lines += [f"## Paper audit: {len(result.audit)} misprint(s) or ambiguities", ""]
     lines += [f"- {f.where}" + (f" {f.matrix}[{f.row},{f.col}]" if f.matrix else "")
               + f": printed `{f.printed}`, derived `{f.derived}`" for f in result.audit

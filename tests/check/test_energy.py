@@ -31,8 +31,8 @@ from harness.nonlinear.kinks import kink_times
 from tests.conftest import zoo
 
 #: The exact motion's energy must stay within this of the motion's own [-]: the module's bound
-#: ``2 (2 e a + e^2 a^2)`` at the reference's error bar e = 8e-12 (the half car's bump, README)
-#: with the half car's a = 2.2 is 7e-11, rounded up. Measured: 2.2e-11 over 9.5 s by DOP853,
+#: ``3 (2 e a + e^2 a^2)`` at the reference's error bar e = 8e-12 (the half car's bump, README)
+#: with the half car's a = 1.6 is 8e-11, rounded up. Measured: 2.2e-11 over 9.5 s by DOP853,
 #: 4.9e-13 by Radau.
 EXACT_DRIFT = 1e-10
 #: The control's free-length error [m]: it adds ``c dL L'`` (tyre: 2e5 N/m x 1e-8 m x the
@@ -201,3 +201,13 @@ def test_energy_command_prints_the_table_and_exits_1_on_a_failure(monkeypatch, c
     out = capsys.readouterr().out
     assert "DOP853 2.0e-11, Radau 5.0e-13" in out and "not judged (explicit Euler" in out
     assert ("fail" in out) == (status == 1)
+
+
+def test_control_a_check_that_judged_no_integrator_is_an_error_not_a_pass():
+    judged = Drift("exudyn", "trapezoidal", 1.25e-4, 1e-3, 3e-2, 5e-3, 1e-2)
+    unjudged = Drift("drake", "explicit-euler", 1e-3, 1e22, math.nan, math.nan, 60.0,
+                     NOT_JUDGED["drake", "explicit-euler"])
+    check = EnergyCheck("half_car", 0.47, 10.0, 0.015, 1.6, {"DOP853": 2e-11}, (unjudged,))
+    assert check.verdict is Verdict.ERROR
+    assert dataclasses.replace(check, drifts=(judged, unjudged)).verdict is Verdict.PASS
+

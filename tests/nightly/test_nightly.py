@@ -425,3 +425,30 @@ def test_a_full_disk_while_plotting_loses_no_result(tmp_path, monkeypatch, capsy
     assert status == 1 and summary["passed"] is False
     assert any("No space left" in f["message"] for f in summary["failures"])
     assert summary["matrices"] and (out / "summary.md").exists()
+
+
+@pytest.mark.slow
+def test_a_refused_work_precision_reference_is_a_note_not_a_failure(tmp_path, monkeypatch):
+    """The bump's ladder judges nothing: when its exact reference cannot be computed the run
+    still passes, says why in summary.md and summary.json, and draws no bump panel. Its
+    control: without ``bump-10`` among the scenarios the ladder is not run at all."""
+    from harness.errors import BadInput
+    from harness.nightly import pipeline
+
+    def refuse(*_args, **_kwargs):
+        raise BadInput("elements.x: cannot be placed")
+
+    monkeypatch.setattr(pipeline, "work_precision_reference", refuse)
+    out = tmp_path / "run"
+    args = ["run", "--engines", "mujoco", "--no-sensitivity", "--no-record", "--no-frequency"]
+    assert main([*args, "--out", str(out), "--scenarios", "bump-10"]) == 0
+    summary = _summary(out)
+    assert summary["work_precision"] == [] and summary["failures"] == []
+    assert summary["notes"] == ["the bump's work-precision ladder was left out: BadInput: "
+                                "elements.x: cannot be placed"]
+    assert "- note: the bump's work-precision ladder was left out" in (
+        out / "summary.md").read_text()
+    monkeypatch.undo()
+    other = tmp_path / "other"
+    assert main([*args, "--out", str(other), "--scenarios", "cleat-10"]) == 0
+    assert _summary(other)["work_precision"] == [] and _summary(other)["notes"] == []

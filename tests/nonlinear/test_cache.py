@@ -52,7 +52,7 @@ def fresh(monkeypatch):
 
 @pytest.mark.usefixtures("fresh")
 def test_honest_reuse_passes_every_check():
-    model = load_vehicle("half_car")
+    model = load_vehicle("quarter_car")
     first = equations.derive(model)
     assert equations.derive(model) is first
     functions = compiled_module.compiled(first)
@@ -62,21 +62,22 @@ def test_honest_reuse_passes_every_check():
 
 
 @pytest.mark.usefixtures("fresh")
-def test_control_wrong_values_planted_under_the_half_cars_keys_raise():
-    """The three axle's equations; compiled functions and a linearisation of the half car's own
-    with the forcing, and S, 0.1 % off: each under the half car's key."""
-    model = load_vehicle("half_car")
+def test_control_wrong_values_planted_under_the_quarter_cars_keys_raise():
+    """The half car's equations; compiled functions and a linearisation of the quarter car's
+    own with the forcing, and S, 0.1 % off: each under the quarter car's key (the quarter car
+    for its cost: it derives in a fifth of the half car's time)."""
+    model = load_vehicle("quarter_car")
     derived = equations.derive(model)
     key = equations._structure(model)
-    equations._DERIVED._values[key] = equations.derive(load_vehicle("three_axle"))
-    with pytest.raises(StaleCache, match="derive cache of half_car: .*mass matrix"):
+    equations._DERIVED._values[key] = equations.derive(load_vehicle("half_car"))
+    with pytest.raises(StaleCache, match="derive cache of quarter_car: .*mass matrix"):
         equations.derive(model)
     equations._DERIVED._values[key] = derived
 
     honest = compiled_module.compiled(derived)
     compiled_module._COMPILED._values[derived] = dataclasses.replace(
         honest, forcing=lambda *a: 1.001 * honest.forcing(*a))
-    with pytest.raises(StaleCache, match="compiled cache of half_car: .*forcing"):
+    with pytest.raises(StaleCache, match="compiled cache of quarter_car: .*forcing"):
         compiled_module.compiled(derived)
     compiled_module._COMPILED._values[derived] = honest
 
@@ -84,5 +85,5 @@ def test_control_wrong_values_planted_under_the_half_cars_keys_raise():
     names = (model.coordinate_names, model.input_names)
     linearise._LINEARISED._values[(derived, *names)] = dataclasses.replace(
         symbolic, S=symbolic.S * sympy.Rational(1001, 1000))
-    with pytest.raises(StaleCache, match="linearised cache of half_car: .*its S is 1.0e-03"):
+    with pytest.raises(StaleCache, match="linearised cache of quarter_car: .*its S is 1.0e-03"):
         linearise.linearise_symbolic(model)
