@@ -37,6 +37,7 @@ from harness.check.frequency_model import (
     cancellation,
     geometric_scale,
     line_coefficients,
+    transient_scale,
 )
 from harness.check.substeps import simulate, steps_of
 from harness.errors import BadInput
@@ -195,13 +196,15 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                              geometry=geometry).value
     window = reference.t >= settle
     peak = np.abs(_columns(model, reference, outputs)[window]).max(axis=0)
-    scale_of_geometry = (geometric_scale(exact, motion_scale(model, outputs, peak), scale.pitch)
+    motion = motion_scale(model, outputs, peak)
+    scale_of_geometry = (geometric_scale(exact, motion, scale.pitch)
                          if geometry is None else np.zeros(exact.shape))
     return FrequencyCheck(engine.name, response.integrator, label, drive.frequency_hz,
                           measured, exact, math.sqrt(2) * tol * peak, tol, drive.amplitude,
                           response.dt, cancellation(parts, parts.sum(axis=2)),
                           scale_of_geometry,
-                          line_coefficients(engine.name, response.integrator))
+                          line_coefficients(engine.name, response.integrator),
+                          transient_scale(exact, motion, SETTLE_DECADES))
 
 
 def motion_scale(model: Model, outputs, peak: np.ndarray) -> np.ndarray:

@@ -53,6 +53,9 @@ class FrequencyCheck:
     model : LineCoefficients or None
         The line error model of this engine and integrator (None: none fitted, and no line's
         gain or phase passes).
+    transient : ndarray, shape (lines, coordinates), optional
+        The read-out floor of the relative error (``frequency_model.transient_scale``) [-];
+        None: none.
     """
 
     source: str
@@ -68,6 +71,7 @@ class FrequencyCheck:
     cancellation: np.ndarray
     geometry: np.ndarray
     model: LineCoefficients | None
+    transient: np.ndarray | None = None
 
     @property
     def ratio(self) -> np.ndarray:
@@ -135,9 +139,11 @@ class FrequencyCheck:
 
     @property
     def floor(self) -> np.ndarray:
-        """The geometric floor of the relative gain and phase errors per line and coordinate
-        [-]: ``GEOMETRIC_LINE_COEFFICIENT theta^2 peak / |exact line|``."""
-        return GEOMETRIC_LINE_COEFFICIENT * self.geometry
+        """The floor of the relative gain and phase errors per line and coordinate [-]: the
+        geometry's ``GEOMETRIC_LINE_COEFFICIENT theta^2 peak / |exact line|`` and the
+        read-out's ``transient``."""
+        read_out = 0.0 if self.transient is None else self.transient
+        return GEOMETRIC_LINE_COEFFICIENT * self.geometry + read_out
 
     @property
     def omega(self) -> np.ndarray:

@@ -129,12 +129,13 @@ def _order(coarse: FrequencyCheck, fine: FrequencyCheck) -> float:
 
 def _envelope(checks: list[FrequencyCheck], order: float, quantity: str,
               geometric: float) -> float:
-    """The smallest c with ``kappa c (omega h)^p + G theta^2 peak / |line| >= |error|`` at
-    every judged line (G = ``geometric``)."""
+    """The smallest c with ``kappa c (omega h)^p + G theta^2 peak / |line| + read-out >=
+    |error|`` at every judged line (G = ``geometric``; the read-out floor ``transient``)."""
     worst = 0.0
     for c in checks:
         x = c.cancellation * ((c.omega * c.step) ** order)[:, None]
-        excess = np.abs(getattr(c, quantity)) - geometric * c.geometry
+        read_out = 0.0 if c.transient is None else c.transient
+        excess = np.abs(getattr(c, quantity)) - geometric * c.geometry - read_out
         judged = ~c.near_zero & (x > 0)
         if np.any(judged):
             worst = max(worst, float(np.max(np.where(judged, excess, 0.0) / np.where(

@@ -20,6 +20,13 @@ sources, as in the time domain (``harness.check.error_model``):
   intermodulation: relative to a line, ``G theta^2 peak / |exact line|``.
   For a vehicle whose points leave the pitch axes the lines are judged against the exact
   nonlinear motion's and this floor is 0.
+- **the read-out**: the start-up transient that remains in the read-out window, at most
+  ``TRANSIENT_START`` of the motion decayed by ``frequency.SETTLE_DECADES``; its Fourier
+  coefficient at a line is at most twice its largest value: relative to a line,
+  ``2 TRANSIENT_START 10^-SETTLE_DECADES peak / |exact line|``. It is what is left where
+  neither the step nor the geometry errs: on the quarter car (translations only, no floor
+  ``G theta^2``) MuJoCo RK4's lines below 3 Hz err by 1e-10 .. 1e-9 of the line, flat in
+  frequency, where its step model gives 5e-12 .. 4e-10.
 
 Each line's ``|gain error|`` and ``|phase error|`` must lie within ``SAFETY_FACTOR`` times
 this model. The orders and coefficients were measured and fitted once by
@@ -34,6 +41,7 @@ import dataclasses
 import numpy as np
 
 __all__ = ["GEOMETRIC_LINE_COEFFICIENT", "LINE_ERRORS", "NEAR_ZERO_CANCELLATION",
+           "TRANSIENT_START", "transient_scale",
            "LineCoefficients", "cancellation", "geometric_scale", "line_coefficients"]
 
 
@@ -98,6 +106,9 @@ LINE_ERRORS: dict[tuple[str, str], LineCoefficients] = {
 #: drive: 1/20 .. 1/140): the tractor's geometry, which the exact motion measures at the same
 #: 1.5 Hz.
 GEOMETRIC_LINE_COEFFICIENT = 0.443
+#: The start-up transient's size after the fade, relative to the motion's peak [-]: at most
+#: 3e-2, measured on the tractor-semitrailer (``frequency.SETTLE_DECADES``'s own figure).
+TRANSIENT_START = 3e-2
 #: A line is near a zero of the summed transfer when the wheels' contributions cancel to a
 #: tenth of their sum of magnitudes: each part's relative step error is amplified tenfold
 #: there, more than the safety factor and the fit's envelope hold, and the line's relative
@@ -141,5 +152,22 @@ def geometric_scale(exact: np.ndarray, peak: np.ndarray, pitch: float) -> np.nda
         The exact response's peak rotation [rad].
     """
     level = pitch ** 2 * np.broadcast_to(peak[None, :], exact.shape)
+    size = np.abs(exact)
+    return np.divide(level, size, out=np.where(level > 0, np.inf, 0.0), where=size > 0)
+
+
+def transient_scale(exact: np.ndarray, peak: np.ndarray, decades: float) -> np.ndarray:
+    """The read-out floor of the relative error per line and output [-]:
+    ``2 TRANSIENT_START 10^-decades peak / |exact|`` (inf at a zero of the line).
+
+    Parameters
+    ----------
+    exact : ndarray, shape (lines, outputs), complex
+    peak : ndarray, shape (outputs,)
+        As for ``geometric_scale``.
+    decades : float
+        How far the transient decayed before the window [-] (``frequency.SETTLE_DECADES``).
+    """
+    level = 2 * TRANSIENT_START * 10.0 ** -decades * np.broadcast_to(peak[None, :], exact.shape)
     size = np.abs(exact)
     return np.divide(level, size, out=np.where(level > 0, np.inf, 0.0), where=size > 0)

@@ -169,3 +169,21 @@ def test_the_cancellation_of_two_wheels():
     got = cancellation(parts, parts.sum(axis=2))[:, 0]
     np.testing.assert_allclose(got[:3], [1.0, 1.0, 19.0])
     assert np.isinf(got[3])
+
+
+@pytest.mark.crosscheck
+def test_the_read_out_floor_holds_a_vehicle_without_geometry():
+    """The quarter car only translates (no floor ``G theta^2``): MuJoCo RK4's lowest lines err
+    by about 1e-9 of the line, the read-out's residual transient, far above its step model.
+    With the read-out floor the check passes; without it (the control) it fails there, and
+    the suspension damping ks x 1.05 inside the engine still fails with it."""
+    from harness.check.frequency import ROAD_SPEED
+
+    model = load_vehicle("quarter_car")
+    drive = multisine(model, speed=ROAD_SPEED)
+    honest = check_frequency(engine("mujoco"), model, drive, label="road")
+    assert honest.verdict is Verdict.PASS
+    assert dataclasses.replace(honest, transient=None).verdict is Verdict.FAIL
+    fault = find_fault(catalogue(model, parameter_size=0.05), "ks")
+    wrong = check_frequency(FaultyEngine(engine("mujoco"), fault), model, drive, label="road")
+    assert wrong.verdict is Verdict.FAIL
