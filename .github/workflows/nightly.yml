@@ -9,7 +9,7 @@ jobs:
   # The zoo on the lock: what CI passed with.
   crosscheck:
     runs-on: ubuntu-latest
-    timeout-minutes: 30    # the zoo took 7 min 23 s (2-core Xeon, 2026-12-23, README) plus ~3 min of install: 3x
+    timeout-minutes: 75    # the zoo (about 8 min) + the full sensitivity study (no bisection, 20 seeds, the frequency column: 7 min without the seeds under load) + ~3 min of install, 2-core machine, 2026-12-23 (README): about 2x
     steps:
       - uses: actions/checkout@v4
       - uses: actions/setup-python@v5

@@ -69,9 +69,9 @@ entity                                          content
                                                 engine, ``[M | K | S | G | H]`` side by side,
                                                 floor ``ERROR_LOG_FLOOR``
 ``/matrix_errors/values``                       markdown: those errors, by matrix
-``/work_precision``                              the convergence scenario's only (``studies``):
-                                                each timed study's error against its CPU time,
-                                                a log-log diagram (``diagrams``)
+``/work_precision``                              the convergence scenario's and bump-10's
+                                                (``studies``): each timed study's error against
+                                                its CPU time, a log-log diagram (``diagrams``)
 ``/report``                                     markdown: the caller's text, verdicts, matrix
                                                 errors, modes
 ``/provenance``                                 markdown: every recording property, as JSON

@@ -2,7 +2,7 @@
 
 Tabs: Overview (every source's vehicle overlaid, a body acceleration, an error), Coordinates,
 Accelerations, Errors, Road inputs, Vehicle (each source's vehicle), Matrices, Matrix errors,
-Work-precision (the convergence scenario's recording only, ``studies``), Report (few views
+Work-precision (the convergence scenario's and bump-10's recordings, ``studies``), Report (few views
 per tab: the viewer labels its y axis in steps of a power of ten, and a short plot shows only
 "0"). The side panels start collapsed (the views get the whole window; a click
 on the panel buttons at the top right opens them), legends sit in the viewer's default

@@ -160,7 +160,8 @@ def record_scenario(path: str | Path, *, scenario_name: str, scenario_info: Mapp
     recording_id : str or None
         The recording id; a random UUID when None.
     studies : sequence of ConvergenceStudy
-        The run's convergence studies (given to the convergence scenario's recording): a
+        The run's studies of this scenario (the convergence scenario's, or the bump's
+        work-precision ladder): a
         Work-precision tab draws each timed study's error against its CPU time (the job
         adds summary.md's work-precision table to ``report_text``).
 
