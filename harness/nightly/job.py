@@ -117,6 +117,7 @@ class FrequencyRecordingTask:
     report_text: str
     properties: Mapping
     label: str = "recording frequency"
+    coordinates: tuple[str, ...] = ()
 
     def run(self) -> dict | Failure:
         partial = self.path.with_name(f".{self.path.name}{PARTIAL}")
@@ -124,7 +125,8 @@ class FrequencyRecordingTask:
             from harness.nightly.record.studies import record_frequency
 
             info = record_frequency(partial, self.checks, report_text=self.report_text,
-                                    properties=self.properties)
+                                    properties=self.properties,
+                                    coordinates=self.coordinates)
             os.replace(partial, self.path)
         except Exception as exc:  # noqa: BLE001 - the report must still be written
             with contextlib.suppress(OSError):
@@ -178,7 +180,8 @@ def write_recordings(result: RunResult, out: Path, paths: dict[str, Path] | None
     tasks: list = [task(s) for s in result.scenarios]
     if result.frequency and not paths:
         tasks.append(FrequencyRecordingTask(out / "frequency.rrd", tuple(result.frequency),
-                                            _frequency_text(result), result.provenance))
+                                            _frequency_text(result), result.provenance,
+                                            coordinates=result.model.coordinate_names))
     infos, failures = [], []
     for task, done in zip(tasks, (workers or Workers(1)).map(tasks, progress), strict=True):
         if isinstance(done, Lost):

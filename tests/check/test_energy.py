@@ -28,7 +28,6 @@ from harness.model.zoo import load_vehicle
 from harness.nonlinear.energy import MechanicalEnergy
 from harness.nonlinear.integrate import trajectory
 from harness.nonlinear.kinks import kink_times
-from tests.conftest import zoo
 
 #: The exact motion's energy must stay within this of the motion's own [-]: the module's bound
 #: ``3 (2 e a + e^2 a^2)`` at the reference's error bar e = 8e-12 (the half car's bump, README)
@@ -59,8 +58,8 @@ def _run(model, t_end):
     return exact, max(kinks)
 
 
-@pytest.mark.parametrize("model", zoo(), ids=lambda m: m.name)
-def test_the_conservative_variant_has_no_damping_and_the_same_springs(model):
+def test_the_conservative_variant_has_no_damping_and_the_same_springs(any_model):
+    model = any_model
     variant = conservative(model)
     m, v = assemble(model), assemble(variant)
     assert not np.any(v.K)

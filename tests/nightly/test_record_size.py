@@ -46,10 +46,10 @@ def test_negative_control_todays_size_fails_the_budget(sources):
 
 
 #: The budget of ``frequency.rrd`` for three engines' checks [B]: about 5 % above what the
-#: writer gives (109 kB, measured 2026-12-23 with rerun-sdk 0.41.0; nearly all of it the fixed
-#: cost of its 5 entities, 8 views and containers and its properties, a chunk of a few kB
-#: each).
-FREQUENCY_BUDGET = 115_000
+#: writer gives (146.7 kB, measured 2026-12-23 with rerun-sdk 0.41.0, with the transfer and the
+#: line powers; 109 kB before them; nearly all of it the fixed cost of its 7 entities, 10 views
+#: and containers and its properties, a chunk of a few kB each).
+FREQUENCY_BUDGET = 154_000
 
 
 def _frequency_bytes(path) -> int:

@@ -132,6 +132,31 @@ def test_frequency_tab_shows_a_pass_below_its_line_and_a_fail_above(frequency_fi
     assert np.all(gain["mujoco rk4"][:, 1] <= gain["mujoco rk4 bound"][:, 1] * (1 + 1e-5))
 
 
+def test_frequency_tab_draws_each_engines_transfer_and_line_powers_over_the_exact(
+        frequency_file):
+    """On the coordinate the drive moves most (the second of the made checks: its pole at
+    9 Hz keeps its lines the larger): the exact curve once, each engine's measured gain and
+    powers, read back equal; the control: the engine 3 times its bound off is drawn off the
+    exact."""
+    checks, _, contents = frequency_file
+    j = 1
+    transfer = contents.diagrams[f"{FREQUENCY_ROOT}/transfer"]
+    power = contents.diagrams[f"{FREQUENCY_ROOT}/power"]
+    exact = checks[0].exact[:, j]
+    np.testing.assert_allclose(transfer["exact"][:, 1], np.abs(exact) / 1e-3,
+                               rtol=DECADES.value)
+    np.testing.assert_allclose(power["exact"][:, 1], np.abs(exact) ** 2 / 2, rtol=DECADES.value)
+    for c in checks:
+        name = f"{c.source} {c.integrator}"
+        np.testing.assert_allclose(transfer[name][:, 1], np.abs(c.measured[:, j]) / 1e-3,
+                                   rtol=DECADES.value)
+        np.testing.assert_allclose(power[name][:, 1], np.abs(c.measured[:, j]) ** 2 / 2,
+                                   rtol=DECADES.value)
+    assert not np.allclose(transfer["exudyn rk4"][:, 1], transfer["exact"][:, 1], rtol=1e-7,
+                           atol=0)
+    assert any(t.startswith("gain |coordinate 2|") for t in contents.view_names)
+
+
 def test_no_frequency_check_is_refused(tmp_path):
     with pytest.raises(BadInput, match="no frequency check"):
         record_frequency(tmp_path / "f.rrd", (), report_text="", properties={})

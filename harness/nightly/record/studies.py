@@ -10,8 +10,10 @@ Why the frequency check has a file of its own: it belongs to the vehicle, not to
 records); in a scenario's file a user opening it weeks later would take it for that scenario's.
 Its name says what it holds beside the scenarios' files of the same run.
 
-``frequency.rrd``: ``/frequency/gain``, ``/frequency/phase``, ``/frequency/ratio`` (each a
-diagram, ``diagrams.Diagram``, one static entity), ``/report`` (the caller's text: the
+``frequency.rrd``: ``/frequency/transfer`` and ``/frequency/power`` (the gain and the line
+powers of the coordinate the drive moves most, each engine over the exact), ``/frequency/gain``,
+``/frequency/phase``, ``/frequency/ratio`` (each a diagram, ``diagrams.Diagram``, one static
+entity), ``/report`` (the caller's text: the
 frequency verdict rows), ``/provenance``; tabs Frequency and Report. Static data only: the
 file has no timeline.
 """
@@ -24,6 +26,7 @@ import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -39,7 +42,8 @@ from harness.nightly.record.properties import (
 from harness.nightly.record.signals import colour
 
 __all__ = ["FREQUENCY_ROOT", "WORK_PRECISION_ROOT", "FrequencyInfo", "frequency_diagrams",
-           "frequency_tab", "record_frequency", "work_precision_diagram", "work_precision_tab"]
+           "frequency_tab", "record_frequency", "response_diagrams", "work_precision_diagram",
+           "work_precision_tab"]
 
 #: The work-precision diagram's entity in ``convergence-10.rrd``.
 WORK_PRECISION_ROOT = "/work_precision"
@@ -110,11 +114,41 @@ def frequency_diagrams(checks: Sequence[FrequencyCheck],
                     "frequency [Hz], log-log", "Hz", "", tuple(ratio)))
 
 
+def response_diagrams(checks: Sequence[FrequencyCheck], order: Sequence[str],
+                      coordinates: Sequence[str] = ()) -> tuple[Diagram, Diagram]:
+    """On the coordinate the drive moves most (the largest exact line of the first check):
+    each engine's gain per line over the exact one, and each line's power ``|X|^2 / 2`` over
+    the exact power."""
+    first = checks[0]
+    j = int(np.argmax(np.abs(first.exact).max(axis=0)))
+    name = coordinates[j] if j < len(coordinates) else f"coordinate {j + 1}"
+    road = np.abs(first.amplitude)
+    f = first.frequency_hz
+    gain = [Curve("exact", f, np.abs(first.exact[:, j]) / road, BOUND_COLOUR, markers=False)]
+    power = [Curve("exact", f, np.abs(first.exact[:, j]) ** 2 / 2, BOUND_COLOUR,
+                   markers=False)]
+    seen: dict[str, int] = {}
+    for c in checks:
+        k = seen[c.source] = seen.get(c.source, -1) + 1
+        rgb = shade(colour(c.source, order), k)
+        label = f"{c.source} {c.integrator}"
+        gain.append(Curve(label, c.frequency_hz,
+                          np.abs(c.measured[:, j]) / np.abs(c.amplitude), rgb))
+        power.append(Curve(label, c.frequency_hz, np.abs(c.measured[:, j]) ** 2 / 2, rgb))
+    return (Diagram(f"{FREQUENCY_ROOT}/transfer", f"gain |{name}| / |road| per line, each "
+                    f"engine over the exact transfer, against frequency [Hz], {first.drive}, "
+                    "log-log", "Hz", "", tuple(gain)),
+            Diagram(f"{FREQUENCY_ROOT}/power", f"line power |{name}|^2 / 2 (its unit squared), "
+                    f"each engine over the exact, against frequency [Hz], {first.drive}, "
+                    "log-log", "Hz", "", tuple(power)))
+
+
 def frequency_tab(diagrams: Sequence[Diagram]) -> rrb.Container:
-    """The Frequency tab: gain and phase error side by side, the verdict's ratio below."""
-    gain, phase, ratio = (d.view() for d in diagrams)
-    return rrb.Vertical(rrb.Horizontal(gain, phase), ratio, row_shares=[3, 2],
-                        name="Frequency")
+    """The Frequency tab: the transfer and the line powers over the exact ones, gain and
+    phase error side by side below, the verdict's ratio at the bottom."""
+    gain, phase, ratio, transfer, power = (d.view() for d in diagrams)
+    return rrb.Vertical(rrb.Horizontal(transfer, power), rrb.Horizontal(gain, phase), ratio,
+                        row_shares=[3, 3, 2], name="Frequency")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,7 +163,8 @@ class FrequencyInfo:
 
 
 def record_frequency(path: str | Path, checks: Sequence[FrequencyCheck], *, report_text: str,
-                     properties: Mapping, recording_id: str | None = None) -> FrequencyInfo:
+                     properties: Mapping, recording_id: str | None = None,
+                     coordinates: Sequence[str] = ()) -> FrequencyInfo:
     """Write the run's frequency checks as ``path`` (``frequency.rrd``), a blueprint, no
     viewer.
 
@@ -145,6 +180,8 @@ def record_frequency(path: str | Path, checks: Sequence[FrequencyCheck], *, repo
         What produced the file, JSON-like; recorded as the property ``crosscheck``.
     recording_id : str or None
         The recording id; a random UUID when None.
+    coordinates : sequence of str
+        The checks' coordinate names, for the transfer's and the powers' titles.
 
     Raises
     ------
@@ -157,7 +194,8 @@ def record_frequency(path: str | Path, checks: Sequence[FrequencyCheck], *, repo
     path.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     order = list(dict.fromkeys(c.source for c in checks))
-    diagrams = frequency_diagrams(checks, order)
+    diagrams = (*frequency_diagrams(checks, order),
+                *response_diagrams(checks, order, coordinates))
     groups = {"crosscheck": dict(properties),
               "recorder": {"rerun_version": rr.__version__, "sources": order,
                            "drive": checks[0].drive}}
