@@ -30,12 +30,12 @@ The bound (``drift_bound``), derived from the error model rather than fitted her
    amplitude, for a ``kappa`` per radian. The model was fitted on the damped vehicles, where
    the highest mode, whose step error dominates, decays as ``exp(-zeta omega t)``: its error
    ``kappa omega t exp(-zeta omega t)`` peaks at ``kappa / (e zeta)``, the error of
-   ``1 / (e zeta omega)`` of undamped ringing (0.015 s on the half car's wheel hop), and never
-   more than the scenarios' ``FIT_HORIZON``: ``fitted_ringing``. Over the conservative
+   ``1 / (e zeta omega)`` of undamped ringing, and never more than the scenarios'
+   ``FIT_HORIZON``: ``fitted_ringing``. Over the conservative
    variant's ``t_end - t0`` the state error is ``eps_T = eps max(1, (t_end - t0) /
-   fitted_ringing)``. Measured on the half car, the exact motion from each engine's own state
-   at ``t0`` (``Drift.free_error``) is 1.1 .. 1.4 times ``eps_T`` for every judged
-   integrator (README).
+   fitted_ringing)``. The premise is measured, not assumed: ``Drift.free_error`` is the
+   engine's distance from the exact motion restarted from its own state at ``t0``, printed
+   beside ``eps_T`` (its ratio is in the README).
 3. Near rest ``E - E_rest = 1/2 x^T W x`` with ``x = (q, q')`` and ``W = diag(S, M)`` the
    stiffness and mass matrices of the linear equations. An error ``delta`` with
    ``|delta_i| <= eps_T P_i`` (``P_i`` the reference's peak of ``|x_i|`` after ``t0``)
@@ -87,7 +87,7 @@ __all__ = ["ENERGY_SCENARIO", "ENERGY_T_END", "FIT_HORIZON", "NOT_JUDGED",
 #: The road: the shipped ``bump-10`` (a 50 mm half-sine bump 1 m long at 10 m/s, flat before
 #: and after), the input of the issue's "a bump that ends".
 ENERGY_SCENARIO = "bump-10"
-#: Duration [s]: the issue's 10 s; the half car's last wheel leaves the bump at 0.47 s.
+#: Duration [s]: the issue's 10 s.
 ENERGY_T_END = 10.0
 #: The horizon the error model's constants were fitted over [s]: the shipped scenarios'
 #: duration (``error_model.ORDERS``: every scenario at dt = 1e-3 s, all 3 s long).
@@ -99,7 +99,7 @@ FREE_MOTION = Smoothness.C2
 #: Integrators of the error model the check does not judge, and why.
 NOT_JUDGED = {
     ("drake", "explicit-euler"): "explicit Euler multiplies an undamped mode's energy by "
-    "1 + (omega h)^2 per step (e^53 for the half car's wheel hop over 10 s at 1 ms): "
+    "1 + (omega h)^2 per step: "
     "exponential growth, which the error model's linear growth does not describe; its fit "
     "held only because the dampers stabilised it",
 }
@@ -237,8 +237,11 @@ class Drift:
         return Verdict.PASS if self.drift <= self.bound else Verdict.FAIL
 
     def to_json(self) -> dict:
+        """Strict JSON: a bound or ratio that is not finite (not judged) is null."""
         verdict = self.verdict
-        return {**dataclasses.asdict(self), "ratio": self.ratio,
+        row = {**dataclasses.asdict(self), "ratio": self.ratio}
+        return {**{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                   for k, v in row.items()},
                 "verdict": "not judged" if verdict is None else verdict.value}
 
 

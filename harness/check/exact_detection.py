@@ -1,8 +1,8 @@
 """Which parameter errors a response check against the exact nonlinear motion catches.
 
-Against the linear reference, ``iso-d-10`` catches no parameter in any engine: the geometric
-floor that covers the engines' rotations there (``G theta^2`` at a peak pitch of 0.027 rad,
-about 2e-3 of the peak) is above every parameter's effect at 1e-3. Against the exact nonlinear
+Against the linear reference a rough road can hide every parameter: the geometric floor that
+covers the engines' rotations there (``G theta^2``) can exceed every parameter's effect at 1e-3
+(``iso-d-10``'s does, README). Against the exact nonlinear
 motion of the same geometry (``harness.nonlinear``) there is no such floor: each engine is held
 by the error model's integrator terms alone (``large_roads.integrator_bound``), so a parameter
 error is caught once its effect exceeds that bound beside the engine's own error.
@@ -12,7 +12,7 @@ of relative size ``size`` inside it (``faults.FaultyEngine``); a fault is caught
 faulty engine's error exceeds the bound. For a fault that is not caught the row says why: the
 parameter's effect (the exact linear responses of the true and the altered vehicle, as
 ``reach.scenario_effects`` computes it; the linear and nonlinear effects differ by the
-geometric gap's share of the effect, which on ``iso-d-10`` is a fraction of a percent) against
+geometric gap's share of the effect, second order in the road's amplitude) against
 the error model's prediction, and the smallest error the check would catch
 (``reach.Reach.smallest``). A miss the error model predicts is explained; a miss it does not
 predict fails the study.

@@ -210,3 +210,12 @@ def test_control_a_check_that_judged_no_integrator_is_an_error_not_a_pass():
     assert check.verdict is Verdict.ERROR
     assert dataclasses.replace(check, drifts=(judged, unjudged)).verdict is Verdict.PASS
 
+
+
+def test_a_row_not_judged_is_strict_json():
+    import json
+
+    row = Drift("drake", "explicit-euler", 1e-3, 1e22, math.nan, math.nan, 60.0,
+                NOT_JUDGED["drake", "explicit-euler"])
+    text = json.dumps(row.to_json(), allow_nan=False)  # the control: NaN would raise here
+    assert json.loads(text)["bound"] is None and json.loads(text)["verdict"] == "not judged"

@@ -84,6 +84,12 @@ def test_a_wrong_height_fails_the_large_road_but_not_the_small_bump():
     assert check.comparisons[0].verdict is Verdict.FAIL, check.comparisons[0].worst
 
 
+#: The linear "engine"'s distance from the exact motion against the check's own linear gap
+#: [-]: both are the refined linear response (to ``LINEAR_TARGET``), one on the engine's grid;
+#: measured equal to 3e-8 relative.
+LINEAR_ENGINE_RTOL = 1e-6
+
+
 class _LinearEngine:
     """An "engine" that answers with the exact linear response of its inner engine's own
     matrices: right in every linear check, blind to the geometry."""
@@ -112,7 +118,7 @@ def test_control_a_linear_engine_fails_the_large_road():
     check = check_large_road(model, _kerb_climb(), [linear])
     (comparison,) = check.comparisons
     assert comparison.verdict is Verdict.FAIL
-    assert comparison.worst == pytest.approx(check.linear_gap, rel=0.05)
+    assert comparison.worst == pytest.approx(check.linear_gap, rel=LINEAR_ENGINE_RTOL)
 
 
 def _omega_max(engine_, model):
