@@ -65,6 +65,7 @@ from harness.model.description import BodyKind, Model
 
 __all__ = [
     "BLIND_SPOTS",
+    "OUTSIDE_CATALOGUE",
     "UNSUPPORTED",
     "Fault",
     "FaultKind",
@@ -90,6 +91,10 @@ class FaultKind(enum.Enum):
     STEP = "step"
 
 
+#: Kinds ``catalogue`` leaves out, each made by a test that names it: a raised point moves the
+#: motion at second order in the road's amplitude, which the shipped small roads against the
+#: linear reference do not see; it is the large roads' control (``HEIGHT`` above).
+OUTSIDE_CATALOGUE = frozenset({FaultKind.HEIGHT})
 #: Kinds with a continuous size, and the largest size bisection tries, with its unit:
 #: relative parameter error, metres of point offset, steps of road delay, relative step error.
 SIZE_RANGE: Mapping[FaultKind, tuple[float, str]] = {

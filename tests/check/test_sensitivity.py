@@ -20,7 +20,15 @@ from harness.check.detection import (
     prepare,
     threshold,
 )
-from harness.check.faults import SIZE_RANGE, Fault, FaultKind, FaultyEngine, catalogue, find_fault
+from harness.check.faults import (
+    OUTSIDE_CATALOGUE,
+    SIZE_RANGE,
+    Fault,
+    FaultKind,
+    FaultyEngine,
+    catalogue,
+    find_fault,
+)
 from harness.check.sensitivity import NIGHTLY_SEEDS
 from harness.check.substeps import MAX_SUBSTEPS, simulate, steps_of
 from harness.cli import main
@@ -58,7 +66,7 @@ def test_catalogue_has_thirty_faults_of_every_kind(half_car):
     faults = catalogue(half_car)
     assert len(faults) >= 30
     assert len({f.name for f in faults}) == len(faults)
-    assert {f.kind for f in faults} == set(FaultKind)
+    assert {f.kind for f in faults} == set(FaultKind) - OUTSIDE_CATALOGUE
     assert {f.target[0] for f in faults if f.kind is FaultKind.PARAMETER} == set(
         half_car.parameters)
 
