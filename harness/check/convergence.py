@@ -167,7 +167,10 @@ def study(model: Model, excitation: Excitation, *, scenario: str, source: Source
 
 
 def every(response: Response, stride: int) -> Response:
-    """``response`` on every ``stride``-th sample of its grid."""
+    """``response`` on every ``stride``-th sample of its grid (a positive whole number: the
+    ladders' steps are whole multiples of their finest)."""
+    if not (isinstance(stride, int) and stride >= 1):
+        raise ValueError(f"stride {stride!r}: a positive whole number of samples")
     return dataclasses.replace(response, **{f: getattr(response, f)[::stride]
                                             for f in ("t", "q", "qd", "qdd", "u", "ud")})
 

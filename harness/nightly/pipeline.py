@@ -181,10 +181,19 @@ def _work_precision_tasks(model: Model, engines, notes: list[str]) -> list[Study
     if reference is None:
         notes.append(f"the bump's work-precision ladder was left out: {refused[0].message}")
         return []
-    return [StudyTask(model, engine, name, every(reference, round(min(steps) / finest)),
+    return [StudyTask(model, engine, name, every(reference, _stride(min(steps), finest)),
                       bump.name, steps)
             for engine, steps in rungs.items()
             for (source, name) in EXPECTED_ORDERS if source == engine.value]
+
+
+def _stride(step: float, finest: float) -> int:
+    """How many of the finest grid's samples one ``step`` [s] spans (a whole number: every
+    engine's ladder halves from 4 ms or 2 ms)."""
+    ratio = step / finest
+    if abs(ratio - round(ratio)) > 1e-9 * ratio:
+        raise ValueError(f"step {step:g} s is no whole multiple of {finest:g} s")
+    return round(ratio)
 
 
 def _studied(tasks: list[StudyTask], results: list, failures: list):

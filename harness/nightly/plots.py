@@ -203,6 +203,8 @@ def _work_precision(result: RunResult, out: Path) -> str:
     panels = [(result.convergence, "smooth scenario (against the exact linear response)"),
               (result.work_precision, "bump-10 (against the exact nonlinear motion)")]
     panels = [(studies, title) for studies, title in panels if any(s.seconds for s in studies)]
+    if not panels:  # no study was timed: no diagram
+        return ""
     fig, axes = plt.subplots(1, len(panels), figsize=(7.5 * len(panels) ** 0.5 + 1, 4.8),
                              layout="constrained", squeeze=False)
     markers = "osD^v<>"
@@ -339,7 +341,9 @@ def _listed(draw: Callable[..., str]) -> Callable[..., list[str]]:
 
 
 def _one(draw: Callable[..., str], *arguments) -> list[str]:
-    return [draw(*arguments)]
+    """The file ``draw`` wrote, if it wrote one ("" for nothing to draw)."""
+    written = draw(*arguments)
+    return [written] if written else []
 
 
 def write_plots(result: RunResult, out: Path, previous: list[dict], *,
