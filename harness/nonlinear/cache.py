@@ -6,8 +6,11 @@ nonlinear`` and every check of a vehicle off the pitch axes reuse them. A ``Chec
 keeps a result per key; the first time an entry is served again it is checked against the plain
 way (``verify``: computed afresh and compared, or evaluated by a cheaper independent route), and
 a difference raises ``StaleCache`` naming the cache and the key's owner. From then on the entry
-is served as kept: what the check proves about it (its key covers what its value depends on)
-does not change while the process lives.
+is served as kept. The check covers the first description that reuses a key, not every later
+one: it catches a key that misses what the value depends on as soon as a reuse shows it, and
+the keys are built to hold all a value reads (``equations._structure``: the description's
+structure and texts; a derivation object, immutable, for the other two). A forked worker
+starts with the parent's entries and checks them again on its own first reuse.
 """
 
 from __future__ import annotations
