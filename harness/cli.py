@@ -56,6 +56,12 @@ def _model_options(parser: argparse.ArgumentParser, *, many: bool = False) -> No
                         help="override a parameter [SI units], repeatable")
 
 
+def _engines_option(parser: argparse.ArgumentParser) -> None:
+    """``--engines``: the engines to run against the exact nonlinear reference."""
+    parser.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
+                        help="engines: mujoco, exudyn or drake (default all)")
+
+
 def _format_option(parser: argparse.ArgumentParser, formats: tuple[Format, ...]) -> None:
     parser.add_argument("--format", default=formats[0].value,
                         choices=[f.value for f in formats])
@@ -161,8 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("large-roads", help="each engine on 100-150 mm obstacles and ISO D/E "
                        "roads against the exact nonlinear reference")
     _model_options(p)
-    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
-                   help="engines: mujoco, exudyn or drake (default all)")
+    _engines_option(p)
     p.add_argument("--scenarios", nargs="+", default=None,
                    help="bump-100 pothole-100-15 kerb-150 iso-d-20 iso-e-10 (default all)")
     _format_option(p, (Format.TEXT, Format.JSON))
@@ -174,8 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
     _model_options(p)
     p.add_argument("--scenario", default="iso-d-10",
                    help="a shipped scenario or a large road (default iso-d-10)")
-    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
-                   help="engines: mujoco, exudyn or drake (default all)")
+    _engines_option(p)
     p.add_argument("--size", type=float, default=1e-3,
                    help="the relative parameter error made inside the engine (default 1e-3)")
     _format_option(p, (Format.TEXT, Format.JSON))
@@ -184,8 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("energy", help="each engine's energy drift per integrator with the "
                        "dampers off after a bump, against its error model's bound")
     _model_options(p)
-    p.add_argument("--engines", nargs="+", default=["mujoco", "exudyn", "drake"],
-                   help="engines: mujoco, exudyn or drake (default all)")
+    _engines_option(p)
     _format_option(p, (Format.TEXT, Format.JSON))
     p.set_defaults(func=commands_nonlinear.cmd_energy)
 

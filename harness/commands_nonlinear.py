@@ -16,6 +16,13 @@ from harness.errors import BadInput
 ENGINES = ("mujoco", "exudyn", "drake")
 
 
+def _check_engines(names) -> None:
+    """BadInput naming the first of ``names`` that is not an engine."""
+    for name in names:
+        if name not in ENGINES:
+            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+
+
 def cmd_validity(args: argparse.Namespace) -> int:
     from harness.nonlinear.validity import Road
 
@@ -92,9 +99,7 @@ def cmd_large_roads(args: argparse.Namespace) -> int:
     from harness.check.large_roads import LARGE_ROADS, check_large_road, large_road
     from harness.engines import engine
 
-    for name in args.engines:
-        if name not in ENGINES:
-            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    _check_engines(args.engines)
     scenarios = [large_road(n) for n in args.scenarios] if args.scenarios else LARGE_ROADS
     model = model_from_args(args)
     engines = [engine(n) for n in args.engines]
@@ -122,9 +127,7 @@ def cmd_exact_detection(args: argparse.Namespace) -> int:
     from harness.engines import engine
     from harness.inputs.scenarios import get_scenario, scenario_names
 
-    for name in args.engines:
-        if name not in ENGINES:
-            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    _check_engines(args.engines)
     if not (args.size > 0 and args.size < 1):
         raise BadInput(f"--size {args.size}: a relative error in (0, 1)")
     large = {s.name: s for s in LARGE_ROADS}
@@ -148,9 +151,7 @@ def cmd_energy(args: argparse.Namespace) -> int:
     from harness.check.energy import check_energy, conservative
     from harness.engines import engine
 
-    for name in args.engines:
-        if name not in ENGINES:
-            raise BadInput(f"--engines {name}: not an engine ({', '.join(ENGINES)})")
+    _check_engines(args.engines)
     model = model_from_args(args)
     conservative(model)  # bad input stops here, before anything is computed
     print("energy: the exact motion by DOP853 and Radau, then the engines",

@@ -74,3 +74,16 @@ def test_control_a_shipped_engine_over_its_bound_fails_and_a_coarse_reference_er
     assert _made(1e-7, 1e-12).verdict is Verdict.PASS
     assert _made(1e-6, 1e-12).verdict is Verdict.FAIL
     assert _made(1e-7, 1e-7).verdict is Verdict.ERROR
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--engines", "chrono"], "--engines chrono: not an engine"),
+    (["--size", "0"], "--size 0.0: a relative error in (0, 1)"),
+    (["--scenario", "moon"], "--scenario moon: unknown"),
+])
+def test_the_command_refuses_bad_input_in_one_line_before_computing(argv, message, capsys):
+    from harness.cli import main
+
+    assert main(["exact-detection", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
