@@ -10,6 +10,8 @@ without running an engine.
 
 from __future__ import annotations
 
+import json
+
 import dataclasses
 import shutil
 import subprocess
@@ -71,9 +73,8 @@ def _expected_entities(case: Case) -> set[str]:
     out |= {f"/series/{engines[0]}"} if engines else set()  # the engines' coarser grid
     for source in case.responses:
         root = f"/vehicle/{source}"
-        out |= {root, f"{root}/elements", f"{root}/points",
-                f"{root}/body", f"{root}/body/box"}
-    out |= {f"/matrices/{n}" for n in [*MATRIX_NAMES, "values"]}
+        out |= {f"{root}/elements", f"{root}/points", f"{root}/body"}
+    out |= {"/matrices/all", "/matrices/values"}
     out |= {"/matrix_errors/all", "/matrix_errors/values"} if engines else set()
     return out
 
@@ -249,13 +250,17 @@ def test_pitch_rotation_raises_the_rear_for_positive_pitch():
 # -- matrices, text, properties, layout -------------------------------------------------------
 def test_recording_matrices_and_error_heatmaps_read_back(case):
     sources = list(case.matrices)
-    for name in MATRIX_NAMES:
-        stacked = case.contents.tensors[f"/matrices/{name}"]
-        assert case.contents.tensor_dims[f"/matrices/{name}"][0] == " ".join(sources)
-        for k, (source, mats) in enumerate(case.matrices.items()):
-            np.testing.assert_array_equal(stacked[k], mats.matrix(name),
-                                          err_msg=f"{source} {name}")
+    stacked = case.contents.tensors["/matrices/all"]  # [M | K | S | G | H] per source
+    dims = case.contents.tensor_dims["/matrices/all"]
+    assert dims[0] == " ".join(sources) and dims[2].startswith("M: q1 q2 q3 q4 | K: ")
+    top = {n: max(np.abs(m.matrix(n)).max() for m in case.matrices.values())
+           for n in MATRIX_NAMES}
+    for k, (source, mats) in enumerate(case.matrices.items()):
+        want = np.hstack([mats.matrix(n) / (top[n] or 1.0) for n in MATRIX_NAMES])
+        np.testing.assert_array_equal(stacked[k], want.astype(stacked.dtype), err_msg=source)
+    assert np.abs(stacked).max() == 1.0  # each matrix over its largest entry
     values = case.contents.texts["/matrices/values"]
+    assert f"S {top['S']:.4g}" in values  # the scale the heatmap's S block is divided by
     for source, mats in case.matrices.items():
         assert f"**S** of `{source}`" in values
         assert f"{mats.matrix('S')[0, 0]:.4g}" in values
@@ -301,9 +306,9 @@ def test_recording_properties_say_what_produced_the_file(case):
     run = props["crosscheck"]
     assert run["run_id"] == "test-run-0001"
     assert run["git_commit"] == "0123456789abcdef"
-    assert run["versions.mujoco"] == "4.0.1"
-    assert run["parameters.m3"] == 650.0
-    assert run["model.origin"] == "harness/model/vehicles/x.toml"
+    assert run["versions.mujoco"] == "4.0.1"  # the releases: a field each
+    assert json.loads(run["parameters"]) == {"m3": 650.0, "b1": 1.2}  # other mappings: JSON
+    assert json.loads(run["model"])["origin"] == "harness/model/vehicles/x.toml"
     assert run["seeds"] == 8608.0  # a one-element list comes back unwrapped
     assert run["empty"] == "[]" and "nothing" not in run  # None is left out (see flatten)
     assert props["recorder"]["rerun_version"].startswith("0.41")
@@ -317,15 +322,14 @@ def test_recording_properties_say_what_produced_the_file(case):
 
 def test_recording_blueprint_lays_out_every_view_with_distinct_titles(case):
     origins = case.contents.view_origins
-    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/M", "/matrices/values",
-            "/matrix_errors/all", "/matrix_errors/values"}
-    want |= {f"/vehicle/{s}" for s in case.responses}
+    want = {"/vehicle", "/report", "/provenance", "/series", "/matrices/all",
+            "/matrices/values", "/matrix_errors/all", "/matrix_errors/values"}
     assert want <= origins, sorted(want - origins)
     names = case.contents.view_names
     assert any(n.startswith("ERROR of q1") and n.endswith("[um]") for n in names), names
     assert any(n.startswith("q1 ") and n.endswith("[mm]") for n in names), names
     assert sum(n.startswith("ERROR of each engine (slider), M | K") for n in names) == 1
-    assert "K of each source (slider), blue < 0 < yellow" in names
+    assert sum(n.startswith("each source (slider), M | K") for n in names) == 1
 
 
 # -- whatever sources exist -------------------------------------------------------------------

@@ -22,10 +22,11 @@ from harness.nightly.record.studies import record_frequency
 #: 2026-12-23 with rerun-sdk 0.41.0: one Scalars entity per series, float64, 100 frames/s).
 TODAY_BYTES = {(): 1_210_243, ("mujoco",): 2_303_310, ("mujoco", "exudyn"): 3_349_430}
 #: The budget of each case, a fraction of its size at 3ddbe55: about 5 % above what the writer
-#: gives on it (headroom for rerun's chunking). The fixed cost of a file, its blueprint (a chunk
-#: of a few kB per view), weighs most on the smallest case. Issue #27 asks for 0.2 of the
-#: default run's files: the README's Recordings section says where they are.
-BUDGET_FRACTION = {(): 0.49, ("mujoco",): 0.43, ("mujoco", "exudyn"): 0.34}
+#: gives on it with the Work-precision tab (0.399, 0.358, 0.285, measured 2026-12-24; headroom
+#: for rerun's chunking). The fixed cost of a file, its blueprint (a chunk and a few footer
+#: columns of about 0.6 kB each per view), weighs most on the smallest case. Issue #27 asks
+#: for 0.2 of the default run's files: the README's Recordings section says where they are.
+BUDGET_FRACTION = {(): 0.42, ("mujoco",): 0.375, ("mujoco", "exudyn"): 0.30}
 
 
 def budget(sources: tuple[str, ...]) -> float:

@@ -45,11 +45,12 @@ def test_the_studies_recordings_open_in_the_viewers_catalog(tmp_path):
 
 
 def _clashing_file(path):
-    """What the recorder wrote before: ``model.origin`` and ``model_origin`` in two groups."""
+    """What the recorder wrote before: ``model.origin`` and ``model_origin`` in two groups
+    (a release's field, ``versions.mujoco``, is still flattened that way)."""
     rec = rr.RecordingStream(record.APPLICATION_ID, recording_id="clash")
     rec.save(path)
-    rec.send_property("crosscheck", rr.AnyValues(**flatten({"model": {"origin": "a.toml"}})))
-    rec.send_property("recorder", rr.AnyValues(model_origin="a.toml"))
+    rec.send_property("crosscheck", rr.AnyValues(**flatten({"versions": {"mujoco": "4.0"}})))
+    rec.send_property("recorder", rr.AnyValues(versions_mujoco="4.0"))
     rec.log("/x", rr.Scalars([1.0]))
     rec.disconnect()
 
@@ -57,22 +58,21 @@ def _clashing_file(path):
 def test_negative_control_a_file_with_clashing_property_names_does_not_open(tmp_path):
     path = tmp_path / "clash.rrd"
     _clashing_file(path)
-    assert record.read_back(path).properties["recorder"]["model_origin"] == "a.toml"
+    assert record.read_back(path).properties["recorder"]["versions_mujoco"] == "4.0"
     opened = record.open_as_viewer(path)
     assert not opened.ok
-    assert any("model_origin" in e for e in opened.errors), opened.errors
+    assert any("versions_mujoco" in e for e in opened.errors), opened.errors
 
 
 def test_catalog_clashes_are_found_and_refused(tmp_path):
-    groups = {"crosscheck": flatten(RUN_PROPERTIES), "recorder": {"model_origin": "x"}}
+    groups = {"crosscheck": flatten(RUN_PROPERTIES), "recorder": {"versions_mujoco": "x"}}
     assert catalog_clashes(groups) == [
-        "model_origin: crosscheck:model.origin, recorder:model_origin"]
+        "versions_mujoco: crosscheck:versions.mujoco, recorder:versions_mujoco"]
     assert catalog_clashes({"a": {"p.q": 1.0}, "b": {"p.q": "s"}}) == []  # same name: fine
     assert catalog_clashes({"a": {"p.q": 1.0, "p_q": 2.0}}) == ["p_q: a:p.q, a:p_q"]
-    with pytest.raises(ValueError, match="vehicle_file"):
+    with pytest.raises(ValueError, match="engine_versions_mujoco"):
         record_case_with_properties(tmp_path / "refused.rrd",
-                                    {**RUN_PROPERTIES, "vehicle_file": None,
-                                     "recorder": {"x": 1}, "vehicle": {"file": "y"}})
+                                    {**RUN_PROPERTIES, "engine_versions_mujoco": "y"})
 
 
 def record_case_with_properties(path, properties):

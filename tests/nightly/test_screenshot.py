@@ -21,7 +21,7 @@ from harness.nightly.record import screenshot, signals
 #: 3D boxes and antialiases lines, so only a share of the drawn pixels is the exact colour.
 COLOUR_DISTANCE = 40
 #: Pixels of the engine's colour a tab with its vehicle and series must show (of 1.6e6): a few
-#: series lines and three 3D views give tens of thousands; text and icons give none.
+#: series lines and the 3D view give tens of thousands; text and icons give none.
 MIN_COLOURED_PIXELS = 2000
 #: Pixels of an engine's colour the Work-precision tab must show: one study's three points and
 #: two segments (its exudyn trapezoidal) give several hundred (716 measured); text gives none.
@@ -45,7 +45,7 @@ def test_every_requested_tab_is_photographed_with_its_data(tmp_path):
     shots = screenshot.screenshot(case.info.path, tmp_path / "shots", time_s=1.0,
                                   only=["Overview", "Report"])
     assert [s.tab for s in shots] == ["Overview", "Report"]
-    assert [s.path.name for s in shots] == ["00-overview.png", "08-report.png"]  # 9 tabs
+    assert [s.path.name for s in shots] == ["00-overview.png", "06-report.png"]  # 7 tabs
     orange = signals.colour("mujoco", ["mujoco"])
     overview, report = (s.path for s in shots)
     assert coloured_pixels(overview, orange) >= MIN_COLOURED_PIXELS
@@ -88,6 +88,6 @@ def test_the_studies_tabs_are_photographed_with_their_curves(tmp_path):
     assert coloured_pixels(report.path, blue) < MIN_COLOURED_PIXELS
     case = record_case(tmp_path / "convergence.rrd", ("mujoco",), studies=STUDIES)
     (work,) = screenshot.screenshot(case.info.path, tmp_path / "work", only=["Work-precision"])
-    assert work.path.name == "08-work-precision.png"  # before the Report, the 10th tab
+    assert work.path.name == "06-work-precision.png"  # before the Report, the 8th tab
     assert coloured_pixels(work.path, blue) >= MIN_STUDY_PIXELS
     assert coloured_pixels(report.path, blue) < MIN_STUDY_PIXELS

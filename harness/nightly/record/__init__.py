@@ -10,14 +10,14 @@ the real viewer (``screenshot``).
 
 Modules: ``writer`` (``record_scenario``), ``series`` (the series as float32 columns, one
 struct per time grid, their line styles as data), ``signals`` (what is plotted, colours,
-display units), ``vehicle`` (the 3D drawing), ``matrices`` (the matrices, one stacked tensor
-each), ``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
+display units), ``vehicle`` (the 3D drawing), ``matrices`` (the matrices, one stacked tensor),
+``layout`` (the blueprint), ``tables`` (the Report's markdown), ``properties``
 (recording properties), ``diagrams`` (log-log diagrams as 2D views), ``studies`` (the
 Work-precision tab and ``frequency.rrd``, ``record_frequency``), ``reader``, ``screenshot``.
 
 Size: every entity of the data and every view of the blueprint costs a chunk of a few kB
 (its schema, and a row of the file's chunk index) whatever it holds, so both are few: one
-struct entity per time grid, one tensor per matrix with every source stacked, a view per
+struct entity per time grid, one tensor of every source's matrices, a view per
 quantity, line styles in the data.
 
 Timeline
@@ -61,9 +61,10 @@ entity                                          content
 ``/vehicle/{source}/...``                       3D vehicle at <= 50 frames/s: ``elements``
                                                 (springs, straight), ``points`` (axles' balls,
                                                 attachment points), ``{body}``
-                                                (``Transform3D``) and its ``box``
-``/matrices/{M,K,S,G,H}``                       each matrix of every source, a tensor
-                                                ``(source, row, column)``, range +-max|A| [SI]
+                                                (``Transform3D``, and its static box)
+``/matrices/all``                               every source's ``[M | K | S | G | H]``, each
+                                                matrix over its largest entry, a tensor
+                                                ``(source, row, column)``, range +-1 [-]
 ``/matrices/values``                            markdown: every source's values, by matrix
 ``/matrix_errors/all``                          ``log10(|A - A_ref| / max|A_ref|)`` of every
                                                 engine, ``[M | K | S | G | H]`` side by side,

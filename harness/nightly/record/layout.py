@@ -1,10 +1,9 @@
 """The default blueprint of a recording: what ``rerun FILE.rrd`` shows when it opens.
 
-Tabs: Overview (every source's vehicle overlaid, a body acceleration, an error), Coordinates,
-Accelerations, Errors, Road inputs, Vehicle (each source's vehicle), Matrices, Matrix errors,
-Work-precision (the convergence scenario's and bump-10's recordings, ``studies``), Report (few views
-per tab: the viewer labels its y axis in steps of a power of ten, and a short plot shows only
-"0"). The side panels start collapsed (the views get the whole window; a click
+Tabs: Overview (every source's vehicle overlaid, each engine's error per coordinate),
+Coordinates, Accelerations, Road inputs, Matrices, Matrix errors, Work-precision (the
+convergence scenario's and bump-10's recordings, ``studies``), Report (few views per tab: the
+viewer labels its y axis in steps of a power of ten, and a short plot shows only "0"). The side panels start collapsed (the views get the whole window; a click
 on the panel buttons at the top right opens them), legends sit in the viewer's default
 bottom-right corner (the bumps are at the start of each scenario, and the responses have
 settled near zero, mid-plot, at its end), every view title names its quantity and unit, and
@@ -18,16 +17,21 @@ set that the viewer's default gives.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 
 import rerun as rr
 import rerun.blueprint as rrb
 
-from harness.equations.matrices import MATRIX_NAMES
 from harness.model.description import Model
-from harness.nightly.record.matrices import ERRORS_ENTITY, MATRICES_ROOT, MATRIX_ERRORS_ROOT
+from harness.nightly.record.matrices import (
+    ERRORS_ENTITY,
+    MATRICES_ROOT,
+    MATRIX_ERRORS_ROOT,
+    VALUES_ENTITY,
+)
 from harness.nightly.record.signals import Signal, join
-from harness.nightly.record.vehicle import BODY_HEIGHT, ROAD_ENTITY, view_span
+from harness.nightly.record.vehicle import BODY_HEIGHT, view_span
 
 __all__ = ["SERIES_ROOT", "TIMELINE", "Layout", "without_properties"]
 
@@ -91,13 +95,11 @@ class Layout:
                          name="Coordinates"),
                 rrb.Grid(*[self._series(s) for s in self.signals if s.field == "qdd"],
                          name="Accelerations")]
-        if self.error_units:
-            tabs.append(rrb.Grid(*self._error_views(), name=f"Errors vs {self.reference}"))
         tabs += [rrb.Grid(*[self._plot(
                      join("inputs", i.name), f"road input {i.name} {i.description or ''} "
                      f"[{self.units.get(join('inputs', i.name), 'm')}]")
                      for i in self.model.inputs], name="Road inputs"),
-                 self._vehicle(), *self._matrix_tabs(), *self.tabs,
+                 *self._matrix_tabs(), *self.tabs,
                  rrb.Horizontal(rrb.TextDocumentView(origin="/report", name="Report"),
                                 rrb.TextDocumentView(origin="/provenance", name="Provenance"),
                                 column_shares=[3, 2], name="Report")]
@@ -136,52 +138,49 @@ class Layout:
                                  look_target=[mid, 0.0, 0.55 * BODY_HEIGHT],
                                  eye_up=[0.0, 0.0, 1.0])
 
-    def _vehicle_views(self) -> list[rrb.Spatial3DView]:
-        return [rrb.Spatial3DView(origin=join("vehicle", s), eye_controls=self._eye(),
-                                  contents=["$origin/**", ROAD_ENTITY],
-                                  name=f"{s}: 3D, x to the front, vertical x{self.scale:g}")
-                for s in self.responses]
-
     def _overlaid(self) -> rrb.Spatial3DView:
         return rrb.Spatial3DView(origin="/vehicle", eye_controls=self._eye(),
                                  name=f"all sources overlaid: 3D, x to the front, "
                                       f"vertical x{self.scale:g}")
 
-    def _overview(self) -> rrb.Vertical:
-        """Every source's vehicle overlaid above, a body acceleration and an error below (the
-        verdicts are the Report tab's: its eight-column table does not fit a third of the
-        window; each source's vehicle on its own is the Vehicle tab's)."""
-        accel = [s for s in self.signals if s.field == "qdd"]
-        plots = [self._series(accel[0] if accel else self.signals[0]), *self._error_views()[:1]]
-        return rrb.Vertical(self._overlaid(), rrb.Horizontal(*plots), row_shares=[2, 3],
-                            name="Overview")
+    def _overview(self) -> rrb.Container:
+        """Every source's vehicle overlaid above, each engine's error per coordinate below:
+        what the recording is about, at a glance (the verdicts are the Report tab's: its
+        eight-column table does not fit a third of the window).
 
-    def _vehicle(self) -> rrb.Grid:
-        """Each source's vehicle, in a grid: a row of narrow views would crop the wheelbase
-        that ``_eye`` frames for a wide one."""
-        return rrb.Grid(*self._vehicle_views(), name="Vehicle")
+        A view is shown once (each costs about 10 kB of every file, whatever it draws): the
+        errors are this tab's, not a tab of their own. One source's vehicle alone: hide the
+        others (each is an entity, ``/vehicle/{source}``, with its eye in the blueprint
+        panel); a view per source would cost 40 kB of every file and show nothing the overlay
+        does not."""
+        errors = self._error_views()
+        if not errors:  # the reference alone
+            return rrb.Vertical(self._overlaid(), name="Overview")
+        # a square grid: a row of four would cut the units off the ends of their titles
+        grid = rrb.Grid(*errors, grid_columns=math.ceil(math.sqrt(len(errors))))
+        return rrb.Vertical(self._overlaid(), grid, row_shares=[1, 2], name="Overview")
 
     def _matrix_tabs(self) -> list[rrb.Horizontal]:
-        """The values and one heatmap per matrix, every source on its slider; the errors
-        against the matrix reference and one heatmap of each engine's five, side by side."""
-        def tab(root: str, views: list[rrb.TensorView], name: str) -> rrb.Horizontal:
+        """The values and one heatmap of each source's five matrices side by side (each over
+        its largest entry), the source on a slider; the errors against the matrix reference
+        and one heatmap of each engine's five, side by side."""
+        def tab(root: str, view: rrb.TensorView, name: str) -> rrb.Horizontal:
             text = rrb.TextDocumentView(origin=f"{root}/values", name=f"{name}: values")
-            shown = rrb.Grid(*views, grid_columns=3) if len(views) > 1 else views[0]
-            return rrb.Horizontal(text, shown, column_shares=[2, 3], name=name)
+            return rrb.Horizontal(text, view, column_shares=[2, 3], name=name)
 
         if not self.matrix_sources:
             return []
-        signed = rrb.TensorScalarMapping(colormap=_SIGNED)
-        tabs = [tab(MATRICES_ROOT, [rrb.TensorView(
-            origin=f"{MATRICES_ROOT}/{n}", scalar_mapping=signed, slice_selection=_SLICE,
-            name=f"{n} of each source (slider), blue < 0 < yellow") for n in MATRIX_NAMES],
-            "Matrices")]
+        tabs = [tab(MATRICES_ROOT, rrb.TensorView(
+            origin=f"{MATRICES_ROOT}/{VALUES_ENTITY}",
+            scalar_mapping=rrb.TensorScalarMapping(colormap=_SIGNED), slice_selection=_SLICE,
+            name="each source (slider), M | K | S | G | H, each over its largest entry, "
+                 "blue < 0 < yellow"), "Matrices")]
         ref = self.matrix_reference
         if ref in self.matrix_sources and any(s != ref for s in self.matrix_sources):
-            tabs.append(tab(MATRIX_ERRORS_ROOT, [rrb.TensorView(
+            tabs.append(tab(MATRIX_ERRORS_ROOT, rrb.TensorView(
                 origin=f"{MATRIX_ERRORS_ROOT}/{ERRORS_ENTITY}",
                 scalar_mapping=rrb.TensorScalarMapping(colormap=_ERROR), slice_selection=_SLICE,
-                name="ERROR of each engine (slider), M | K | S | G | H, log10 of relative")],
+                name="ERROR of each engine (slider), M | K | S | G | H, log10 of relative"),
                 f"Matrix errors vs {ref}"))
         return tabs
 

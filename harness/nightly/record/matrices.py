@@ -1,18 +1,22 @@
-"""The matrices of a recording: one tensor per matrix with every source stacked, and their text.
+"""The matrices of a recording: one tensor of every source's five, and their text.
 
-Every entity and every view costs a few kB of a recording whatever it holds (its schema, and a
-row of the file's chunk index), far more than a 4 x 4 matrix. So each matrix is one tensor of
-shape ``(source, row, column)`` with the sources stacked on its first dimension (a slider in
-the view), and the values of every source are one markdown text, matrix by matrix: one
-heatmap view per matrix, not one per matrix and source. The same for the errors of the matrix
-comparisons, stacked over the engines compared; as they share one scale, an engine's five error
-maps are one block ``[M | K | S | G | H]``, one view.
+Every entity and every view costs a few kB of a recording whatever it holds (its schema, a
+column of the file's footer, and a row of its chunk index), far more than a 4 x 4 matrix. So a
+source's five matrices are one block ``[M | K | S | G | H]``, each matrix divided by its
+largest entry over every source (a heatmap shows where the entries are, their signs and how
+the sources differ; one colour scale over all five would leave a mass matrix of 1e3 white
+beside stiffnesses of 1e5), the blocks of every source stacked on the first dimension (a
+slider in the view): one tensor, one view. The values of every source are one markdown text,
+matrix by matrix, with each matrix's scale. The same for the errors of the matrix comparisons,
+stacked over the engines compared; they share one scale (relative to the reference), so their
+blocks are not divided.
 
 ==============================================  ================================================
 entity                                          content
 ==============================================  ================================================
-``/matrices/{M,K,S,G,H}``                       the matrix of every source, shape
-                                                ``(source, row, column)``, range +-max|A| [SI]
+``/matrices/all``                               every source's ``[M | K | S | G | H]``, each
+                                                matrix over its largest entry, shape
+                                                ``(source, row, column)``, range +-1 [-]
 ``/matrices/values``                            markdown: every source's values, by matrix
 ``/matrix_errors/all``                          ``log10(|A - A_ref| / max|A_ref|)`` of every
                                                 engine, its matrices side by side
@@ -39,7 +43,7 @@ from harness.equations.matrices import MATRIX_NAMES, Matrices
 from harness.nightly.record.signals import join
 
 __all__ = ["ERRORS_ENTITY", "ERROR_LOG_FLOOR", "MATRICES_ROOT", "MATRIX_ERRORS_ROOT",
-           "log_matrices", "values_markdown"]
+           "VALUES_ENTITY", "log_matrices", "scales", "values_markdown"]
 
 #: Error heatmaps show log10 of the relative error; an exact entry (0) is drawn at
 #: this floor, just below float64's relative resolution (2.2e-16).
@@ -49,6 +53,8 @@ MATRICES_ROOT = "/matrices"
 MATRIX_ERRORS_ROOT = "/matrix_errors"
 #: The entity of the error blocks, under ``MATRIX_ERRORS_ROOT``.
 ERRORS_ENTITY = "all"
+#: The entity of the value blocks, under ``MATRICES_ROOT`` (``values`` is their text).
+VALUES_ENTITY = "all"
 
 
 def _stack(entries: Mapping[str, np.ndarray]) -> tuple[list[str], np.ndarray, list[str]]:
@@ -59,9 +65,15 @@ def _stack(entries: Mapping[str, np.ndarray]) -> tuple[list[str], np.ndarray, li
     return kept, np.stack([entries[s] for s in kept]), [s for s in entries if s not in kept]
 
 
-def _dims(sources: Sequence[str], mats: Matrices, name: str) -> list[str]:
-    columns = mats.coordinates if name in "MKS" else mats.inputs
-    return [" ".join(sources), " ".join(mats.coordinates), " ".join(columns)]
+def scales(values: Mapping[str, Mapping[str, np.ndarray]]) -> dict[str, float]:
+    """Each matrix's largest entry over every source (1 for a matrix of zeros): what its
+    block of the heatmap is divided by."""
+    out = {}
+    for name in MATRIX_NAMES:
+        top = max((float(np.abs(v[name]).max(initial=0.0)) for v in values.values()
+                   if name in v), default=0.0)
+        out[name] = top if top > 0 else 1.0
+    return out
 
 
 def _table(mats: Matrices, name: str, value: np.ndarray, fmt: str) -> list[str]:
@@ -108,14 +120,16 @@ def log_matrices(rec: rr.RecordingStream, matrices: Mapping[str, Matrices],
     error maps (stacked log10 heatmaps and values); the entities written into ``written``."""
     if matrices:
         values = {s: {n: m.matrix(n) for n in MATRIX_NAMES} for s, m in matrices.items()}
-        notes = []
-        for name in MATRIX_NAMES:
-            kept, stacked, left = _stack({s: v[name] for s, v in values.items()})
-            top = float(np.abs(stacked).max()) if stacked.size else 0.0
-            _tensor(rec, join(MATRICES_ROOT[1:], name), stacked,
-                    _dims(kept, matrices[kept[0]], name),
-                    (-top, top) if top > 0 else (-1.0, 1.0), written)
-            notes += [f"{name} of `{s}` has another shape: not in the heatmap." for s in left]
+        scale = scales(values)
+        blocks = {s: _block(matrices[s], {n: v[n] / scale[n] for n in MATRIX_NAMES})
+                  for s, v in values.items()}
+        kept, stacked, left = _stack({s: b for s, (b, _) in blocks.items()})
+        rows, columns = blocks[kept[0]][1]
+        _tensor(rec, join(MATRICES_ROOT[1:], VALUES_ENTITY), stacked,
+                [" ".join(kept), rows, columns], (-1.0, 1.0), written)
+        notes = [f"`{s}`'s matrices have other shapes: not in the heatmap." for s in left]
+        notes.insert(0, "The heatmap shows each matrix over its largest entry over every "
+                     "source: " + ", ".join(f"{n} {scale[n]:.4g}" for n in MATRIX_NAMES) + ".\n")
         text = values_markdown("Matrices of every source [SI]", matrices, values)
         _text(rec, join(MATRICES_ROOT[1:], "values"), text + "\n".join(notes), written)
     checks = [c for c in checks if c.source in matrices and c.error_maps]

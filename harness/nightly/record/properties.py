@@ -1,7 +1,12 @@
 """Recording properties: what produced a recording, as rerun properties and as markdown.
 
-Each group (``crosscheck``, ``scenario``, ``recorder``) is one recording property whose nested
-mappings are flattened to dotted field names. rerun 0.41's viewer opens a local file through
+Each group (``crosscheck``, ``scenario``, ``recorder``) is one recording property. Its
+top-level values are fields (the columns of the viewer's recording catalog); a nested mapping
+is one field of JSON text (``model``: ``{"name": ..., "parameters": {...}}``), except the
+releases (``COLUMN_MAPPINGS``), whose entries are fields of their own with dotted names
+(``versions.mujoco``), so that recordings can be told apart by engine release at a glance.
+Every field is a column of the file's footer schema, about 0.5 kB each whatever it holds: the
+74 fields of a nightly recording flattened to the leaves cost 37 kB of every file. rerun 0.41's viewer opens a local file through
 its catalog server, which turns every ``.`` of a field name into ``_`` and merges the fields
 of all groups into one schema: two names that become equal there (``model.origin`` in one
 group, ``model_origin`` in another) make the file open as an empty viewer. ``catalog_clashes``
@@ -16,15 +21,19 @@ from collections.abc import Mapping
 import numpy as np
 import rerun as rr
 
-__all__ = ["APPLICATION_ID", "catalog_clashes", "flatten", "log_properties",
+__all__ = ["APPLICATION_ID", "COLUMN_MAPPINGS", "catalog_clashes", "flatten", "log_properties",
            "provenance_markdown"]
 
 #: The application id of every recording (the viewer groups recordings by it).
 APPLICATION_ID = "crosscheck"
+#: The top-level mappings whose entries are fields of their own: the releases that produced a
+#: recording (crosscheck's ``versions``, the recorder's ``engine_versions``).
+COLUMN_MAPPINGS = frozenset({"versions", "engine_versions"})
 
 
 def flatten(values: Mapping, prefix: str = "") -> dict[str, object]:
-    """Nested mappings to dotted names; values rerun cannot hold become JSON text.
+    """A group's fields: its top-level values, the entries of ``COLUMN_MAPPINGS`` under dotted
+    names; other mappings, and values rerun cannot hold, become JSON text.
 
     None is left out (rerun fixes a field's type process-wide: None would clash with
     numbers), numbers become float (one numeric type per field name, for the same reason).
@@ -36,8 +45,10 @@ def flatten(values: Mapping, prefix: str = "") -> dict[str, object]:
             value = value.item()
         if value is None:
             continue
-        if isinstance(value, Mapping):
+        if isinstance(value, Mapping) and not prefix and key in COLUMN_MAPPINGS:
             out.update(flatten(value, f"{name}."))
+        elif isinstance(value, Mapping):
+            out[name] = json.dumps(value, default=str, sort_keys=True)
         elif isinstance(value, bool | str):
             out[name] = value
         elif isinstance(value, int | float):

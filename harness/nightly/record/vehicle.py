@@ -145,7 +145,7 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
                 colour, scale: float, speed: float | None, written: set[str]) -> None:
     """The vehicle of one source under ``/vehicle/{source}``, one frame per animation step:
     ``elements`` (springs and dampers, straight lines), ``points`` (the axles' balls and the
-    attachment points), each rigid body's transform and its static ``box``."""
+    attachment points), each rigid body's transform with its static box."""
     if not drawable(model, response):
         return  # a source that lacks a coordinate or input cannot be drawn
     at = frames(response.t)
@@ -153,9 +153,9 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
     times = [rr.TimeColumn("sim_time", duration=response.t[at])]
     nf = len(at)
     root = join("vehicle", source)
-    for entity in ("/vehicle", root):
-        rec.log(entity, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        written.add(entity)
+    if "/vehicle" not in written:  # once: every source is drawn in the one frame of /vehicle
+        rec.log("/vehicle", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        written.add("/vehicle")
 
     if model.elements:  # straight lines: a zigzag would cost 7 times the bytes
         a = np.stack([geo.point(e.a) for e in model.elements], axis=1)  # (nf, ne, 3)
@@ -182,7 +182,7 @@ def log_vehicle(rec: rr.RecordingStream, model: Model, source: str, response: Re
 
     for body in model.bodies:
         if body.kind is BodyKind.RIGID:
-            _log_rigid_body(rec, model, root, body, geo, times, source, colour, scale, written)
+            _log_rigid_body(rec, model, root, body, geo, times, colour, scale, written)
 
 
 def _each(colour, n: int) -> np.ndarray:
@@ -234,9 +234,12 @@ def pitch_quaternion(pitch: np.ndarray) -> np.ndarray:
     return np.column_stack([zero, np.sin(phi / 2), zero, np.cos(phi / 2)])
 
 
-def _log_rigid_body(rec, model: Model, root: str, body, geo: _Geometry, times, source: str,
+def _log_rigid_body(rec, model: Model, root: str, body, geo: _Geometry, times,
                     colour, scale: float, written: set[str]) -> None:
-    """A rigid body: a ``Transform3D`` per frame (heave and pitch) and a static box."""
+    """A rigid body: a ``Transform3D`` per frame (heave and pitch) and a static box in its
+    frame, on the same entity (an entity's transform places its own data; a child entity
+    for the box, and a label on it, would each cost a few kB of footer in every file: hovering
+    the box names its entity, ``/vehicle/{source}/{body}``)."""
     entity = root + join(body.name)
     translation = np.zeros((len(geo.heave[body.name]), 3))
     translation[:, 0] = -geo.body_x[body.name]
@@ -248,8 +251,8 @@ def _log_rigid_body(rec, model: Model, root: str, body, geo: _Geometry, times, s
     xs = [-model.evaluate(p.x, model.values) for p in model.points if p.body == body.name]
     xs = xs or [-0.5, 0.5]
     lo, hi = min(xs) - 0.3, max(xs) + 0.3
-    rec.log(entity + "/box", rr.Boxes3D(
+    rec.log(entity, rr.Boxes3D(
         centers=[((lo + hi) / 2, 0.0, _BOX_HEIGHT / 2)],
-        half_sizes=[((hi - lo) / 2, _BOX_WIDTH / 2, _BOX_HEIGHT / 2)], colors=[colour],
-        labels=[f"{source} {body.name}"], show_labels=False), static=True)
-    written.update({entity, entity + "/box"})
+        half_sizes=[((hi - lo) / 2, _BOX_WIDTH / 2, _BOX_HEIGHT / 2)], colors=[colour]),
+            static=True)
+    written.add(entity)
