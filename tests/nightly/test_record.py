@@ -10,9 +10,8 @@ without running an engine.
 
 from __future__ import annotations
 
-import json
-
 import dataclasses
+import json
 import shutil
 import subprocess
 import sys

@@ -6,11 +6,13 @@ is one field of JSON text (``model``: ``{"name": ..., "parameters": {...}}``), e
 releases (``COLUMN_MAPPINGS``), whose entries are fields of their own with dotted names
 (``versions.mujoco``), so that recordings can be told apart by engine release at a glance.
 Every field is a column of the file's footer schema, about 0.5 kB each whatever it holds: the
-74 fields of a nightly recording flattened to the leaves cost 37 kB of every file. rerun 0.41's viewer opens a local file through
-its catalog server, which turns every ``.`` of a field name into ``_`` and merges the fields
-of all groups into one schema: two names that become equal there (``model.origin`` in one
-group, ``model_origin`` in another) make the file open as an empty viewer. ``catalog_clashes``
-finds them, and the recorder refuses to write such a file.
+74 fields of a nightly recording flattened to the leaves cost 37 kB of every file.
+
+rerun 0.41's viewer opens a local file through its catalog server, which turns every ``.`` of
+a field name into ``_`` and merges the fields of all groups into one schema: two names that
+become equal there (``versions.mujoco`` in one group, ``versions_mujoco`` in another) make the
+file open as an empty viewer. ``catalog_clashes`` finds them, and the recorder refuses to
+write such a file.
 """
 
 from __future__ import annotations
