@@ -7,8 +7,7 @@ viewer labels its y axis in steps of a power of ten, and a short plot shows only
 panels start collapsed (the views get the whole window; a click on the panel buttons at the top
 right opens them), legends sit in the viewer's default bottom-right corner (the bumps are at
 the start of each scenario, and the responses have settled near zero, mid-plot, at its end),
-every view title names its quantity and unit, and
-error views are titled as errors.
+every view title names its quantity and unit, and error views are titled as errors.
 
 Every view and view property is an entity of the blueprint, a chunk of a few kB in the file
 whatever it holds: views are few, line styles are data (``series.STYLE``), and no property is
