@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from harness.equations.classical import Method
 
 __all__ = ["ENGINES", "EngineUnavailable", "Source", "engine_of", "matrices_of",
-           "reference_matrices", "respond"]
+           "on_pitch_axes", "paper_exact", "reference_matrices", "respond"]
 
 
 class Source(enum.Enum):
@@ -104,14 +104,24 @@ def on_pitch_axes(model: Model) -> bool:
                     for b in model.bodies))
 
 
+def paper_exact(model: Model) -> bool:
+    """Whether the deformation method's matrices are the exact equations' linearisation: every
+    point and centre of mass on its body's pitch axis (``on_pitch_axes``) and the described
+    pose the static equilibrium (no free lengths given: with them the vehicle settles
+    elsewhere, and the paper's method, which knows the described pose only, linearises at the
+    wrong one)."""
+    return on_pitch_axes(model) and not model.free_lengths_given
+
+
 def reference_matrices(model: Model) -> Matrices:
-    """The matrices the engines are judged against: the deformation method's when every point
-    is on its body's pitch axis (there they equal the exact equations' linearisation, a
-    symbolic test), else the exact equations' linearisation (``Source.NONLINEAR``), since off
-    the axis the preloads and gravity add a stiffness the paper's method leaves out."""
+    """The matrices the engines are judged against: the deformation method's when they are
+    exact (``paper_exact``: there they equal the exact equations' linearisation, a symbolic
+    test), else the exact equations' linearisation (``Source.NONLINEAR``), since off the axis
+    the preloads and gravity add a stiffness the paper's method leaves out, and with given
+    free lengths the equilibrium is another pose than the described one."""
     from harness.equations.deformation import assemble
 
-    if on_pitch_axes(model):
+    if paper_exact(model):
         return assemble(model)
     return matrices_of(Source.NONLINEAR, model)
 

@@ -16,7 +16,7 @@ from harness.check.tolerances import CONVERGENCE_REFERENCE_SUBSTEPS, OrderRange
 from harness.engines import Engine
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
-from harness.sources import Source, on_pitch_axes, reference_matrices, respond
+from harness.sources import Source, paper_exact, reference_matrices, respond
 
 __all__ = ["DEFAULT_LADDER", "WORK_PRECISION_RUNGS", "WORK_PRECISION_SCENARIO", "WORK_REPEATS",
            "WORK_REPEAT_BELOW", "ConvergenceCheck", "ConvergenceStudy", "check_order", "every",
@@ -114,7 +114,7 @@ def ladder_reference(model: Model, excitation: Excitation, *, t_end: float, dt: 
         (kept_model, kept_excitation, *grid), kept = _LAST
         if kept_model is model and kept_excitation is excitation and grid == [*key[2:]]:
             return kept
-    if on_pitch_axes(model):
+    if paper_exact(model):
         response = exact_response(reference_matrices(model), excitation, t_end=t_end, dt=dt,
                                   substeps=CONVERGENCE_REFERENCE_SUBSTEPS)
     else:  # off the pitch axes the linear response leaves the motion at first order in the

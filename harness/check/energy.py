@@ -329,7 +329,8 @@ def _free_error(run: _Run, response: Response) -> float:
     if not (response.finite and np.all(np.isfinite(start))):
         return math.inf
     free = trajectory(run.variant, run.scenario.excitation(run.variant), response.t[k:],
-                      constants=run.energy.constants, method=METHODS[0], initial=start)
+                      constants=run.energy.constants, method=METHODS[0], initial=start,
+                      pose=run.energy.statics.pose)
     peak = np.max(np.abs(free.q), axis=0)
     gap = np.max(np.abs(response.q[k:] - free.q), axis=0)
     return float(np.max(np.divide(gap, peak, out=np.zeros_like(gap), where=peak > 0)))
@@ -387,7 +388,7 @@ def check_energy(model: Model, engines: Iterable, *, t_end: float = ENERGY_T_END
                        "the motion is not conservative")
     energy = MechanicalEnergy(variant)
     references = {m: trajectory(variant, excitation, t, constants=energy.constants, method=m,
-                                kinks=kinks) for m in methods}
+                                kinks=kinks, pose=energy.statics.pose) for m in methods}
     exact = references[methods[0]]
     rest = energy.rest(exact.u[-1])
     moving = float(energy.of(exact)[_first(t, t0)]) - rest

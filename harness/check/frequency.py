@@ -44,7 +44,7 @@ from harness.errors import BadInput
 from harness.inputs.excitation import Excitation, InputSample
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
-from harness.sources import on_pitch_axes, reference_matrices
+from harness.sources import paper_exact, reference_matrices
 
 __all__ = ["AMPLITUDE", "FADE", "LINES", "PERIOD", "ROAD_SPEED", "SETTLE_DECADES",
            "Multisine", "check_frequency", "exact_parts", "frf", "motion_scale",
@@ -180,7 +180,7 @@ def check_frequency(engine, model: Model, drive: Multisine, *, label: str,
                         integrator=integrator)
     measured = read_lines(response.t, _columns(model, response, outputs), drive.frequency_hz)
     parts = exact_parts(model, matrices, drive, outputs)
-    if on_pitch_axes(model):
+    if paper_exact(model):
         exact = parts.sum(axis=2)
         reference, geometry = exact_response(matrices, excitation, t_end=t_end, dt=dt), None
     else:  # the lines of the exact motion, whose geometry leaves the linear one at first order

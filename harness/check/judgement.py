@@ -23,7 +23,7 @@ from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
-from harness.sources import on_pitch_axes
+from harness.sources import paper_exact
 
 __all__ = ["GEOMETRY_TARGET", "Judgement", "ScenarioReference", "judge_responses",
            "scenario_reference"]
@@ -125,7 +125,7 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     scale = input_scale(model, excitation, coarse, smoothness)
-    if not on_pitch_axes(model):
+    if not paper_exact(model):
         floor = reference(matrices, excitation, t_end=t_end, dt=dt, target=GEOMETRY_TARGET,
                           coarse=coarse)
         scale = dataclasses.replace(scale, geometry=_computed_geometry(

@@ -52,6 +52,11 @@ class Matrices:
         Names of the loads, the column order of F (none if the source does not give F).
     F : ndarray, shape (n, n_loads), optional
         Generalised force [N, N m] of each load per unit of its time history ``w``.
+    pose : ndarray, shape (n,), optional
+        The static equilibrium they are taken at, in the paper's coordinates measured from
+        the described pose [m, rad], as the source found it; None: the described pose (the
+        equilibrium unless the description gives its free lengths, and the only pose the
+        deformation method knows).
     """
 
     source: str
@@ -65,11 +70,16 @@ class Matrices:
     parameters: Mapping[str, float] = dataclasses.field(default_factory=dict)
     loads: tuple[str, ...] = ()
     F: np.ndarray | None = None
+    pose: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n, m, nl = len(self.coordinates), len(self.inputs), len(self.loads)
         if self.F is None:
             object.__setattr__(self, "F", np.zeros((n, nl)))
+        if self.pose is not None:
+            object.__setattr__(self, "pose", frozen(self.pose))
+            if self.pose.shape != (n,):
+                raise ValueError(f"pose of {self.source} must be ({n},), got {self.pose.shape}")
         for name in (*MATRIX_NAMES, LOAD_MATRIX):
             value = frozen(getattr(self, name))
             object.__setattr__(self, name, value)
@@ -85,7 +95,8 @@ class Matrices:
     def to_json(self) -> dict:
         """The JSON form: source, coordinates, inputs, parameters, matrices (rows as lists).
 
-        With loads, also ``loads`` (their names) and ``F`` among the matrices.
+        With loads, also ``loads`` (their names) and ``F`` among the matrices; with a pose,
+        ``pose`` [m, rad].
         """
         out = {
             "source": self.source,
@@ -97,6 +108,8 @@ class Matrices:
         if self.loads:
             out["loads"] = list(self.loads)
             out["matrices"][LOAD_MATRIX] = self.F.tolist()
+        if self.pose is not None:
+            out["pose"] = self.pose.tolist()
         return out
 
 

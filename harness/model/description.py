@@ -156,6 +156,13 @@ class Element:
         Expression for the stiffness [N/m] (the paper's ``c``).
     damping : str or None
         Expression for the damping coefficient [N s/m] (the paper's ``k``).
+    free_length : float or None
+        The spring's length without force [m], finite and > 0 (a number, not an
+        expression). None, the default: the free length is whatever makes the described pose
+        the static equilibrium. A description gives it on every spring (an element with a
+        stiffness) or on none, never on a damper alone; given, the reference pose is the
+        static equilibrium solved from the free lengths (``harness.nonlinear.statics``) and
+        every engine finds its own.
     """
 
     name: str
@@ -163,6 +170,7 @@ class Element:
     b: str
     stiffness: str | None
     damping: str | None
+    free_length: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -231,6 +239,13 @@ class Model:
     def values(self) -> dict[str, float]:
         """Parameter values by name [SI]."""
         return {name: p.value for name, p in self.parameters.items()}
+
+    @property
+    def free_lengths_given(self) -> bool:
+        """Whether the description gives its springs' free lengths (on all of them: the
+        validation refuses some), so that its reference pose is the equilibrium they reach,
+        not the described pose."""
+        return any(e.free_length is not None for e in self.elements)
 
     @property
     def coordinate_names(self) -> tuple[str, ...]:

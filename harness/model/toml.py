@@ -8,7 +8,8 @@ positions are expressions over parameter names (``"m1"``, ``"-b1"``, ``"b2 + b3"
 whitelist of ``harness.model.expressions`` (never executed). A load has a ``point`` on a body,
 optionally a ``magnitude`` [N] (an expression over parameters of unit N; default 1 N) and a
 ``time`` history ``w(t)`` [-] (an expression in ``t`` [s], e.g. ``"sin(2*pi*1.5*t)"``; without
-one the load has its column of F but excites nothing).
+one the load has its column of F but excites nothing). An element may give ``free_length``
+[m], a number > 0, on every spring or on none (see ``Element``).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 
-from harness.errors import BadInput, finite_number, parse_enum
+from harness.errors import BadInput, finite_number, parse_enum, positive_number
 from harness.model.description import (
     Body,
     Coordinate,
@@ -42,7 +43,7 @@ _TABLE_KEYS = {
     "coordinates": ({"name", "body", "motion"}, {"description"}),
     "inputs": ({"name", "x"}, {"description"}),
     "points": ({"name"}, {"body", "input", "x", "z"}),
-    "elements": ({"name", "a", "b"}, {"stiffness", "damping"}),
+    "elements": ({"name", "a", "b"}, {"stiffness", "damping", "free_length"}),
     "loads": ({"name", "point"}, {"magnitude", "time"}),
 }
 
@@ -68,6 +69,15 @@ def _string(origin: str, where: str, value, *, expression: bool = False):
     if not isinstance(value, str):
         raise BadInput(f"{origin}: {where}: expected a string, got {value!r}")
     return value
+
+
+def _free_length(origin: str, row: dict) -> float | None:
+    """An element's ``free_length`` [m]: a number, finite and > 0 (data, never an
+    expression), or None when not given."""
+    if "free_length" not in row:
+        return None
+    return positive_number(f"{origin}: elements.{row.get('name')}.free_length",
+                           row["free_length"], "m")
 
 
 def model_from_dict(data: Mapping, origin: str) -> Model:
@@ -125,7 +135,8 @@ def model_from_dict(data: Mapping, origin: str) -> Model:
                    for r in rows("points"))
     elements = tuple(Element(s(r, "elements", "name"), s(r, "elements", "a"),
                              s(r, "elements", "b"), s(r, "elements", "stiffness", True),
-                             s(r, "elements", "damping", True)) for r in rows("elements"))
+                             s(r, "elements", "damping", True),
+                             _free_length(origin, r)) for r in rows("elements"))
     loads = tuple(Load(s(r, "loads", "name"), s(r, "loads", "point"),
                        s(r, "loads", "magnitude", True) or "1", s(r, "loads", "time", True))
                   for r in rows("loads"))

@@ -4,7 +4,8 @@ Each rule raises ``BadInput`` with one line naming the file and the key. Beyond 
 units, the rules keep out descriptions that the physics cannot have: an element with both ends
 on one body (it would add stiffness between a body and itself), an offset on a point mass or
 an input (they have no extent: the offset would be silently ignored), a parameter whose value
-contradicts what its role declares (a negative mass), an expression with no finite real value.
+contradicts what its role declares (a negative mass), an expression with no finite real value,
+free lengths on some springs but not all (or on a damper, or not finite and > 0).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import keyword
 from typing import TYPE_CHECKING
 
-from harness.errors import BadInput, finite_number
+from harness.errors import BadInput, finite_number, positive_number
 from harness.model.expressions import FUNCTIONS
 from harness.model.kinds import ROLE_ASSUMPTIONS, ROLE_UNITS, BodyKind, Motion
 
@@ -42,6 +43,7 @@ def validate(model: Model) -> None:
     _check_coordinates(model)
     _check_points(model)
     _check_elements(model)
+    _check_free_lengths(model)
     _check_loads(model)
     for field in model.expression_fields():
         model.parsed(field.text, field.key)
@@ -149,6 +151,24 @@ def _check_elements(model: Model) -> None:
                            f"{e.b!r}): an element within one body cannot deform")
         if e.stiffness is None and e.damping is None:
             raise BadInput(f"{where}: needs 'stiffness', 'damping' or both")
+
+
+def _check_free_lengths(model: Model) -> None:
+    """Free lengths on every spring or on none, never on a damper alone, each > 0 [m]."""
+    given = [e for e in model.elements if e.free_length is not None]
+    if not given:
+        return
+    for e in given:
+        where = f"{model.origin}: elements.{e.name}.free_length"
+        if e.stiffness is None:
+            raise BadInput(f"{where}: a damper without stiffness has no free length")
+        positive_number(where, e.free_length, "m")
+    missing = [e.name for e in model.elements if e.stiffness is not None
+               and e.free_length is None]
+    if missing:
+        raise BadInput(f"{model.origin}: elements: free_length is given on "
+                       f"{', '.join(e.name for e in given)} but not on {', '.join(missing)}: "
+                       "give it on every spring or on none")
 
 
 def _check_loads(model: Model) -> None:

@@ -60,7 +60,7 @@ from harness.nightly.tasks import (
 )
 from harness.nightly.workers import Lost, Workers
 from harness.nonlinear.kinks import kink_times
-from harness.sources import Source, engine_of, matrices_of, on_pitch_axes
+from harness.sources import Source, engine_of, matrices_of, paper_exact
 
 __all__ = ["Failure", "RunConfig", "RunResult", "ScenarioResult", "new_run_id", "run"]
 
@@ -119,7 +119,7 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
     the deformation method, or the exact equations' linearisation for points off the pitch
     axes)."""
     paper = assemble(model)  # = reference_matrices(model) on the pitch axes, assembled once
-    reference = paper if on_pitch_axes(model) else matrices_of(Source.NONLINEAR, model)
+    reference = paper if paper_exact(model) else matrices_of(Source.NONLINEAR, model)
     mats = {"deformation": paper}
     checks = []
     for method in (Source.NEWTON, Source.LAGRANGE):

@@ -67,7 +67,7 @@ def integrate_benchmark() -> Benchmark:
     for method in METHODS:
         start = time.process_time()
         trajectory(model, excitation, t, constants=held.constants, method=method,
-                   kinks=kink_times(scenario, model))
+                   kinks=kink_times(scenario, model), pose=held.pose)
         seconds[method] = time.process_time() - start
     note = ", ".join(f"{m} {s:.2f} s" for m, s in seconds.items())
     return Benchmark("nonlinear-integrate", max(seconds.values()), INTEGRATE_BUDGET, 1.0,

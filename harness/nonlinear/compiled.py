@@ -36,6 +36,7 @@ class Compiled:
     forcing: Callable[..., np.ndarray]
     forcing_q: Callable[..., np.ndarray]
     forcing_qd: Callable[..., np.ndarray]
+    forcing_r: Callable[..., np.ndarray]
     mass_times_q: Callable[..., np.ndarray]
     lengths: Callable[..., np.ndarray]
     lengths_q: Callable[..., np.ndarray]
@@ -82,6 +83,8 @@ def _compile(equations: Equations) -> Compiled:
         forcing=fn([q, qd, r, p], forcing.reshape(len(q), 1)),
         forcing_q=fn([q, qd, r, p], forcing.jacobian(qv)),
         forcing_qd=fn([q, qd, r, p], forcing.jacobian(sympy.Matrix(qd))),
+        forcing_r=fn([q, qd, r, p], forcing.jacobian(sympy.Matrix(r))
+                     if r else sympy.zeros(len(q), 0)),
         mass_times_q=fn([q, a, p], (mass * sympy.Matrix(a)).jacobian(qv)),
         lengths=fn([q, r[:n_u], p], lengths),
         lengths_q=fn([q, r[:n_u], p], lengths.jacobian(qv)),

@@ -71,13 +71,15 @@ class MechanicalEnergy:
         p, f = self.constants, self.functions
         out = np.empty(len(q))
         for j, (qj, qdj, uj) in enumerate(zip(q, qd, u, strict=True)):
+            qj = qj + self.statics.pose  # from the reference pose to the equations' q
             stretch = f.lengths(qj, uj, p).ravel() - self.free_lengths
             out[j] = (0.5 * qdj @ f.mass(qj, p) @ qdj + self.gravity(qj)
                       + 0.5 * float(np.sum(self.stiffness * stretch ** 2)))
         return out
 
     def gravity(self, q: np.ndarray) -> float:
-        """Gravity's potential at ``q``, shape (n,) [m, rad] [J]."""
+        """Gravity's potential at ``q``, shape (n,) [m, rad], measured from the described
+        pose (``Statics.pose`` added) [J]."""
         return float(self._gravity(q, self.constants))
 
     def of(self, response: Response) -> np.ndarray:

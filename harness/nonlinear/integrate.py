@@ -5,6 +5,10 @@ Jacobian of ``compiled``) and by ``DOP853`` (explicit, order 8), both at ``RTOL`
 the road's kinks (where u, u' or u'' jump a high-order method loses its order; each piece
 starts again from the state at the kink). The response is DOP853's; the peak-normalised
 largest difference of the two, per coordinate, is the reference's error bar.
+
+Coordinates are measured from the reference pose, the static equilibrium ``Statics.pose``
+(the described pose unless the description gives its free lengths): the integrators carry
+``q - pose``, and the equations are evaluated at ``q``.
 """
 
 from __future__ import annotations
@@ -72,9 +76,9 @@ class _System:
     """``x' = f(t, x)`` for ``x = (q, q')`` of one description and parameter set."""
 
     def __init__(self, functions: Compiled, constants: np.ndarray, excitation: Excitation,
-                 n: int, n_loads: int) -> None:
+                 n: int, n_loads: int, pose: np.ndarray) -> None:
         self.f, self.p, self.excitation, self.n = functions, constants, excitation, n
-        self.n_loads = n_loads
+        self.n_loads, self.pose = n_loads, pose
 
     def inputs(self, t: float) -> np.ndarray:
         s = self.excitation.function(np.array([t]))  # one time: the shapes are its own
@@ -84,7 +88,7 @@ class _System:
         return np.concatenate(parts)
 
     def acceleration(self, t: float, x: np.ndarray) -> np.ndarray:
-        q, qd = x[:self.n], x[self.n:]
+        q, qd = x[:self.n] + self.pose, x[self.n:]
         return np.linalg.solve(self.f.mass(q, self.p),
                                self.f.forcing(q, qd, self.inputs(t), self.p).ravel())
 
@@ -92,7 +96,7 @@ class _System:
         return np.concatenate([x[self.n:], self.acceleration(t, x)])
 
     def jacobian(self, t: float, x: np.ndarray) -> np.ndarray:
-        n, q, qd, r = self.n, x[:self.n], x[self.n:], self.inputs(t)
+        n, q, qd, r = self.n, x[:self.n] + self.pose, x[self.n:], self.inputs(t)
         mass = self.f.mass(q, self.p)
         a = np.linalg.solve(mass, self.f.forcing(q, qd, r, self.p).ravel())
         dq = self.f.forcing_q(q, qd, r, self.p) - self.f.mass_times_q(q, a, self.p)
@@ -142,7 +146,8 @@ def _response(system: _System, method: str, model: Model, t: np.ndarray,
 
 def trajectory(model: Model, excitation: Excitation, t: np.ndarray, *, constants: np.ndarray,
                method: str, kinks: Sequence[float] = (),
-               initial: np.ndarray | None = None) -> Response:
+               initial: np.ndarray | None = None,
+               pose: np.ndarray | None = None) -> Response:
     """The exact equations of ``model`` integrated by one method, on the grid ``t`` [s].
 
     Parameters
@@ -155,12 +160,16 @@ def trajectory(model: Model, excitation: Excitation, t: np.ndarray, *, constants
         Times [s] where the input or a derivative jumps.
     initial : ndarray, shape (2 n,), optional
         ``(q, q')`` at ``t[0]`` [m, rad, m/s, rad/s]; default at rest in the reference pose.
+    pose : ndarray, shape (n,), optional
+        The reference pose the coordinates (``initial`` and the response's) are measured from,
+        from the described pose [m, rad] (``Statics.pose``); default the described pose.
     """
     if method not in METHODS:
         raise BadInput(f"nonlinear: method {method!r}: unknown (known: {', '.join(METHODS)})")
     n = len(model.coordinates)
     system = _System(compiled(derive(model)), np.asarray(constants, dtype=float), excitation,
-                     n, len(model.loads))
+                     n, len(model.loads),
+                     np.zeros(n) if pose is None else np.asarray(pose, dtype=float))
     x0 = np.zeros(2 * n) if initial is None else np.asarray(initial, dtype=float)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
     return _response(system, method, model, t, _integrate(system, method, t, kinks, x0), dt)
@@ -174,7 +183,7 @@ def exact_motion(model: Model, excitation: Excitation, t: np.ndarray, *,
     equations = derive(model)
     held = statics(model, equations, compiled(equations), gravity)
     return trajectory(model, excitation, t, constants=held.constants, method=METHODS[0],
-                      kinks=kinks)
+                      kinks=kinks, pose=held.pose)
 
 
 def respond(model: Model, excitation: Excitation, *, t_end: float, dt: float,
@@ -195,7 +204,7 @@ def respond(model: Model, excitation: Excitation, *, t_end: float, dt: float,
     equations = derive(model)
     held = statics(model, equations, compiled(equations), gravity)
     responses = [trajectory(model, excitation, t, constants=held.constants, method=m,
-                            kinks=kinks) for m in METHODS]
+                            kinks=kinks, pose=held.pose) for m in METHODS]
     peak = np.max(np.abs(responses[0].q), axis=0)
     gap = np.max(np.abs(responses[0].q - responses[1].q), axis=0)
     bar = np.divide(gap, peak, out=np.where(gap > 0, np.inf, 0.0), where=peak > 0)

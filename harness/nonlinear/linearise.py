@@ -1,5 +1,6 @@
 """The nonlinear reference linearised symbolically about the reference pose, by sympy's
-``Linearizer``.
+``Linearizer``; or, when the description gives its free lengths, numerically at the static
+equilibrium they reach (``linearise_at``: the compiled analytic Jacobians there).
 
 ``Linearizer`` gives ``M_l x' = A x + B r`` for ``x = (q, q')`` and ``r = (u, ud, w)``; in the
 paper's letters the lower rows are ``M q'' = -S q - K q' + H u + G u' + F w``. At the heights
@@ -23,9 +24,10 @@ from harness.nonlinear.cache import CheckedCache
 from harness.nonlinear.compiled import compiled, evaluation_point
 from harness.nonlinear.equations import GRAVITY_SYMBOL, derive
 from harness.nonlinear.integrate import STANDARD_GRAVITY
-from harness.nonlinear.statics import statics
+from harness.nonlinear.statics import Statics, statics
 
-__all__ = ["GapEntry", "linearise", "linearise_symbolic", "paper_gap", "paper_gap_entries"]
+__all__ = ["GapEntry", "linearise", "linearise_at", "linearise_symbolic", "paper_gap",
+           "paper_gap_entries"]
 
 
 def linearise_symbolic(model: Model) -> SymbolicMatrices:
@@ -120,11 +122,39 @@ _LINEARISED: CheckedCache[SymbolicMatrices] = CheckedCache(
     "linearised", _linearised, _same_linearisation)
 
 
+def linearise_at(model: Model, held: Statics) -> Matrices:
+    """The exact equations' linearisation at rest in the pose ``held.pose`` [m, rad], from the
+    compiled analytic Jacobians: ``M(q0)``, ``K = -dF/dq'``, ``S = -dF/dq`` (``d(M q'')/dq``
+    vanishes at rest) and ``H, G, F = dF/d(u, u', w)``, all at ``q0``, roads and loads at 0.
+
+    At a static equilibrium this is the linearisation as exactly as the symbolic one, up to
+    round-off (at the described pose of a description without free lengths the two agree to
+    1e-15, ``tests/nonlinear/test_free_lengths.py``).
+    """
+    equations = derive(model)
+    functions = compiled(equations)
+    n, m = len(equations.q), len(equations.u)
+    q0, zero, r = np.asarray(held.pose, dtype=float), np.zeros(len(equations.q)), \
+        np.zeros(len(equations.inputs))
+    p = held.constants
+    columns = functions.forcing_r(q0, zero, r, p).reshape(n, len(r))
+    return Matrices("nonlinear", model.coordinate_names, model.input_names,
+                    parameters=model.values, loads=tuple(ld.name for ld in model.loads),
+                    M=functions.mass(q0, p).reshape(n, n),
+                    K=-functions.forcing_qd(q0, zero, r, p).reshape(n, n),
+                    S=-functions.forcing_q(q0, zero, r, p).reshape(n, n),
+                    H=columns[:, :m], G=columns[:, m:2 * m], F=columns[:, 2 * m:],
+                    pose=q0)
+
+
 def linearise(model: Model, *, gravity: float = STANDARD_GRAVITY) -> Matrices:
     """The numeric matrices of ``model``'s parameter set, its free lengths holding the
-    reference pose against ``gravity`` [m/s^2] (source ``"nonlinear"``)."""
+    reference pose against ``gravity`` [m/s^2] (source ``"nonlinear"``); with the free lengths
+    given, at the equilibrium they reach (``linearise_at``, ``Matrices.pose`` set)."""
     equations = derive(model)
     held = statics(model, equations, compiled(equations), gravity)
+    if model.free_lengths_given:
+        return linearise_at(model, held)
     values = dict(zip(equations.constants, held.constants, strict=True))
     values[GRAVITY_SYMBOL] = gravity
     closed = linearise_symbolic(model)
@@ -185,7 +215,10 @@ def paper_gap_entries(model: Model, reference: Matrices) -> tuple[GapEntry, ...]
     (``reference`` the exact linearisation, ``linearise(model)``)."""
     from harness.equations.deformation import assemble
 
-    paper, symbolic = assemble(model), paper_gap(model)
+    paper = assemble(model)
+    # the symbolic gap is the one at the described pose; at the equilibrium of given free
+    # lengths the reference is numeric, and so is its gap
+    symbolic = None if model.free_lengths_given else paper_gap(model)
     out = []
     for name in MATRIX_NAMES:
         diff = reference.matrix(name) - paper.matrix(name)
@@ -195,5 +228,6 @@ def paper_gap_entries(model: Model, reference: Matrices) -> tuple[GapEntry, ...]
                         strict=True):
             out.append(GapEntry(name, reference.coordinates[i], columns[j], float(diff[i, j]),
                                 abs(float(diff[i, j])) / scale,
-                                str(symbolic[name][i, j])))
+                                str(symbolic[name][i, j]) if symbolic is not None
+                                else "(numeric: at the equilibrium of the given free lengths)"))
     return tuple(out)

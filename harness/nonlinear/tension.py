@@ -31,7 +31,7 @@ def tensions(model: Model, response: Response, held: Statics) -> np.ndarray:
                   for e in model.elements])
     out = np.empty((len(response.t), len(model.elements)))
     for j in range(len(response.t)):
-        q, u = response.q[j], response.u[j]
+        q, u = response.q[j] + held.pose, response.u[j]
         length = functions.lengths(q, u, p).ravel()
         rate = (functions.lengths_q(q, u, p).reshape(len(c), -1) @ response.qd[j]
                 + functions.lengths_u(q, u, p).reshape(len(c), -1) @ response.ud[j])

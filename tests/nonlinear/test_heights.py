@@ -92,7 +92,7 @@ def _judged(model, engines, monkeypatch=None, fitted=False):
     from harness.nonlinear.kinks import kink_times
 
     if fitted:
-        monkeypatch.setattr(judgement, "on_pitch_axes", lambda model: True)
+        monkeypatch.setattr(judgement, "paper_exact", lambda model: True)
     import dataclasses
 
     # the bump's crossing and the swings it sets off (the scenario runs 3 s), for its cost

@@ -1,0 +1,118 @@
+"""The exact reference with given free lengths: its static equilibrium, the linearisation
+there, and the motion measured from it."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.engines.geometry import layout
+from harness.equations.deformation import assemble
+from harness.errors import BadInput
+from harness.inputs.excitation import Excitation
+from harness.model.toml import load_model, model_from_dict
+from harness.model.zoo import load_vehicle
+from harness.nonlinear.compiled import compiled
+from harness.nonlinear.equations import derive
+from harness.nonlinear.integrate import STANDARD_GRAVITY, exact_motion
+from harness.nonlinear.linearise import linearise, linearise_at, paper_gap_entries
+from harness.nonlinear.statics import EQUILIBRIUM_RTOL, statics
+from harness.sources import paper_exact, reference_matrices
+
+FREE = Path(__file__).with_name("free.toml")
+#: The closed-form sag against Newton's: both exact, so round-off of 0.3 m lengths [m].
+SAG_ATOL = 1e-14
+
+
+def _held(model):
+    equations = derive(model)
+    return statics(model, equations, compiled(equations), STANDARD_GRAVITY)
+
+
+def _quarter_car(lengths: dict[str, float]):
+    """The quarter car with the given free lengths [m] on its two springs."""
+    import tomllib
+
+    data = tomllib.loads(open(load_vehicle("quarter_car").origin, encoding="utf-8").read())
+    for row in data["elements"]:
+        row["free_length"] = lengths[row["name"]]
+    return model_from_dict(data, "quarter car with free lengths")
+
+
+def test_the_quarter_car_sags_by_m_g_over_c():
+    plain = load_vehicle("quarter_car")
+    described = {e.name: e.length for e in layout(plain, "nonlinear").elements}
+    model = _quarter_car(described)  # the described lengths unloaded: it sags by m g / c
+    held, v, g = _held(model), model.values, STANDARD_GRAVITY
+    wheel = -(v["mw"] + v["mb"]) * g / v["ct"]
+    body = wheel - v["mb"] * g / v["cs"]
+    assert held.iterations > 0
+    np.testing.assert_allclose(held.pose, [wheel, body], rtol=0, atol=SAG_ATOL)
+    np.testing.assert_allclose(held.tensions, [-(v["mw"] + v["mb"]) * g, -v["mb"] * g],
+                               rtol=1e-12)
+
+
+def test_the_half_car_settles_off_its_described_pose():
+    model = load_model(FREE)
+    held = _held(model)
+    functions = compiled(derive(model))
+    residual = functions.forcing(held.pose, np.zeros(4), np.zeros(4), held.constants).ravel()
+    weight = sum(model.values[m] for m in ("m1", "m2", "m3")) * STANDARD_GRAVITY
+    assert np.max(np.abs(residual)) <= EQUILIBRIUM_RTOL * weight
+    assert held.pose[2] < -0.03 and abs(held.pose[3]) > 5e-3  # centimetres of sag, pitched
+    np.testing.assert_array_equal(held.free_lengths, [0.31, 0.31, 0.72, 0.69])
+    # each suspension holds its share of the body's weight, by moments about the other axle
+    v = model.values
+    front = v["m3"] * STANDARD_GRAVITY * v["b2"] / (v["b1"] + v["b2"])
+    assert held.tensions[2] == pytest.approx(-front, rel=1e-4)  # the pitch tilts it a little
+
+
+def test_the_described_pose_needs_no_solve():
+    held = _held(load_vehicle("half_car"))
+    assert held.iterations == 0 and not held.pose.any()
+
+
+def test_the_default_free_lengths_given_give_the_described_pose():
+    """Given the free lengths the default statics computes, Newton stays at the described
+    pose: the two routes describe one vehicle."""
+    plain = load_vehicle("quarter_car")
+    model = _quarter_car(dict(zip((e.name for e in plain.elements), _held(plain).free_lengths,
+                                  strict=True)))
+    np.testing.assert_allclose(_held(model).pose, 0.0, atol=SAG_ATOL)
+
+
+def test_a_spring_too_short_to_hold_is_refused():
+    described = {e.name: e.length for e in layout(load_vehicle("quarter_car"),
+                                                  "nonlinear").elements}
+    soft = _quarter_car({**described, "suspension": 1e-3})  # the body falls through the wheel
+    with pytest.raises(BadInput) as info:
+        _held(soft)
+    assert "\n" not in str(info.value) and "given free lengths" in str(info.value)
+
+
+def test_the_linearisation_at_the_described_pose_is_the_symbolic_one():
+    model = load_vehicle("half_car")
+    symbolic, numeric = linearise(model), linearise_at(model, _held(model))
+    for letter in "MKSGH":
+        scale = np.max(np.abs(symbolic.matrix(letter)))
+        assert np.max(np.abs(numeric.matrix(letter) - symbolic.matrix(letter))) <= 1e-14 * scale
+
+
+def test_the_reference_is_the_linearisation_at_the_equilibrium():
+    model = load_model(FREE)
+    assert not paper_exact(model)
+    reference = reference_matrices(model)
+    assert reference.source == "nonlinear"
+    np.testing.assert_array_equal(reference.pose, _held(model).pose)
+    gaps = paper_gap_entries(model, reference)
+    assert {g.matrix for g in gaps} >= {"S"}  # the paper linearises at the described pose
+    assert all("numeric" in g.term for g in gaps)
+    assert max(g.relative for g in gaps) < 1e-3
+    assert assemble(model).pose is None
+
+
+def test_the_motion_starts_at_rest_in_the_equilibrium():
+    model = load_model(FREE)
+    t = np.arange(201) * 1e-3
+    still = exact_motion(model, Excitation.zero(model.input_names), t)
+    assert np.max(np.abs(still.q)) < 1e-12 and np.max(np.abs(still.qd)) < 1e-10
