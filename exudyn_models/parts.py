@@ -50,8 +50,10 @@ def hold(mbs: exu.MainSystem, base: Ground, node: exu.NodeIndex, coordinate: int
 
 
 def add_rigid_body(mbs: exu.MainSystem, *, x: float, y: float, mass: float, inertia: float,
-                   length: float = 1.0, centre: float = 0.0, drawn: bool = True):
-    """A planar rigid body with its centre of mass at (``x``, ``y``) [m].
+                   length: float = 1.0, centre: float = 0.0, drawn: bool = True,
+                   rotation: float = 0.0):
+    """A planar rigid body with its centre of mass at (``x``, ``y``) [m], turned by
+    ``rotation`` [rad] (counter-clockwise) in its reference configuration.
 
     Parameters
     ----------
@@ -70,7 +72,7 @@ def add_rigid_body(mbs: exu.MainSystem, *, x: float, y: float, mass: float, iner
     """
     shapes = [graphics.Brick(centerPoint=[centre, 0.15, 0.0], size=[length, 0.5, 0.3],
                              color=graphics.color.steelblue)] if drawn else []
-    node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[x, y, 0.0]))
+    node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[x, y, float(rotation)]))
     body = mbs.AddObject(eii.ObjectRigidBody2D(
         nodeNumber=node, **compat.mass_parameters(mass, inertia),
         visualization=eii.VObjectRigidBody2D(graphicsData=shapes)))

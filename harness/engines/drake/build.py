@@ -36,6 +36,11 @@ Preloads (``Gravity.ON``): the springs' tensions T that hold the reference pose 
 from Drake's point Jacobians, tau_g Drake's gravity forces); each free length is then
 ``L - T / c``, so that the reference pose is the static equilibrium. The tyres' static load on
 the roads is returned as ``road_static`` for the drive to cancel.
+
+Given free lengths (``Element.free_length``): every spring has its own, and the plant's
+static equilibrium is found by Drake's own forces (``statics.equilibrium``); the coordinate map
+measures from it (``CoordinateMap.origin``), the contexts, the linearisation and the
+simulations start there at rest, and ``road_static`` is the tyres' load there.
 """
 
 from __future__ import annotations
@@ -63,6 +68,7 @@ from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 
 from .coordinates import Axis, CoordinateMap
+from .statics import equilibrium
 
 __all__ = ["ROAD_MASS", "DrakeVehicle", "Gravity", "Spring", "build", "point_frame"]
 
@@ -126,6 +132,9 @@ class DrakeVehicle:
         Mass of each road body [kg].
     description : str
         The model's name and origin, for messages.
+    pose : ndarray, shape (n,), optional
+        With given free lengths, the plant's static equilibrium in the paper's coordinates
+        from the described pose [m, rad]; None: the described pose.
     """
 
     plant: MultibodyPlant
@@ -135,6 +144,7 @@ class DrakeVehicle:
     road_static: np.ndarray
     road_mass: float
     description: str
+    pose: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "road_static", frozen(self.road_static))
@@ -258,9 +268,13 @@ def _plant(model: Model, gravity: Gravity, attachments, free_lengths) -> Multibo
     return plant
 
 
-def _lengths_and_jacobian(plant: MultibodyPlant, attachments) -> tuple[np.ndarray, np.ndarray]:
-    """Element lengths [m] at the default pose and their Jacobian by the velocities (ne, nv)."""
+def _lengths_and_jacobian(plant: MultibodyPlant, attachments,
+                          positions: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Element lengths [m] at the default pose (or at ``positions`` [m, rad]) and their
+    Jacobian by the velocities (ne, nv)."""
     context = plant.CreateDefaultContext()
+    if positions is not None:
+        plant.SetPositions(context, positions)
     world = plant.world_frame()
     lengths, rows = [], []
     for att in attachments:
@@ -291,6 +305,8 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON, preload: bool = True) 
     preload : bool
         Solve the preloads (default); False leaves every spring at its rest length even with
         gravity on, so the reference pose is no equilibrium (a fault for negative controls).
+        Not used with given free lengths: the springs have those, and the reference pose is
+        the equilibrium they reach.
 
     Raises
     ------
@@ -299,6 +315,8 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON, preload: bool = True) 
         that cannot hold the vehicle's weight.
     """
     attachments = _attachments(model)
+    if model.free_lengths_given:
+        return _given(model, gravity, attachments)
     probe = _plant(model, gravity, attachments, [1.0] * len(attachments))
     lengths, jac = _lengths_and_jacobian(probe, attachments)
     coordinates, inputs = _joint_names(model)
@@ -318,6 +336,27 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON, preload: bool = True) 
     road_static = -(jac[:, cmap.road_v].T @ tension)
     return DrakeVehicle(plant, CoordinateMap.of(plant, coordinates, inputs), gravity, springs,
                         road_static, ROAD_MASS, f"{model.name} ({model.origin})")
+
+
+def _given(model: Model, gravity: Gravity, attachments) -> DrakeVehicle:
+    """The plant of given free lengths, its coordinates measured from its own equilibrium."""
+    described, _ = _lengths_and_jacobian(
+        _plant(model, gravity, attachments, [1.0] * len(attachments)), attachments)
+    free = np.array([e.free_length if e.free_length is not None else length
+                     for e, length in zip(model.elements, described, strict=True)])
+    plant = _plant(model, gravity, attachments, free)
+    coordinates, inputs = _joint_names(model)
+    plain = CoordinateMap.of(plant, coordinates, inputs)
+    positions = equilibrium(plant, plain, f"{model.name} ({model.origin})")
+    lengths, jac = _lengths_and_jacobian(plant, attachments, positions)
+    stiffness = np.array([a.stiffness for a in attachments])
+    tension = stiffness * (lengths - free)
+    springs = tuple(Spring(a.name, a.stiffness, a.damping, float(f), float(ln))
+                    for a, f, ln in zip(attachments, free, lengths, strict=True))
+    cmap = CoordinateMap.of(plant, coordinates, inputs, origin=positions)
+    return DrakeVehicle(plant, cmap, gravity, springs, -(jac[:, cmap.road_v].T @ tension),
+                        ROAD_MASS, f"{model.name} ({model.origin})",
+                        pose=plain.paper_q(positions))
 
 
 def _preload(model: Model, plant: MultibodyPlant, jac: np.ndarray, cmap: CoordinateMap,

@@ -44,6 +44,10 @@ class CoordinateMap:
         Their signs [-].
     nq : int
         Number of Drake positions (= velocities here: every joint has one DOF).
+    origin : ndarray, shape (nq,), optional
+        The Drake positions of the reference pose [m, rad], which the paper's coordinates
+        are measured from: zero (the described pose) unless the description gives its free
+        lengths, whose equilibrium it is then.
     """
 
     coordinates: tuple[Axis, ...]
@@ -55,16 +59,21 @@ class CoordinateMap:
     road_v: np.ndarray
     road_sign: np.ndarray
     nq: int
+    origin: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", frozen(
+            np.zeros(self.nq) if self.origin is None else self.origin))
         for name in ("q", "v", "road_q", "road_v"):
             object.__setattr__(self, name, frozen(getattr(self, name), dtype=int))
         for name in ("sign", "road_sign"):
             object.__setattr__(self, name, frozen(getattr(self, name)))
 
     @classmethod
-    def of(cls, plant, coordinates: tuple[Axis, ...], inputs: tuple[Axis, ...]) -> CoordinateMap:
-        """Resolve ``coordinates`` and ``inputs`` in ``plant`` (finalised)."""
+    def of(cls, plant, coordinates: tuple[Axis, ...], inputs: tuple[Axis, ...], *,
+           origin: np.ndarray | None = None) -> CoordinateMap:
+        """Resolve ``coordinates`` and ``inputs`` in ``plant`` (finalised); ``origin``: the
+        reference pose's Drake positions [m, rad] (default zero)."""
         def resolve(axes):
             joints = [plant.GetJointByName(a.joint) for a in axes]
             return (np.array([j.position_start() for j in joints], dtype=int),
@@ -77,12 +86,14 @@ class CoordinateMap:
                 np.array_equal(q, v) and np.array_equal(rq, rv)):
             raise ValueError("drake: every joint of the vehicle must have one position and "
                              "one velocity at the same address")
-        return cls(tuple(coordinates), tuple(inputs), q, v, s, rq, rv, rs, plant.num_positions())
+        return cls(tuple(coordinates), tuple(inputs), q, v, s, rq, rv, rs, plant.num_positions(),
+                   origin)
 
     # -- from Drake to the paper ------------------------------------------------------------
     def paper_q(self, positions: np.ndarray) -> np.ndarray:
-        """Free coordinates [m, rad] from Drake positions of shape (..., nq)."""
-        return self.sign * positions[..., self.q]
+        """Free coordinates [m, rad] from Drake positions of shape (..., nq), measured from
+        the reference pose ``origin``."""
+        return self.sign * (positions[..., self.q] - self.origin[self.q])
 
     def paper_v(self, vector: np.ndarray) -> np.ndarray:
         """Free components of a velocity, acceleration or force of shape (..., nv)."""
@@ -90,7 +101,7 @@ class CoordinateMap:
 
     def paper_u(self, positions: np.ndarray) -> np.ndarray:
         """Road inputs [m] from Drake positions of shape (..., nq)."""
-        return self.road_sign * positions[..., self.road_q]
+        return self.road_sign * (positions[..., self.road_q] - self.origin[self.road_q])
 
     def paper_ud(self, velocities: np.ndarray) -> np.ndarray:
         """Road rates [m/s] (or accelerations) from Drake velocities of shape (..., nv)."""
@@ -98,7 +109,11 @@ class CoordinateMap:
 
     # -- from the paper to Drake ------------------------------------------------------------
     def positions(self, q, u=None) -> np.ndarray:
-        """Drake positions (nq,) for free coordinates ``q`` (n,) and road inputs ``u`` (m,)."""
+        """Drake positions (nq,) for free coordinates ``q`` (n,) and road inputs ``u`` (m,),
+        measured from the reference pose ``origin``."""
+        return self.origin + self._vector(q, u)
+
+    def _vector(self, q, u=None) -> np.ndarray:
         out = np.zeros(self.nq)
         out[self.q] = self.sign * np.asarray(q, dtype=float)
         if u is not None:
@@ -107,7 +122,7 @@ class CoordinateMap:
 
     def velocities(self, qd, ud=None) -> np.ndarray:
         """Drake velocities (nv,) for rates ``qd`` (n,) [m/s, rad/s] and ``ud`` (m,) [m/s]."""
-        return self.positions(qd, ud)
+        return self._vector(qd, ud)
 
     def block(self, matrix: np.ndarray, rows: str, cols: str) -> np.ndarray:
         """A block of a Drake (nv, nv) matrix in paper coordinates and signs.

@@ -117,7 +117,7 @@ def vehicle_matrices(vehicle: DrakeVehicle, model: Model, *, route: Route = Rout
                     K=-block(per_velocity, "q", "q"), S=-block(per_position, "q", "q"),
                     G=block(per_velocity, "q", "u"), H=block(per_position, "q", "u"),
                     parameters=model.values, loads=tuple(ld.name for ld in model.loads),
-                    F=load_matrix(vehicle, model))
+                    F=load_matrix(vehicle, model), pose=vehicle.pose)
 
 
 def load_matrix(vehicle: DrakeVehicle, model: Model) -> np.ndarray:

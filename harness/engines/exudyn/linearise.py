@@ -78,7 +78,7 @@ def matrices(model: Model, *, method: LinearisationMethod | str = LinearisationM
         else:
             parts = _from_residual(system, cmap)
     return Matrices(SOURCE, model.coordinate_names, model.input_names, parameters=model.values,
-                    **parts)
+                    pose=system.pose, **parts)
 
 
 def _from_exudyn(cmap: CoordinateMap, mass: np.ndarray, stiffness: np.ndarray,

@@ -19,6 +19,16 @@ element's own stiffnesses, solved again until the reference pose itself is the e
 keeps the round-off of the forces at 1e-16 m times it). At the reference pose every element
 exerts exactly its preload, whatever its stiffness, so the vehicle built with its own
 stiffnesses is in equilibrium there. Any topology works; no lever rule.
+
+Given free lengths (``Element.free_length``): every spring-damper's reference length is its
+free length and carries no constant force; Exudyn's static solver (``SolveStatic``) finds the
+vehicle's equilibrium from the described pose, and the vehicle is then built again with every
+node's reference configuration moved there (a rigid body's reference rotation included), so
+that its ODE2 coordinates, its linearisation (Exudyn's, at the initial values) and its
+simulations start at rest in Exudyn's own equilibrium; the rebuilt system is solved once more
+and must not move by more than ``STATICS_ATOL``. ``VehicleSystem.pose`` is that equilibrium
+in the paper's coordinates (``CoordinateMap.P``, exact for a centre of mass at the reference
+point: the map is linear in the rotation).
 """
 
 from __future__ import annotations
@@ -77,6 +87,9 @@ class VehicleSystem:
         [m/s^2].
     keep_alive : tuple
         User-function objects that must live as long as ``mbs``.
+    pose : ndarray, shape (n,), optional
+        With given free lengths, Exudyn's static equilibrium in the paper's coordinates from
+        the described pose [m, rad]; None: the described pose.
     """
 
     system_container: exu.SystemContainer
@@ -87,6 +100,7 @@ class VehicleSystem:
     preloads: Mapping[str, float]
     gravity: float
     keep_alive: tuple = ()
+    pose: np.ndarray | None = None
 
     def release(self) -> None:
         """Free the system now: ``SystemContainer.Reset()``.
@@ -143,7 +157,11 @@ def silent_settings() -> exu.SimulationSettings:
 
 
 def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str, float],
-              road: RoadTable | None, *, stiffening: float = 1.0) -> VehicleSystem:
+              road: RoadTable | None, *, stiffening: float = 1.0,
+              rest: Mapping[str, np.ndarray] | None = None) -> VehicleSystem:
+    """The system; ``rest`` moves each body's node (by name) by its coordinates [m, rad] in
+    the reference configuration, and given free lengths become the reference lengths."""
+    moved = rest or {}
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     base = parts.ground(mbs)
@@ -152,14 +170,17 @@ def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str,
     to_x, to_xu, to_q, to_u = [], [], [], []
     nodes, markers, objects = {}, {}, []
     for b in plan.bodies:
+        shift = moved.get(b.name, np.zeros(3))
         if b.kind is BodyKind.RIGID:
-            node, body = parts.add_rigid_body(mbs, x=-(b.x + b.cg), y=b.z, mass=b.mass,
-                                              inertia=b.inertia, drawn=False)
+            node, body = parts.add_rigid_body(mbs, x=-(b.x + b.cg) + shift[0], y=b.z + shift[1],
+                                              mass=b.mass, inertia=b.inertia, drawn=False,
+                                              rotation=shift[2])
             h, p = n_index[b.heave], n_index[b.pitch]
             to_x += [Entry(node, 1, h, 1.0), Entry(node, 1, p, b.cg), Entry(node, 2, p, -1.0)]
             to_q += [Entry(node, 1, h, 1.0), Entry(node, 2, h, b.cg), Entry(node, 2, p, -1.0)]
         else:
-            node, body = parts.add_mass_point(mbs, x=-b.x, y=b.z, mass=b.mass, drawn=False)
+            node, body = parts.add_mass_point(mbs, x=-b.x + shift[0], y=b.z + shift[1],
+                                              mass=b.mass, drawn=False)
             to_x.append(Entry(node, 1, n_index[b.heave], 1.0))
             to_q.append(Entry(node, 1, n_index[b.heave], 1.0))
         parts.hold(mbs, base, node, 0)
@@ -186,9 +207,11 @@ def _assemble(model: Model, plan: Layout, gravity: float, preloads: Mapping[str,
             if site is not None:
                 nodes[site.name] = node
                 markers[site.name] = parts.node_marker(mbs, node)
+    free = {e.name: e.free_length for e in model.elements if e.free_length is not None}
     elements = {e.name: parts.add_spring_damper(
-        mbs, markers[e.a], markers[e.b], length=e.length, stiffness=stiffening * e.stiffness,
-        damping=e.damping, force=preloads.get(e.name, 0.0)) for e in plan.elements}
+        mbs, markers[e.a], markers[e.b], length=free.get(e.name, e.length),
+        stiffness=stiffening * e.stiffness, damping=e.damping,
+        force=preloads.get(e.name, 0.0)) for e in plan.elements}
     objects = ()
     if road is not None:
         objects = drive_road(mbs, road, constraints, RoadFunctions.AUTO, columns)
@@ -269,6 +292,52 @@ def build(model: Model, *, gravity: float = STANDARD_GRAVITY,
     """
     plan = check_model(model)
     gravity = check_gravity(gravity)
+    if model.free_lengths_given:
+        return _at_equilibrium(model, plan, gravity, road)
     preloads = _static_preloads(model, plan, gravity)
     with quiet():
         return _assemble(model, plan, gravity, preloads, road)
+
+
+def _solve_static(system: VehicleSystem, model: Model) -> None:
+    """Exudyn's static solve of ``system`` in place, or BadInput in one line."""
+    with quiet():
+        try:
+            solved = system.mbs.SolveStatic(_static_settings())
+        except (RuntimeError, ValueError) as exc:
+            solved, reason = False, str(exc).splitlines()[0] if str(exc) else ""
+        else:
+            reason = ""
+    if not solved:
+        raise BadInput(f"exudyn: {model.name}: no static equilibrium from the given free "
+                       f"lengths {reason}".rstrip())
+
+
+def _at_equilibrium(model: Model, plan: Layout, gravity: float,
+                    road: RoadTable | None) -> VehicleSystem:
+    """The vehicle of given free lengths, built again at Exudyn's own equilibrium."""
+    none = {e.name: 0.0 for e in plan.elements}
+    with quiet():
+        first = _assemble(model, plan, gravity, none, None)
+    _solve_static(first, model)
+    mbs = first.mbs
+    rest = {b.name: np.asarray(mbs.GetNodeOutput(first.nodes[b.name],
+                                                 exu.OutputVariableType.Coordinates),
+                               dtype=float)[:3] if b.kind is BodyKind.RIGID else
+            np.append(np.asarray(mbs.GetNodeOutput(first.nodes[b.name],
+                                                   exu.OutputVariableType.Coordinates),
+                                 dtype=float)[:2], 0.0)
+            for b in plan.bodies}
+    pose = first.cmap.P @ np.asarray(mbs.systemData.GetODE2Coordinates(), dtype=float)
+    first.release()
+    with quiet():
+        check = _assemble(model, plan, gravity, none, None, rest=rest)
+    _solve_static(check, model)
+    moved = np.max(np.abs(np.asarray(check.mbs.systemData.GetODE2Coordinates())), initial=0.0)
+    check.release()
+    if not moved <= STATICS_ATOL:
+        raise BadInput(f"exudyn: {model.name}: rebuilt at its equilibrium, the vehicle still "
+                       f"moves by {moved:.3g} under its static solve")
+    with quiet():
+        system = _assemble(model, plan, gravity, none, road, rest=rest)
+    return dataclasses.replace(system, pose=pose)

@@ -6,6 +6,7 @@ import dataclasses
 import enum
 
 import mujoco
+import numpy as np
 
 from harness.engines.mujoco.coordinates import Axis
 
@@ -41,6 +42,10 @@ class Blueprint:
         The integrator actuator that drives each road joint, in the order of ``inputs``.
     origin : str
         Where the spec comes from, for messages (``"generated from half_car"``, a file).
+    rest : ndarray, shape (nq,), optional
+        The static equilibrium ``qpos`` [m, rad] MuJoCo reaches when the description gives its
+        free lengths (``compiler``), which the coordinate map measures from; None: the
+        described pose ``qpos0``.
     """
 
     spec: mujoco.MjSpec
@@ -48,3 +53,4 @@ class Blueprint:
     inputs: tuple[Axis, ...]
     drives: tuple[str, ...]
     origin: str
+    rest: np.ndarray | None = None

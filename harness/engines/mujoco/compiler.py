@@ -6,6 +6,13 @@ from MuJoCo's own statics: at the reference pose, with the springs switched off,
 forces ``f`` that balance gravity solve ``J^T f = qfrc_bias - qfrc_passive`` on the vehicle's
 degrees of freedom (least squares over the tendons that have a stiffness: any solution holds
 the pose, for any topology), and each spring length becomes ``length + f / stiffness``.
+
+A description that gives its free lengths is built with each tendon's ``springlength`` equal
+to its element's free length instead; its static equilibrium is MuJoCo's own
+(``statics.equilibrium``), kept in the blueprint (``Blueprint.rest``) and in the spec as the keyframe
+``equilibrium``. ``qpos0`` stays the described pose (MuJoCo places the bodies at
+``qpos - qpos0``); the coordinate map measures from the equilibrium, and every simulation and
+linearisation starts there at rest.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ import harness.engines.mujoco.compat as compat
 from harness.engines.mujoco.anchor import MJCF_PATH, anchor_blueprint, first_line
 from harness.engines.mujoco.blueprint import Blueprint, Gravity
 from harness.engines.mujoco.coordinates import CoordinateMap
+from harness.engines.mujoco.statics import equilibrium
 from harness.engines.mujoco.parts import blueprint
 from harness.errors import BadInput
 from harness.model.description import Model
@@ -87,12 +95,25 @@ def _preload(plan: Blueprint, m: mujoco.MjModel) -> None:
         compat.element(plan.spec, "tendon", m.tendon(i).name).springlength = [length, length]
 
 
+def _given_free_lengths(plan: Blueprint, model: Model) -> None:
+    """Set every spring tendon's springlength to its element's free length [m]."""
+    for e in model.elements:
+        if e.free_length is not None:
+            compat.element(plan.spec, "tendon", e.name).springlength = [e.free_length] * 2
+
+
 def _prepared(model: Model, gravity: Gravity, mjcf: str | Path | None) -> Blueprint:
     plan = blueprint(model) if mjcf is None else anchor_blueprint(model, mjcf)
     if gravity is Gravity.OFF:
         plan.spec.option.gravity = [0.0, 0.0, 0.0]
-    _preload(plan, _compile(plan.spec, plan.origin))
-    return plan
+    if not model.free_lengths_given:
+        _preload(plan, _compile(plan.spec, plan.origin))
+        return plan
+    _given_free_lengths(plan, model)
+    m = _compile(plan.spec, plan.origin)
+    rest = equilibrium(m, CoordinateMap.of(m, plan.coordinates, plan.inputs), plan.origin)
+    plan.spec.add_key(name="equilibrium", qpos=list(rest))
+    return dataclasses.replace(plan, rest=rest)
 
 
 def build(model: Model, *, gravity: Gravity = Gravity.ON,
@@ -106,7 +127,9 @@ def build(model: Model, *, gravity: Gravity = Gravity.ON,
     gravity : Gravity
         ``ON``: gravity on, each tendon's ``springlength`` preloaded by its static force [N] so
         that the reference pose is the static equilibrium. ``OFF``: no gravity, unloaded springs
-        (the reference pose is the equilibrium as well).
+        (the reference pose is the equilibrium as well). With the free lengths given, they
+        are the spring lengths, and the keyframe ``equilibrium`` is the pose MuJoCo reaches
+        under ``gravity``.
     mjcf : str or Path, optional
         A hand-written MJCF of the half car [path] (``MJCF_PATH``: the anchor) whose elements
         take the parameter values by name; by default the model is generated from the
@@ -126,14 +149,16 @@ def compiled(model: Model, gravity: Gravity = Gravity.ON, *,
     """``build`` the model and resolve its coordinate map and road drives."""
     plan = _prepared(model, gravity, mjcf)
     m = _compile(plan.spec, plan.origin)
-    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, plan.coordinates, plan.inputs), plan)
+    return Compiled(m, mujoco.MjData(m), CoordinateMap.of(m, plan.coordinates, plan.inputs,
+                                                          rest=plan.rest), plan)
 
 
 def export_xml(model: Model) -> str:
     """The MJCF of the vehicle generated from ``model``, preloaded, as MuJoCo writes it.
 
     The file opens on its own (``python -m mujoco.viewer --mjcf=FILE``) at the static
-    equilibrium; the road drives are idle there.
+    equilibrium (with given free lengths, at its keyframe ``equilibrium``); the road drives
+    are idle there.
     """
     plan = _prepared(model, Gravity.ON, None)
     _compile(plan.spec, plan.origin)

@@ -38,7 +38,8 @@ class CoordinateMap:
     road_sign : ndarray, shape (m,)
         Their signs.
     qpos0 : ndarray, shape (nq,)
-        The reference pose (the static equilibrium) [m, rad].
+        The reference pose (the static equilibrium) [m, rad]: the model's ``qpos0`` (the
+        described pose), or the equilibrium MuJoCo reaches from given free lengths.
     """
 
     qpos: np.ndarray
@@ -57,8 +58,9 @@ class CoordinateMap:
 
     @classmethod
     def of(cls, m: mujoco.MjModel, coordinates: tuple[Axis, ...],
-           inputs: tuple[Axis, ...]) -> CoordinateMap:
-        """Resolve the axes in ``m``.
+           inputs: tuple[Axis, ...], *, rest: np.ndarray | None = None) -> CoordinateMap:
+        """Resolve the axes in ``m``; ``rest`` [m, rad], shape (nq,), is the reference pose
+        when it is not the model's ``qpos0`` (the equilibrium of given free lengths).
 
         Raises
         ------
@@ -81,7 +83,7 @@ class CoordinateMap:
 
         q, v, s = resolve(coordinates)
         rq, rv, rs = resolve(inputs)
-        return cls(q, v, s, rq, rv, rs, np.array(m.qpos0))
+        return cls(q, v, s, rq, rv, rs, np.array(m.qpos0 if rest is None else rest))
 
     def q(self, qpos: np.ndarray) -> np.ndarray:
         """Paper coordinates [m, rad] from ``qpos`` of shape (..., nq)."""

@@ -158,6 +158,7 @@ class _RoadWrites:
     def __init__(self, engine: Compiled, road: RoadPlan) -> None:
         d, cmap, drives = engine.d, engine.cmap, Drives.of(engine)
         self.d, self.static, self.road_dof = d, road.static, cmap.road_dof
+        self.rest = cmap.qpos0
         self.qpos, self.qvel, self.act, self.ctrl = d.qpos, d.qvel, d.act, d.ctrl
         self.at = (cmap.road_qpos, cmap.road_dof, drives.act, drives.ctrl)
         self.rows = (road.qpos, road.qvel, road.act, road.ctrl)
@@ -170,6 +171,7 @@ class _RoadWrites:
         (``step_loop`` gives them back afterwards).
         """
         mujoco.mj_resetData(m, self.d)
+        self.d.qpos[:] = self.rest  # the equilibrium of given free lengths, else qpos0
         self.d.qfrc_applied[self.road_dof] = self.static
         for kind in _CHECKED:
             self.d.warning[kind].number = 1

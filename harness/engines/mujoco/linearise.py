@@ -1,6 +1,7 @@
 """M, K, S, G, H of the MuJoCo model by the deformation method run on the engine.
 
-At the static equilibrium each free coordinate, each velocity and each road coordinate and rate
+At the static equilibrium (the described pose, or the one MuJoCo reaches from given free
+lengths: ``statics``; ``Matrices.pose`` says where) each free coordinate, each velocity and each road coordinate and rate
 is moved by ``±step`` in turn; MuJoCo's inverse dynamics (``mj_inverse``) gives the generalized
 forces on the paper's coordinates, and their central differences are the columns of S, K, -H,
 -G. M comes from ``mj_fullM``.
@@ -105,7 +106,17 @@ def engine_matrices(engine: Compiled, model: Model, step: float) -> Matrices:
         G=-_columns(engine, Slot.QVEL, cmap.road_dof, cmap.road_sign, step),
         H=-_columns(engine, Slot.QPOS, cmap.road_qpos, cmap.road_sign, step),
         parameters=model.values,
+        pose=_pose(engine, model),
     )
+
+
+def _pose(engine: Compiled, model: Model) -> np.ndarray | None:
+    """Where MuJoCo's equilibrium is, in paper coordinates from the described pose (the
+    model's ``qpos0``) [m, rad]; None without given free lengths (the described pose)."""
+    if not model.free_lengths_given:
+        return None
+    cmap = engine.cmap
+    return cmap.sign * (cmap.qpos0[cmap.qpos] - engine.m.qpos0[cmap.qpos])
 
 
 def matrices(model: Model, *, step: float = FD_STEP, gravity: Gravity = Gravity.ON,

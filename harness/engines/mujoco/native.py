@@ -56,6 +56,7 @@ def native_rollout(engine: Compiled, excitation: Excitation, steps: int, dt: flo
     control[0][:, drives.ctrl] = road.ctrl[:-1]
     control[0][:, m.nu + engine.cmap.road_dof] = road.static
     data = mujoco.MjData(m)
+    data.qpos[:] = engine.cmap.qpos0  # the reference pose: the equilibrium of given free lengths
     data.act[drives.act] = road.act[0]
     state = _initial(m, data)
     spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
