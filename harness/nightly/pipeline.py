@@ -33,6 +33,7 @@ from harness.check.convergence import (
     ladder_reference,
     work_precision_reference,
 )
+from harness.check.equilibrium import compare_equilibrium
 from harness.check.frequency import ROAD_SPEED
 from harness.check.sensitivity import SensitivityReport, nightly_plan
 from harness.check.substeps import Steps, steps_of
@@ -117,7 +118,8 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
     """Every source's matrices and their checks: the paper's derivations against the
     deformation method exactly, the engines against the reference (``reference_matrices``:
     the deformation method, or the exact equations' linearisation for points off the pitch
-    axes)."""
+    axes or given free lengths); with given free lengths also each engine's equilibrium
+    against the reference's (``harness.check.equilibrium``, a row ``<engine> equilibrium``)."""
     paper = assemble(model)  # = reference_matrices(model) on the pitch axes, assembled once
     reference = paper if paper_exact(model) else matrices_of(Source.NONLINEAR, model)
     mats = {"deformation": paper}
@@ -132,6 +134,8 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
         if mat is not None:
             mats[engine.value] = mat
             checks.append(compare_matrices(mat, reference))
+            if model.free_lengths_given:  # each engine found its own equilibrium: where?
+                checks.append(compare_equilibrium(mat, reference))
     return reference, mats, checks
 
 

@@ -5,8 +5,9 @@ has that free length and the described pose is no equilibrium. ``equilibrium`` f
 plant's: Newton's method on the generalized force that holds a pose at rest, Drake's inverse
 dynamics at ``v = v' = 0`` under its force elements' forces (``CalcForceElementsContribution``:
 the springs' spatial forces on the bodies and gravity's), on the vehicle's velocities, the
-roads held at 0, with its Jacobian by central differences of the same force. No value of the exact reference is
-used; the coordinate map then measures from the pose found (``CoordinateMap.origin``).
+roads held at 0, with its Jacobian by central differences of the same force. No value of the
+exact reference is used; the coordinate map then measures from the pose found
+(``CoordinateMap.origin``).
 """
 
 from __future__ import annotations

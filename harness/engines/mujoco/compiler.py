@@ -9,8 +9,8 @@ the pose, for any topology), and each spring length becomes ``length + f / stiff
 
 A description that gives its free lengths is built with each tendon's ``springlength`` equal
 to its element's free length instead; its static equilibrium is MuJoCo's own
-(``statics.equilibrium``), kept in the blueprint (``Blueprint.rest``) and in the spec as the keyframe
-``equilibrium``. ``qpos0`` stays the described pose (MuJoCo places the bodies at
+(``statics.equilibrium``), kept in the blueprint (``Blueprint.rest``) and in the spec as the
+keyframe ``equilibrium``. ``qpos0`` stays the described pose (MuJoCo places the bodies at
 ``qpos - qpos0``); the coordinate map measures from the equilibrium, and every simulation and
 linearisation starts there at rest.
 """
@@ -28,8 +28,8 @@ import harness.engines.mujoco.compat as compat
 from harness.engines.mujoco.anchor import MJCF_PATH, anchor_blueprint, first_line
 from harness.engines.mujoco.blueprint import Blueprint, Gravity
 from harness.engines.mujoco.coordinates import CoordinateMap
-from harness.engines.mujoco.statics import equilibrium
 from harness.engines.mujoco.parts import blueprint
+from harness.engines.mujoco.statics import equilibrium
 from harness.errors import BadInput
 from harness.model.description import Model
 

@@ -1,10 +1,10 @@
 """M, K, S, G, H of the MuJoCo model by the deformation method run on the engine.
 
 At the static equilibrium (the described pose, or the one MuJoCo reaches from given free
-lengths: ``statics``; ``Matrices.pose`` says where) each free coordinate, each velocity and each road coordinate and rate
-is moved by ``±step`` in turn; MuJoCo's inverse dynamics (``mj_inverse``) gives the generalized
-forces on the paper's coordinates, and their central differences are the columns of S, K, -H,
--G. M comes from ``mj_fullM``.
+lengths: ``statics``; ``Matrices.pose`` says where) each free coordinate, each velocity and
+each road coordinate and rate is moved by ``±step`` in turn; MuJoCo's inverse dynamics
+(``mj_inverse``) gives the generalized forces on the paper's coordinates, and their central
+differences are the columns of S, K, -H, -G. M comes from ``mj_fullM``.
 """
 
 from __future__ import annotations

@@ -1,0 +1,80 @@
+"""Every engine with given free lengths: its own static equilibrium, against the exact
+reference's, its matrices there and its motion from there."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.check.compare import Verdict, compare_matrices
+from harness.check.equilibrium import EQUILIBRIUM_TOLERANCE, compare_equilibrium
+from harness.engines import engine
+from harness.inputs.excitation import Excitation
+from harness.model.toml import load_model
+from harness.sources import reference_matrices
+
+FREE = Path(__file__).parents[1] / "nonlinear" / "free.toml"
+ENGINES = ("mujoco", "exudyn", "drake")
+#: How far a response at rest on a still road may drift from the equilibrium [m, rad]: the
+#: equilibrium's own error (below 1e-12 m, see EQUILIBRIUM_TOLERANCE) times the stiffness
+#: over the mass, integrated over 0.2 s, is round-off; a start at the described pose instead
+#: would swing by centimetres.
+AT_REST_ATOL = 1e-10
+#: The negative control's error in one spring's free length [m].
+FREE_LENGTH_FAULT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model(FREE)
+
+
+@pytest.fixture(scope="module")
+def reference(model):
+    return reference_matrices(model)
+
+
+def _off(model, element: str, by: float):
+    """``model`` with the free length of ``element`` moved by ``by`` [m]."""
+    elements = tuple(dataclasses.replace(e, free_length=e.free_length + by)
+                     if e.name == element else e for e in model.elements)
+    return dataclasses.replace(model, elements=elements)
+
+
+@pytest.mark.parametrize("name", ENGINES)
+def test_each_engine_finds_the_references_equilibrium(name, model, reference):
+    mat = engine(name).matrices(model)
+    check = compare_equilibrium(mat, reference)
+    assert check.verdict is Verdict.PASS, check
+    assert check.errors["q0"] <= 1e-3 * EQUILIBRIUM_TOLERANCE.value  # measured 3e-16
+    assert np.max(np.abs(mat.pose)) > 0.04  # and it is far from the described pose
+    matrices = compare_matrices(mat, reference)
+    assert matrices.verdict is Verdict.PASS, matrices
+
+
+@pytest.mark.parametrize("name", ENGINES)
+def test_one_free_length_a_millimetre_off_fails(name, model, reference, monkeypatch):
+    """The control: inside one engine the front suspension 1 mm longer."""
+    adapter = engine(name)
+    honest = adapter.matrices_fn
+    monkeypatch.setattr(adapter, "matrices_fn", lambda m: honest(
+        _off(m, "suspension_front", FREE_LENGTH_FAULT)))
+    check = compare_equilibrium(adapter.matrices(model), reference)
+    assert check.verdict is Verdict.FAIL
+    assert check.errors["q0"] > 1e4 * EQUILIBRIUM_TOLERANCE.value  # measured 8e-4 m
+    assert "q" in check.message
+
+
+@pytest.mark.parametrize("name", ENGINES)
+def test_each_engine_starts_at_rest_in_its_equilibrium(name, model):
+    still = engine(name).simulate(model, Excitation.zero(model.input_names), t_end=0.2,
+                                  dt=1e-3)
+    assert np.max(np.abs(still.q)) < AT_REST_ATOL
+
+
+def test_no_pose_is_an_error_not_a_pass(model, reference):
+    described = dataclasses.replace(reference, pose=None)
+    assert compare_equilibrium(described, reference).verdict is Verdict.ERROR
