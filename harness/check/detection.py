@@ -33,6 +33,7 @@ from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
+from harness.sources import reference_matrices
 
 __all__ = ["BISECTION_STEPS", "CheckKind", "CheckResult", "Road", "Study", "Threshold", "bisect",
            "control", "evaluate", "memoised", "prepare", "threshold"]
@@ -147,7 +148,9 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=(),
     the other engines ``serves`` too); with ``frequency``, the frequency check too (its exact
     transfer is computed per check, in microseconds)."""
     steps = steps_of(model)
-    reference = assemble(model)
+    # with given free lengths the true vehicle's matrices are the exact linearisation at its
+    # equilibrium (the deformation method knows only the described pose)
+    reference = reference_matrices(model) if model.free_lengths_given else assemble(model)
     table = modes(reference)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
     roads = tuple(s.excitation(model) for s in scenarios)

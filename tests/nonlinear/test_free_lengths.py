@@ -116,3 +116,15 @@ def test_the_motion_starts_at_rest_in_the_equilibrium():
     t = np.arange(201) * 1e-3
     still = exact_motion(model, Excitation.zero(model.input_names), t)
     assert np.max(np.abs(still.q)) < 1e-12 and np.max(np.abs(still.qd)) < 1e-10
+
+
+def test_the_papers_pitch_damping_misses_cos_squared_of_the_sag_pitch():
+    """A hand check of the gap: a suspension at x moves by x sin(theta), at the rate
+    x cos(theta0) theta' about the equilibrium, so the exact K44 is the paper's times
+    cos^2(theta0) (to the tilt of the lines, 4e-7 of it here)."""
+    model = load_model(FREE)
+    reference = reference_matrices(model)
+    v, theta = model.values, reference.pose[3]
+    paper = v["k3"] * v["b1"] ** 2 + v["k4"] * v["b2"] ** 2
+    assert assemble(model).K[3, 3] == pytest.approx(paper, rel=1e-15)
+    assert reference.K[3, 3] - paper == pytest.approx(-paper * np.sin(theta) ** 2, rel=1e-2)
