@@ -78,3 +78,25 @@ def test_each_engine_starts_at_rest_in_its_equilibrium(name, model):
 def test_no_pose_is_an_error_not_a_pass(model, reference):
     described = dataclasses.replace(reference, pose=None)
     assert compare_equilibrium(described, reference).verdict is Verdict.ERROR
+
+
+def test_the_nightly_matrices_stage_judges_each_equilibrium(model, monkeypatch):
+    from harness.model.zoo import load_vehicle
+    from harness.nightly import pipeline
+    from harness.nightly.config import RunConfig
+
+    config = RunConfig(model_file=str(FREE))
+    reference, _, checks = pipeline._matrices_stage(model, config, [])
+    rows = {c.source: c for c in checks}
+    assert reference.source == "nonlinear" and reference.pose is not None
+    for name in ENGINES:
+        assert rows[f"{name} equilibrium"].verdict is Verdict.PASS
+        assert rows[name].verdict is Verdict.PASS
+    adapter, honest = engine("drake"), engine("drake").matrices_fn
+    monkeypatch.setattr(adapter, "matrices_fn", lambda m: honest(
+        _off(m, "tyre_rear", FREE_LENGTH_FAULT)))
+    _, _, faulty = pipeline._matrices_stage(model, config, [])
+    assert {c.source for c in faulty if c.verdict is not Verdict.PASS} >= {"drake equilibrium"}
+    monkeypatch.undo()
+    _, _, plain = pipeline._matrices_stage(load_vehicle("half_car"), RunConfig(), [])
+    assert not any(c.source.endswith("equilibrium") for c in plain)
