@@ -129,7 +129,7 @@ def linearise_at(model: Model, held: Statics) -> Matrices:
 
     At a static equilibrium this is the linearisation as exactly as the symbolic one, up to
     round-off (at the described pose of a description without free lengths the two agree to
-    1e-15, ``tests/nonlinear/test_free_lengths.py``).
+    1e-15, ``tests/nonlinear/test_free_length_statics.py``).
     """
     equations = derive(model)
     functions = compiled(equations)

@@ -123,6 +123,12 @@ def check_model(model: object) -> Layout:
             raise BadInput(f"--source exudyn: {model.name}: bodies.{b.name}.cg_z: a centre of "
                            "mass off the pitch axis cannot be represented (the rigid body's "
                            "node sits at its centre of mass, held horizontally)")
+        if b.cg != 0.0 and model.free_lengths_given:
+            raise BadInput(f"--source exudyn: {model.name}: bodies.{b.name}.cg: a centre of "
+                           "mass off the reference point cannot be represented with given "
+                           "free lengths (the node at the centre of mass is held "
+                           "horizontally, so at a pitched equilibrium the reference point "
+                           "would move sideways)")
     return plan
 
 

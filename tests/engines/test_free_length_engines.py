@@ -100,3 +100,21 @@ def test_the_nightly_matrices_stage_judges_each_equilibrium(model, monkeypatch):
     monkeypatch.undo()
     _, _, plain = pipeline._matrices_stage(load_vehicle("half_car"), RunConfig(), [])
     assert not any(c.source.endswith("equilibrium") for c in plain)
+
+
+def test_exudyn_refuses_a_centre_of_mass_off_the_reference_point(model):
+    """Its rigid body's node sits at the centre of mass, held horizontally: pitched at the
+    equilibrium, its reference point would move sideways (measured: 2.3e-8 m off the
+    reference's equilibrium and 4.6e-6 off its matrices with cg = 0.2 m)."""
+    from harness.errors import BadInput
+
+    bodies = tuple(dataclasses.replace(b, cg="0.2") if b.name == "body" else b
+                   for b in model.bodies)
+    moved = dataclasses.replace(model, bodies=bodies)
+    with pytest.raises(BadInput) as info:
+        engine("exudyn").matrices(moved)
+    assert "bodies.body.cg" in str(info.value) and "\n" not in str(info.value)
+    reference = reference_matrices(moved)
+    for name in ("mujoco", "drake"):  # their bodies turn about the reference point
+        assert compare_equilibrium(engine(name).matrices(moved), reference).verdict \
+            is Verdict.PASS
