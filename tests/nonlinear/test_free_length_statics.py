@@ -128,3 +128,21 @@ def test_the_papers_pitch_damping_misses_cos_squared_of_the_sag_pitch():
     paper = v["k3"] * v["b1"] ** 2 + v["k4"] * v["b2"] ** 2
     assert assemble(model).K[3, 3] == pytest.approx(paper, rel=1e-15)
     assert reference.K[3, 3] - paper == pytest.approx(-paper * np.sin(theta) ** 2, rel=1e-2)
+
+
+def test_energy_and_tensions_are_measured_from_the_equilibrium():
+    """At rest in the reference pose the potential is stationary (the equilibrium) and each
+    tension is the static one: both read the coordinates from the equilibrium."""
+    from harness.nonlinear.energy import MechanicalEnergy
+    from harness.nonlinear.tension import tensions
+
+    model = load_model(FREE)
+    energy, held = MechanicalEnergy(model), _held(model)
+    zero, u = np.zeros((1, 4)), np.zeros((1, 2))
+    h = 1e-6
+    gradient = [(energy(zero + h * e, zero, u)[0] - energy(zero - h * e, zero, u)[0]) / (2 * h)
+                for e in np.eye(4)[:, None, :]]
+    weight = sum(model.values[m] for m in ("m1", "m2", "m3")) * STANDARD_GRAVITY
+    assert np.max(np.abs(gradient)) < 1e-6 * weight  # central differences' round-off
+    still = exact_motion(model, Excitation.zero(model.input_names), np.arange(3) * 1e-3)
+    np.testing.assert_allclose(tensions(model, still, held)[0], held.tensions, rtol=1e-12)
