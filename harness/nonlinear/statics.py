@@ -141,8 +141,9 @@ def _given(model: Model, equations: Equations, functions: Compiled,
                      for e in model.elements])
     n = len(equations.q)
     zero, r = np.zeros(n), np.zeros(len(equations.inputs))
+    # a damper's entry is a placeholder: with no stiffness its free length acts on nothing
     constants = np.concatenate([values, free, [gravity]])
-    # lengths of dampers follow the pose: their "free length" is never used (no stiffness)
+    # the stopping rule's scale: gravity's generalised force alone (every spring unstretched)
     weight = functions.forcing(zero, zero, r, np.concatenate(
         [values, functions.lengths(zero, r[:len(equations.u)], constants).ravel(),
          [gravity]])).ravel()
