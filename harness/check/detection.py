@@ -29,7 +29,6 @@ from harness.check.faults import SIZE_RANGE, SMALLEST_SIZE, Fault, FaultyEngine
 from harness.check.judgement import scenario_reference
 from harness.check.memo import memoised
 from harness.check.substeps import Steps, simulate, steps_of
-from harness.equations.deformation import assemble
 from harness.inputs.excitation import Excitation
 from harness.inputs.scenarios import CONVERGENCE_SCENARIO, Scenario, get_scenario
 from harness.model.description import Model
@@ -148,9 +147,9 @@ def prepare(engine, model: Model, scenarios: tuple[Scenario, ...], *, serves=(),
     the other engines ``serves`` too); with ``frequency``, the frequency check too (its exact
     transfer is computed per check, in microseconds)."""
     steps = steps_of(model)
-    # with given free lengths the true vehicle's matrices are the exact linearisation at its
-    # equilibrium (the deformation method knows only the described pose)
-    reference = reference_matrices(model) if model.free_lengths_given else assemble(model)
+    # the engines' true matrices: the exact linearisation wherever the deformation method's
+    # are not exact (points off the pitch axes, given free lengths: ``sources.paper_exact``)
+    reference = reference_matrices(model)
     table = modes(reference)
     omega_max = 2 * math.pi * max(mode.frequency_hz for mode in table.modes)
     roads = tuple(s.excitation(model) for s in scenarios)
