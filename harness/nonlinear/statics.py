@@ -9,8 +9,7 @@ At the reference pose (every coordinate and input 0, at rest) the elements' tens
 elements' length Jacobian. A vehicle with more springs than coordinates has many such ``T``;
 the one taken is the structure's own, the tensions springs of stiffness ``C`` take when loaded
 from unstressed at that pose, ``T = C J (J^T C J)^-1 Q_g`` (the same as Exudyn's static
-solve; MuJoCo's compiler takes the least-norm ``T``, equal to it when the vehicle is statically
-determinate, as every shipped vehicle but ``three_axle`` is). Each free length is then
+solve; MuJoCo's and Drake's adapters apply the same rule, ``harness.engines.preload``). Each free length is then
 ``L0 = L - T / c``; dampers carry no static force.
 
 Given free lengths: the equilibrium ``q0`` solves ``F(q0, 0, r = 0, p) = 0`` by Newton's method

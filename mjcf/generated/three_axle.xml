@@ -62,27 +62,27 @@
   </worldbody>
 
   <tendon>
-    <spatial name="tyre_front_axle" stiffness="900000" damping="1500" rgba="0.9 0.5 0.1 1" springlength="0.348958">
+    <spatial name="tyre_front_axle" stiffness="900000" damping="1500" rgba="0.9 0.5 0.1 1" springlength="0.347862">
       <site site="road_front_axle"/>
       <site site="hub_front_axle"/>
     </spatial>
-    <spatial name="suspension_front_axle" stiffness="300000" damping="15000" rgba="0.9 0.5 0.1 1" springlength="0.733793">
+    <spatial name="suspension_front_axle" stiffness="300000" damping="15000" rgba="0.9 0.5 0.1 1" springlength="0.730507">
       <site site="hub_front_axle"/>
       <site site="body_front_axle"/>
     </spatial>
-    <spatial name="tyre_mid_axle" stiffness="1600000" damping="2500" rgba="0.9 0.5 0.1 1" springlength="0.326344">
+    <spatial name="tyre_mid_axle" stiffness="1600000" damping="2500" rgba="0.9 0.5 0.1 1" springlength="0.328922">
       <site site="road_mid_axle"/>
       <site site="hub_mid_axle"/>
     </spatial>
-    <spatial name="suspension_mid_axle" stiffness="500000" damping="20000" rgba="0.9 0.5 0.1 1" springlength="0.673508">
+    <spatial name="suspension_mid_axle" stiffness="500000" damping="20000" rgba="0.9 0.5 0.1 1" springlength="0.681759">
       <site site="hub_mid_axle"/>
       <site site="body_mid_axle"/>
     </spatial>
-    <spatial name="tyre_rear_axle" stiffness="1600000" damping="2500" rgba="0.9 0.5 0.1 1" springlength="0.325824">
+    <spatial name="tyre_rear_axle" stiffness="1600000" damping="2500" rgba="0.9 0.5 0.1 1" springlength="0.323862">
       <site site="road_rear_axle"/>
       <site site="hub_rear_axle"/>
     </spatial>
-    <spatial name="suspension_rear_axle" stiffness="500000" damping="20000" rgba="0.9 0.5 0.1 1" springlength="0.671846">
+    <spatial name="suspension_rear_axle" stiffness="500000" damping="20000" rgba="0.9 0.5 0.1 1" springlength="0.665567">
       <site site="hub_rear_axle"/>
       <site site="body_rear_axle"/>
     </spatial>

@@ -90,39 +90,39 @@
   </worldbody>
 
   <tendon>
-    <spatial name="tyre_1" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.330213">
+    <spatial name="tyre_1" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.330246">
       <site site="road_1"/>
       <site site="hub_1"/>
     </spatial>
-    <spatial name="tyre_2" stiffness="1800000" damping="2000" rgba="0.9 0.5 0.1 1" springlength="0.329785">
+    <spatial name="tyre_2" stiffness="1800000" damping="2000" rgba="0.9 0.5 0.1 1" springlength="0.329969">
       <site site="road_2"/>
       <site site="hub_2"/>
     </spatial>
-    <spatial name="tyre_3" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.349986">
+    <spatial name="tyre_3" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.347214">
       <site site="road_3"/>
       <site site="hub_3"/>
     </spatial>
-    <spatial name="tyre_4" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.345258">
+    <spatial name="tyre_4" stiffness="900000" damping="1000" rgba="0.9 0.5 0.1 1" springlength="0.34763">
       <site site="road_4"/>
       <site site="hub_4"/>
     </spatial>
-    <spatial name="suspension_1" stiffness="250000" damping="10000" rgba="0.9 0.5 0.1 1" springlength="0.691109">
+    <spatial name="suspension_1" stiffness="250000" damping="10000" rgba="0.9 0.5 0.1 1" springlength="0.691229">
       <site site="hub_1"/>
       <site site="tractor_front"/>
     </spatial>
-    <spatial name="suspension_2" stiffness="400000" damping="15000" rgba="0.9 0.5 0.1 1" springlength="0.718093">
+    <spatial name="suspension_2" stiffness="400000" damping="15000" rgba="0.9 0.5 0.1 1" springlength="0.718919">
       <site site="hub_2"/>
       <site site="tractor_rear"/>
     </spatial>
-    <spatial name="suspension_3" stiffness="350000" damping="14000" rgba="0.9 0.5 0.1 1" springlength="0.917324">
+    <spatial name="suspension_3" stiffness="350000" damping="14000" rgba="0.9 0.5 0.1 1" springlength="0.910195">
       <site site="hub_3"/>
       <site site="trailer_1"/>
     </spatial>
-    <spatial name="suspension_4" stiffness="350000" damping="14000" rgba="0.9 0.5 0.1 1" springlength="0.905166">
+    <spatial name="suspension_4" stiffness="350000" damping="14000" rgba="0.9 0.5 0.1 1" springlength="0.911265">
       <site site="hub_4"/>
       <site site="trailer_2"/>
     </spatial>
-    <spatial name="fifth_wheel" stiffness="20000000" damping="50000" rgba="0.9 0.5 0.1 1" springlength="0.201992">
+    <spatial name="fifth_wheel" stiffness="20000000" damping="50000" rgba="0.9 0.5 0.1 1" springlength="0.20201">
       <site site="fifth_wheel"/>
       <site site="king_pin"/>
     </spatial>

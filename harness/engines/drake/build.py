@@ -33,7 +33,9 @@ in time, so ``simulate`` refuses a load with a time history.
 
 Preloads (``Gravity.ON``): the springs' tensions T that hold the reference pose solve
 ``J^T T = tau_g`` (J the Jacobian of the stiff elements' lengths by the vehicle's velocities
-from Drake's point Jacobians, tau_g Drake's gravity forces); each free length is then
+from Drake's point Jacobians, tau_g Drake's gravity forces; of the many T of a vehicle with
+more springs than degrees of freedom, the structure's own, ``harness.engines.preload``); each
+free length is then
 ``L - T / c``, so that the reference pose is the static equilibrium. The tyres' static load on
 the roads is returned as ``road_static`` for the drive to cancel.
 
@@ -64,6 +66,7 @@ from pydrake.multibody.tree import (
 
 from harness.arrays import frozen
 from harness.engines.geometry import ElementEnd, element_lines, layout
+from harness.engines.preload import structure_tensions
 from harness.errors import BadInput
 from harness.model.description import BodyKind, Model, Motion
 
@@ -361,13 +364,15 @@ def _given(model: Model, gravity: Gravity, attachments) -> DrakeVehicle:
 
 def _preload(model: Model, plant: MultibodyPlant, jac: np.ndarray, cmap: CoordinateMap,
              attachments) -> np.ndarray:
-    """Tensions [N] of the elements that hold the reference pose against gravity."""
+    """Tensions [N] of the elements that hold the reference pose against gravity: the
+    structure's own (``harness.engines.preload``)."""
     tau_g = plant.CalcGravityGeneralizedForces(plant.CreateDefaultContext())[cmap.v]
     stiff = np.array([a.stiffness > 0.0 for a in attachments])
     a = jac[np.ix_(stiff, cmap.v)].T
-    solution, *_ = np.linalg.lstsq(a, tau_g, rcond=None)
+    solution = structure_tensions(a.T, np.array([x.stiffness for x in attachments])[stiff],
+                                  tau_g)
     residual = np.linalg.norm(a @ solution - tau_g)
-    if residual > PRELOAD_RTOL * max(np.linalg.norm(tau_g), 1.0):
+    if not residual <= PRELOAD_RTOL * max(np.linalg.norm(tau_g), 1.0):
         raise BadInput(f"drake: {model.name}: the springs cannot hold the vehicle's weight "
                        f"(residual {residual:.3g} N)")
     tension = np.zeros(len(attachments))

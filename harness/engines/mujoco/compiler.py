@@ -4,8 +4,13 @@
 ``mjcf`` file, the hand-written anchor (``anchor.anchor_blueprint``), and preloads every tendon
 from MuJoCo's own statics: at the reference pose, with the springs switched off, the tendon
 forces ``f`` that balance gravity solve ``J^T f = qfrc_bias - qfrc_passive`` on the vehicle's
-degrees of freedom (least squares over the tendons that have a stiffness: any solution holds
-the pose, for any topology), and each spring length becomes ``length + f / stiffness``.
+degrees of freedom, and each spring length becomes ``length + f / stiffness``. A vehicle with
+more springs than degrees of freedom (``three_axle``) has many such ``f``; the description's is
+the structure's own, the forces springs of stiffness ``C`` take when loaded from unstressed at
+the pose, ``f = C J (J^T C J)^-1 Q`` (``harness.engines.preload``; the exact reference's and
+Exudyn's static solve take the same): the least-norm ``f`` would be another vehicle, whose
+other free lengths show at large amplitude (``three_axle`` on kerb-150: 1.2e-5 of the peak, 33
+times RK4's bound).
 
 A description that gives its free lengths is built with each tendon's ``springlength`` equal
 to its element's free length instead; its static equilibrium is MuJoCo's own
@@ -30,6 +35,7 @@ from harness.engines.mujoco.blueprint import Blueprint, Gravity
 from harness.engines.mujoco.coordinates import CoordinateMap
 from harness.engines.mujoco.parts import blueprint
 from harness.engines.mujoco.statics import equilibrium
+from harness.engines.preload import structure_tensions
 from harness.errors import BadInput
 from harness.model.description import Model
 
@@ -74,9 +80,10 @@ def _static_tendon_forces(m: mujoco.MjModel, plan: Blueprint) -> np.ndarray:
     moment = compat.tendon_jacobian(work, d)
     need = d.qfrc_bias[cmap.dof] - d.qfrc_passive[cmap.dof]
     springs = np.flatnonzero(m.tendon_stiffness > 0.0)
-    jt = moment[np.ix_(springs, cmap.dof)].T
-    solved, *_ = np.linalg.lstsq(jt, need, rcond=None)
-    if not np.allclose(jt @ solved, need, rtol=STATICS_RTOL, atol=STATICS_ATOL):
+    solved = structure_tensions(moment[np.ix_(springs, cmap.dof)], m.tendon_stiffness[springs],
+                                need)
+    if not np.allclose(moment[np.ix_(springs, cmap.dof)].T @ solved, need, rtol=STATICS_RTOL,
+                       atol=STATICS_ATOL):
         raise BadInput(f"mujoco: {plan.origin}: the springs cannot hold the reference pose "
                        "against gravity (a body rests on dampers only?)")
     forces = np.zeros(m.ntendon)
