@@ -1,11 +1,12 @@
 """The history of runs (one JSON line per run) and drift: key errors that grew since the last.
 
-A sink of ``harness.nightly.metrics``: each run appends its key metrics; the next run compares
-its own with the last line's. The history can never break a run: a damaged line (not UTF-8, not
-JSON, not an object, no metrics) is skipped with a warning naming its line number; a history
-that cannot be read or written is a failure of the history stage, and the run still completes.
-Appends are one ``write`` of one whole line under an exclusive lock, and start on a new line
-even after a truncated last line, so concurrent runs lose nothing.
+A sink of ``harness.nightly.metrics``: each run appends its key metrics and its vehicle; the
+next run compares its own with the last line of the same vehicle. The history can never break a
+run: a damaged line (not UTF-8, not JSON, not an object, no metrics) is skipped with a warning
+naming its line number; a history that cannot be read or written is a failure of the history
+stage, and the run still completes. Appends are one ``write`` of one whole line under an
+exclusive lock, and start on a new line even after a truncated last line, so concurrent runs
+lose nothing.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from harness.nightly.pipeline import RunResult
 
 __all__ = ["DRIFT_FACTOR", "DRIFT_FLOOR", "Drift", "DriftCheck", "History", "append_history",
            "append_line",
-           "check_drift", "drift", "read_history", "version_changes"]
+           "check_drift", "drift", "read_history", "vehicle_of", "version_changes"]
 
 #: A key error that grows by more than this factor since the previous run is flagged as drift
 #: even while within tolerance: errors of a deterministic computation on the same machine
@@ -142,11 +143,29 @@ class DriftCheck:
                 "version_changes": list(self.version_changes)}
 
 
+def vehicle_of(provenance: Mapping) -> dict | None:
+    """What identifies a run's vehicle in the history: its name, the file it came from and its
+    parameter values (``provenance["model"]``); None if the run recorded none."""
+    model = provenance.get("model")
+    if not isinstance(model, Mapping):
+        return None
+    return json_safe({k: model.get(k) for k in ("name", "origin", "parameters")})
+
+
 def check_drift(result: RunResult, previous: Sequence[Mapping]) -> DriftCheck:
-    """Drift of ``result``'s key metrics against the last run of ``previous``."""
-    last = previous[-1] if previous else None
+    """Drift of ``result``'s key metrics against the last run of the same vehicle in
+    ``previous`` (``vehicle_of``): another vehicle's errors are another vehicle's, and a run of
+    ``--model FILE`` beside the default run's history would otherwise drift against the half
+    car. A line that names no vehicle (written before they did) counts as the same."""
+    vehicle = vehicle_of(result.provenance)
+    same = [line for line in previous
+            if vehicle is None or line.get("vehicle") in (None, vehicle)]
+    last = same[-1] if same else None
     if last is None:
-        return DriftCheck(False, None, (), "first run: no earlier run in the history")
+        note = ("first run: no earlier run in the history" if not previous else
+                f"first run of vehicle {vehicle['name']} ({vehicle['origin']}) with these "
+                "parameters in the history")
+        return DriftCheck(False, None, (), note)
     changes = version_changes(last.get("versions"), result.provenance.get("versions", {}))
     found = drift(key_metrics(result), last["metrics"])
     joined = ", ".join(changes)
@@ -186,7 +205,8 @@ def history_line(result: RunResult, passed: bool) -> dict:
     """The line one run appends: id, start, commit, versions, verdict and key metrics."""
     return json_safe({"run_id": result.run_id, "started": result.provenance["started"],
                       "git_commit": result.provenance["git_commit"],
-                      "versions": result.provenance.get("versions", {}), "passed": passed,
+                      "versions": result.provenance.get("versions", {}),
+                      "vehicle": vehicle_of(result.provenance), "passed": passed,
                       "metrics": key_metrics(result)})
 
 

@@ -4,13 +4,13 @@ By default (no ``free_length`` in the description) the free lengths are those th
 described pose the static equilibrium, as follows; with free lengths given, the equilibrium
 is solved from them instead (``_given``, at the end).
 
-At the reference pose (every coordinate and input 0, at rest) the elements' tensions ``T``
-[N] must balance gravity's generalised force ``Q_g``: ``J^T T = Q_g`` with ``J = dL/dq`` the
+At the reference pose (every coordinate and input 0, at rest) the elements' tensions ``T`` [N]
+must balance gravity's generalised force ``Q_g``: ``J^T T = Q_g`` with ``J = dL/dq`` the
 elements' length Jacobian. A vehicle with more springs than coordinates has many such ``T``;
 the one taken is the structure's own, the tensions springs of stiffness ``C`` take when loaded
-from unstressed at that pose, ``T = C J (J^T C J)^-1 Q_g`` (the same as Exudyn's static
-solve; MuJoCo's and Drake's adapters apply the same rule, ``harness.engines.preload``). Each free length is then
-``L0 = L - T / c``; dampers carry no static force.
+from unstressed at that pose, ``T = C J (J^T C J)^-1 Q_g`` (the same as Exudyn's static solve;
+MuJoCo's and Drake's adapters apply the same rule, ``harness.engines.preload``). Each free
+length is then ``L0 = L - T / c``; dampers carry no static force.
 
 Given free lengths: the equilibrium ``q0`` solves ``F(q0, 0, r = 0, p) = 0`` by Newton's method
 from the described pose, with the compiled analytic Jacobian ``dF/dq`` (``Compiled.forcing_q``;
