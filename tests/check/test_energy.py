@@ -38,6 +38,21 @@ EXACT_DRIFT = 1e-10
 #: tyre's few mm of travel, about 1e-5 J) to an energy of 409 J: 2e-8 of it, far above
 #: ``EXACT_DRIFT``.
 WRONG_FREE_LENGTH = 1e-8
+#: How far the energy at t = 0 (at rest in the reference pose) may be from ``rest`` [J]: the
+#: same sums at the same state, round-off of the 6500 J at rest (1e-12 J; measured 0); 1e-9
+#: leaves margin and is 2e-12 of the bump's work.
+AT_REST_ATOL = 1e-9
+#: Work the bump must be seen to put in [J]: 409 J on the half car (measured 2026-12-24); a
+#: quarter of it tells an input from round-off and from a road that did nothing.
+BUMP_WORK = 100.0
+#: Drift the original vehicle's dampers must show [-, of the energy put in]: they take all but
+#: 3e-5 of it by the run's end (measured 1.0); half of it tells a damped vehicle from a
+#: conservative one.
+DAMPED_DRIFT = 0.5
+#: Drift the energy without gravity's potential must show [-]: the potential the masses gain
+#: and lose as they move (measured 0.79 of the bump's work); 1e-3 is far below that and far
+#: above ``EXACT_DRIFT``.
+NO_GRAVITY_DRIFT = 1e-3
 #: The damper left on inside the engine of the control, a fraction of the described k3 [-]:
 #: 0.1 % of the front suspension's damping takes 14 % of the motion's energy over 9.5 s
 #: (Exudyn's bound: 3.3e-2) and about 5 % over the control's 2.5 s (bound 9e-3).
@@ -88,17 +103,18 @@ def test_the_exact_motion_keeps_its_energy_and_its_controls_do_not(half_car):
     rest = energy.rest(exact.u[-1])
     assert drift(energy.of(exact), exact.t, t0, rest) < EXACT_DRIFT
     # the road puts energy in: on the bump E rises from rest to about 409 J
-    assert energy.of(exact)[0] == pytest.approx(rest, abs=1e-9)
-    assert energy.of(exact)[int(round(t0 / exact.dt))] - rest > 100.0
+    assert energy.of(exact)[0] == pytest.approx(rest, abs=AT_REST_ATOL)
+    assert energy.of(exact)[int(round(t0 / exact.dt))] - rest > BUMP_WORK
     wrong = energy.free_lengths.copy()
     wrong[0] += WRONG_FREE_LENGTH
     off = MechanicalEnergy(variant, free_lengths=wrong)
     assert drift(off.of(exact), exact.t, t0, off.rest(exact.u[-1])) > 10 * EXACT_DRIFT
     no_gravity = energy.of(exact) - np.array([energy.gravity(q) for q in exact.q])
-    assert drift(no_gravity, exact.t, t0, rest - energy.gravity(np.zeros(energy.n))) > 1e-3
+    assert drift(no_gravity, exact.t, t0,
+                 rest - energy.gravity(np.zeros(energy.n))) > NO_GRAVITY_DRIFT
     # the original's dampers take the energy: the same check on it fails by far
     damped, _ = _run(half_car, 2.0)
-    assert drift(MechanicalEnergy(half_car).of(damped), damped.t, t0, rest) > 0.5
+    assert drift(MechanicalEnergy(half_car).of(damped), damped.t, t0, rest) > DAMPED_DRIFT
 
 
 class _DamperLeftOn:
