@@ -23,7 +23,6 @@ from harness.check.error_model import input_scale, response_tolerance
 from harness.check.reference import reference as linear_reference
 from harness.check.substeps import simulate
 from harness.check.tolerances import Tolerance
-from harness.equations.deformation import assemble
 from harness.errors import BadInput
 from harness.inputs.iso8608 import IsoClass
 from harness.inputs.profiles import HalfSine, Pothole, Step
@@ -32,6 +31,7 @@ from harness.model.description import Model
 from harness.nonlinear.integrate import NonlinearResponse, respond
 from harness.nonlinear.kinks import kink_times
 from harness.nonlinear.tension import LiftOff, lift_off
+from harness.sources import reference_matrices
 
 __all__ = ["ERROR_BAR_MARGIN", "LARGE_ROADS", "LargeRoadCheck", "check_large_road",
            "integrator_bound", "large_road"]
@@ -157,8 +157,8 @@ def check_large_road(model: Model, scenario: Scenario, engines: Iterable) -> Lar
         comparisons.append(compare_responses(scenario.name, response, exact, bound))
     finite = [c.tolerance.value for c in comparisons if math.isfinite(c.tolerance.value)]
     ok = bool(reference.worst_error_bar * ERROR_BAR_MARGIN <= min(finite, default=math.inf))
-    linear = linear_reference(assemble(model), excitation, t_end=scenario.duration, dt=scenario.dt,
-                       target=LINEAR_TARGET).response
+    linear = linear_reference(reference_matrices(model), excitation, t_end=scenario.duration,
+                              dt=scenario.dt, target=LINEAR_TARGET).response
     return LargeRoadCheck(scenario.name, reference, tuple(comparisons),
                           _peak_gap(linear.q, exact.q), ok,
                           lift_off(model, exact, reference.statics))

@@ -12,8 +12,12 @@ Two ladders, each one road shape scaled:
   bilateral tyre of both models means nothing.
 
 Each rung's error is the largest, over the coordinates, of ``max |q_linear - q_exact|`` over
-``max |q_exact|``; the thresholds are the amplitudes where it first exceeds 1 % and 5 %,
-read between rungs on a log-log line (the geometric error grows as a power of the amplitude).
+``max |q_exact|``, ``q_linear`` the response of the harness's linear reference
+(``sources.reference_matrices``: the paper's matrices where they are the exact linearisation,
+the exact linearisation at the equilibrium where they are not, off the pitch axes or with
+given free lengths, so that the ladder measures the nonlinearity, not the paper's pose); the
+thresholds are the amplitudes where it first exceeds 1 % and 5 %, read between rungs on a
+log-log line (the geometric error grows as a power of the amplitude).
 """
 
 from __future__ import annotations
@@ -27,7 +31,6 @@ import numpy as np
 
 from harness.check.error_model import scaled_excitation
 from harness.check.reference import reference
-from harness.equations.deformation import assemble
 from harness.inputs.iso8608 import IsoClass, IsoRandomRoad
 from harness.inputs.profiles import HalfSine, Profile
 from harness.inputs.scenarios import DEFAULT_SEED, Scenario, iso_road
@@ -35,6 +38,7 @@ from harness.model.description import Model
 from harness.nonlinear.integrate import respond
 from harness.nonlinear.kinks import kink_times
 from harness.nonlinear.tension import lift_off
+from harness.sources import reference_matrices
 
 __all__ = ["BUMP_HEIGHTS", "DURATION", "ISO_FACTORS", "LEVELS", "Ladder", "Road", "Rung",
            "Validity", "validity"]
@@ -190,7 +194,7 @@ def _rung(model: Model, profile: Profile, label: str, amplitude: float,
     excitation = scaled_excitation(scenario.excitation(model), factor)
     exact = respond(model, excitation, t_end=DURATION, dt=DT,
                     kinks=kink_times(scenario, model))
-    refined = reference(assemble(model), excitation, t_end=DURATION, dt=DT,
+    refined = reference(reference_matrices(model), excitation, t_end=DURATION, dt=DT,
                         target=LINEAR_TARGET)
     linear = refined.response
     peak = np.max(np.abs(exact.response.q), axis=0)
