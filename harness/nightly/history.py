@@ -144,27 +144,29 @@ class DriftCheck:
 
 
 def vehicle_of(provenance: Mapping) -> dict | None:
-    """What identifies a run's vehicle in the history: its name, the file it came from and its
-    parameter values (``provenance["model"]``); None if the run recorded none."""
+    """What identifies a run's vehicle in the history: its name and its ``fingerprint`` (the
+    description and its values, not the path it was read from, which differs between
+    checkouts); None if the run recorded none."""
     model = provenance.get("model")
     if not isinstance(model, Mapping):
         return None
-    return json_safe({k: model.get(k) for k in ("name", "origin", "parameters")})
+    return json_safe({k: model.get(k) for k in ("name", "fingerprint")})
 
 
 def check_drift(result: RunResult, previous: Sequence[Mapping]) -> DriftCheck:
     """Drift of ``result``'s key metrics against the last run of the same vehicle in
     ``previous`` (``vehicle_of``): another vehicle's errors are another vehicle's, and a run of
     ``--model FILE`` beside the default run's history would otherwise drift against the half
-    car. A line that names no vehicle (written before they did) counts as the same."""
+    car. A line that names no vehicle (written before lines did) counts as the same: once,
+    after the upgrade, such a line of another vehicle is compared."""
     vehicle = vehicle_of(result.provenance)
     same = [line for line in previous
             if vehicle is None or line.get("vehicle") in (None, vehicle)]
     last = same[-1] if same else None
     if last is None:
         note = ("first run: no earlier run in the history" if not previous else
-                f"first run of vehicle {vehicle['name']} ({vehicle['origin']}) with these "
-                "parameters in the history")
+                f"first run of vehicle {vehicle['name']} (fingerprint "
+                f"{vehicle['fingerprint']}) in the history")
         return DriftCheck(False, None, (), note)
     changes = version_changes(last.get("versions"), result.provenance.get("versions", {}))
     found = drift(key_metrics(result), last["metrics"])

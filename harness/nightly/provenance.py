@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+
 import platform
 import secrets
 import subprocess
@@ -40,6 +43,14 @@ def _version(name: str) -> str:
         return "not installed"
 
 
+def fingerprint(model) -> str:
+    """What the vehicle is, whatever file it came from: a hash of the description with its
+    values (everything ``Model`` holds but ``origin``, which names a path that differs between
+    checkouts, and a file copied elsewhere is the same vehicle). 16 hex digits of SHA-256."""
+    text = repr(dataclasses.replace(model, origin=""))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
 def provenance(run_id: str, model, config) -> dict:
     """The provenance block of a run.
 
@@ -47,7 +58,8 @@ def provenance(run_id: str, model, config) -> dict:
     ----------
     run_id : str
     model : harness.model.description.Model
-        The vehicle checked (its name, origin and parameter values are recorded).
+        The vehicle checked (its name, origin, parameter values and ``fingerprint`` are
+        recorded).
     config : harness.nightly.pipeline.RunConfig
         The run's configuration (``to_json()`` is recorded).
     """
@@ -58,6 +70,7 @@ def provenance(run_id: str, model, config) -> dict:
         "python": sys.version.split()[0],
         "platform": platform.platform(),
         "versions": {name: _version(name) for name in PROVENANCE_PACKAGES},
-        "model": {"name": model.name, "origin": model.origin, "parameters": model.values},
+        "model": {"name": model.name, "origin": model.origin, "parameters": model.values,
+                  "fingerprint": fingerprint(model)},
         "config": config.to_json(),
     }

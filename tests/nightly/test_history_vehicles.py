@@ -7,10 +7,9 @@ from types import SimpleNamespace
 from harness.nightly import history
 
 METRIC = "response/bump-10/mujoco"
-HALF_CAR = {"name": "half_car", "origin": "harness/model/vehicles/half_car.toml",
-            "parameters": {"m3": 650.0}}
-RAISED = {"name": "half_car_raised_mounts", "origin": "tests/nonlinear/raised.toml",
-          "parameters": {"m3": 650.0}}
+#: Vehicles as history lines name them (fingerprints made up: only their equality counts).
+HALF_CAR = {"name": "half_car", "fingerprint": "half-car-print"}
+RAISED = {"name": "half_car_raised_mounts", "fingerprint": "raised-print"}
 
 
 def _result(model: dict, error: float):
@@ -47,9 +46,21 @@ def test_first_run_of_a_vehicle_is_not_checked_and_says_so():
     assert not check.checked and "first run of vehicle half_car_raised_mounts" in check.note
 
 
-def test_other_parameters_are_another_vehicle():
-    heavier = {**HALF_CAR, "parameters": {"m3": 700.0}}
-    check = history.check_drift(_result(heavier, 4e-3), [_line("half-car-1", HALF_CAR, 2e-4)])
+def test_other_parameters_are_another_vehicle_and_another_checkout_the_same(tmp_path):
+    """The fingerprint: the description and its values, not the path it was read from."""
+    import shutil
+
+    from harness.model.toml import load_model
+    from harness.model.zoo import load_vehicle
+    from harness.nightly.provenance import fingerprint
+
+    model = load_vehicle()
+    heavier = load_vehicle("half_car", {"m3": 700.0})
+    assert fingerprint(heavier) != fingerprint(model)
+    copy = shutil.copy(model.origin, tmp_path / "half_car.toml")
+    assert fingerprint(load_model(copy)) == fingerprint(model)
+    other = {**HALF_CAR, "fingerprint": fingerprint(heavier)}
+    check = history.check_drift(_result(other, 4e-3), [_line("half-car-1", HALF_CAR, 2e-4)])
     assert not check.checked
 
 

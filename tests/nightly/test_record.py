@@ -361,3 +361,15 @@ def test_bad_input_is_refused(tmp_path):
 def _zero(model):
     from harness.inputs.excitation import Excitation
     return Excitation.zero(model.input_names)
+
+
+def test_a_broken_engines_nan_or_inf_leaves_the_heatmaps_scale_alone():
+    """The scale is the largest finite entry, whatever the sources' order; the control: the
+    plain maximum over an inf is inf (every other block would be drawn as zero)."""
+    from harness.nightly.record.matrices import scales
+
+    good = {n: np.full((2, 2), 4.0) for n in MATRIX_NAMES}
+    broken = {n: np.array([[np.nan, 1.0], [np.inf, 2.0]]) for n in MATRIX_NAMES}
+    for order in ({"good": good, "broken": broken}, {"broken": broken, "good": good}):
+        assert scales(order) == dict.fromkeys(MATRIX_NAMES, 4.0)
+    assert np.abs(broken["M"]).max() == np.inf or np.isnan(np.abs(broken["M"]).max())

@@ -66,12 +66,13 @@ def _stack(entries: Mapping[str, np.ndarray]) -> tuple[list[str], np.ndarray, li
 
 
 def scales(values: Mapping[str, Mapping[str, np.ndarray]]) -> dict[str, float]:
-    """Each matrix's largest entry over every source (1 for a matrix of zeros): what its
-    block of the heatmap is divided by."""
+    """Each matrix's largest finite entry over every source (1 for a matrix of zeros): what
+    its block of the heatmap is divided by. A broken engine's NaN or inf is left out of the
+    scale (it would blank every other source's block), and shows in the values text."""
     out = {}
     for name in MATRIX_NAMES:
-        top = max((float(np.abs(v[name]).max(initial=0.0)) for v in values.values()
-                   if name in v), default=0.0)
+        entries = [np.abs(v[name]) for v in values.values() if name in v]
+        top = max((float(a[np.isfinite(a)].max(initial=0.0)) for a in entries), default=0.0)
         out[name] = top if top > 0 else 1.0
     return out
 
