@@ -91,3 +91,30 @@ def test_out_writes_one_summary_line_per_vehicle(monkeypatch, tmp_path, capsys):
     assert (out / "validity-half_car.png").stat().st_size > 0
     assert main(["validity", "--vehicle", "quarter_car", "hovercraft"]) == 2
     assert "hovercraft: no such vehicle" in capsys.readouterr().err
+
+
+#: The smallest rung's error on the vehicle of given free lengths [-]: at 1 mm the exact
+#: motion about its equilibrium is linear to the square of its pitch, a few 1e-5 rad, and
+#: the linear reference there is its linearisation; 1e-3 is far above that and far below
+#: what the paper's matrices, taken at the described pose, leave (the control: 3e-2 or more,
+#: the cos^2 of a 7.8 mrad pitch missing from K44 and the other gaps, at every amplitude).
+FREE_SMALL_RUNG = 1e-3
+
+
+def test_a_vehicle_of_given_free_lengths_is_linear_at_small_amplitude(monkeypatch):
+    """The ladder's linear response is the linearisation at the equilibrium; with the
+    paper's matrices at the described pose (the control) the smallest rung would err by its
+    pose, not by the amplitude."""
+    from pathlib import Path
+
+    from harness.equations.deformation import assemble
+    from harness.model.toml import load_model
+
+    monkeypatch.setattr(v, "BUMP_HEIGHTS", (0.001,))
+    monkeypatch.setattr(v, "DURATION", SHORT)
+    model = load_model(Path(__file__).parent / "free.toml")
+    (rung,) = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
+    assert rung.error < FREE_SMALL_RUNG, rung
+    monkeypatch.setattr(v, "reference_matrices", assemble)
+    (paper,) = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
+    assert paper.error > 10 * FREE_SMALL_RUNG, paper
