@@ -37,7 +37,11 @@ RTOL = 1e-12
 #: largest road input or initial state (every coordinate moves about as much as the road does,
 #: a pitch about that over a metre of wheelbase, a rate that times the modes' 1..100 rad/s),
 #: and never below ``ATOL``. A fixed 1e-15 instead took twice the Radau steps on a 50 mm bump
-#: (states crossing zero held to 1e-15 m) for no change in the error bar.
+#: (states crossing zero held to 1e-15 m) for no change in the error bar. The reference pose's
+#: own size counts too: the coordinates are measured from it but evaluated at ``pose + x``,
+#: which holds ``x`` only to round-off of the pose (2e-18 of a 4 cm sag), and Radau's Newton
+#: iteration asked for less stalled there (a vehicle of given free lengths at rest before a
+#: 1 mm bump: steps of 1e-11 s at its states' 1e-17 m).
 ATOL = 1e-15
 #: The integrators, the first giving the response, the second its check.
 METHODS = ("DOP853", "Radau")
@@ -120,7 +124,8 @@ def _integrate(system: _System, method: str, t: np.ndarray, kinks: Sequence[floa
     states[0], x = x0, x0
     extra = {"jac": system.jacobian} if method == "Radau" else {}
     size = max(float(np.max(np.abs(system.excitation(t).u), initial=0.0)),
-               float(np.max(np.abs(x0), initial=0.0)))
+               float(np.max(np.abs(x0), initial=0.0)),
+               float(np.max(np.abs(system.pose), initial=0.0)))
     atol = max(RTOL * size, ATOL)
     for a, b in _pieces(t, kinks):
         inside = np.flatnonzero((t > a) & (t <= b))

@@ -93,12 +93,13 @@ def test_out_writes_one_summary_line_per_vehicle(monkeypatch, tmp_path, capsys):
     assert "hovercraft: no such vehicle" in capsys.readouterr().err
 
 
-#: The smallest rung's error on the vehicle of given free lengths [-]: at 1 mm the exact
-#: motion about its equilibrium is linear to the square of its pitch, a few 1e-5 rad, and
-#: the linear reference there is its linearisation; 1e-3 is far above that and far below
-#: what the paper's matrices, taken at the described pose, leave (the control: 3e-2 or more,
-#: the cos^2 of a 7.8 mrad pitch missing from K44 and the other gaps, at every amplitude).
-FREE_SMALL_RUNG = 1e-3
+#: The smallest rung's error on the vehicle of given free lengths [-]: at 1 mm about its
+#: equilibrium, against the linearisation there, measured 4.4e-6 (1.2e-6 of it the linear
+#: reference's own error; 4.1e-5 at 10 mm: off its pitch axes' symmetry the error grows as
+#: the amplitude). The paper's matrices, taken at the described pose, leave 7.4e-5 at every
+#: amplitude (K44 misses cos^2 of the 7.76 mrad pitch, 6.0e-5, and the other gaps): the
+#: control, held above 3 times this.
+FREE_SMALL_RUNG = 1.5e-5
 
 
 def test_a_vehicle_of_given_free_lengths_is_linear_at_small_amplitude(monkeypatch):
@@ -117,4 +118,4 @@ def test_a_vehicle_of_given_free_lengths_is_linear_at_small_amplitude(monkeypatc
     assert rung.error < FREE_SMALL_RUNG, rung
     monkeypatch.setattr(v, "reference_matrices", assemble)
     (paper,) = v.validity(model, (v.Road.BUMP,)).ladders[0].rungs
-    assert paper.error > 10 * FREE_SMALL_RUNG, paper
+    assert paper.error > 3 * FREE_SMALL_RUNG, paper
