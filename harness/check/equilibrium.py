@@ -23,10 +23,11 @@ __all__ = ["EQUILIBRIUM_TOLERANCE", "compare_equilibrium"]
 #: The largest difference of an engine's equilibrium from the reference's [m, rad], absolute.
 EQUILIBRIUM_TOLERANCE = Tolerance(
     "EQUILIBRIUM_ATOL", 1e-9,
-    "every solver stops at 1e-11 of the weight W (the reference at 1e-12), which leaves the "
-    "pose within 1e-11 W / lambda_min(S): 3e-12 m on the half car (W 6.4 kN, lambda_min "
-    "2e4 N/m; measured 3e-16); 1e-9 keeps 300x for softer vehicles, while 1 mm off one free "
-    "length moves the pose by its share of the compliance, 1e-4 m and more")
+    "MuJoCo's and Drake's Newton stop at 1e-11 of the weight W (the reference at 1e-12), "
+    "which leaves the pose within 1e-11 W / lambda_min(S): 3e-12 m on the half car (W 6.4 kN, "
+    "lambda_min 2e4 N/m; measured 3e-16); Exudyn is held by its rebuild check, a second "
+    "static solve moving it by less than 1e-13 m; 1e-9 keeps 300x for softer vehicles, while "
+    "1 mm off one free length moves the pose by its share of the compliance, 1e-4 m and more")
 
 
 def compare_equilibrium(candidate: Matrices, reference: Matrices,

@@ -2,12 +2,13 @@
 engine.
 
 A vehicle whose springs outnumber its degrees of freedom (``three_axle``: three axles under one
-body) is held at its pose by many sets of spring forces, each a different vehicle (other free
-lengths), which differ at large amplitude. The description's set is the structure's own: the
-forces that springs of stiffness ``C``, loaded from unstressed at the pose, take,
-``T = C J (J^T C J)^-1 Q`` (``harness.nonlinear.statics`` for the exact reference; Exudyn's
-static solve gives the same by itself). MuJoCo and Drake apply it to their own Jacobians and
-gravity forces. For a statically determinate vehicle it is the only set.
+body; ``tractor_semitrailer``: ten springs on nine) is held at its pose by many sets of spring
+forces, each a different vehicle (other free lengths), which differ at large amplitude. The
+description's set is the structure's own: the forces that springs of stiffness ``C``, loaded
+from unstressed at the pose, take, ``T = C J (J^T C J)^-1 Q`` (``harness.nonlinear.statics``
+for the exact reference; Exudyn's static solve gives the same by itself). MuJoCo and Drake
+apply it to their own Jacobians and gravity forces. For a statically determinate vehicle it is
+the only set.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def structure_tensions(jacobian: np.ndarray, stiffness: np.ndarray,
     Returns
     -------
     ndarray, shape (n_springs,)
-        The least-squares forces where no forces balance ``force`` (a body the springs do
+        [N]. The least-squares forces where no forces balance ``force`` (a body the springs do
         not hold): the caller's residual check refuses them.
     """
     # the forces of least energy sum(T^2 / c) that balance ``force``: with y = T / sqrt(c),

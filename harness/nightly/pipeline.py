@@ -120,7 +120,7 @@ def _matrices_stage(model: Model, config: RunConfig, failures: list):
     the deformation method, or the exact equations' linearisation for points off the pitch
     axes or given free lengths); with given free lengths also each engine's equilibrium
     against the reference's (``harness.check.equilibrium``, a row ``<engine> equilibrium``)."""
-    paper = assemble(model)  # = reference_matrices(model) on the pitch axes, assembled once
+    paper = assemble(model)  # = reference_matrices(model) when paper_exact, assembled once
     reference = paper if paper_exact(model) else matrices_of(Source.NONLINEAR, model)
     mats = {"deformation": paper}
     checks = []

@@ -179,6 +179,8 @@ def _matrix_details(result: RunResult) -> list[str]:
     lines = ["## Matrices: max|A - A_ref| / max|A_ref|", "", "| source | M | K | S | G | H |",
              "|---" * 6 + "|"]
     for c in result.matrix_checks:
+        if not any(k in c.errors for k in "MKSGH"):
+            continue  # an equilibrium row: its error is in the verdict table
         errs = " | ".join(number_text(c.errors.get(k, float("nan"))) for k in "MKSGH")
         lines.append(f"| {c.source} | {errs} |")
     return [*lines, ""]

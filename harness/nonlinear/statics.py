@@ -177,7 +177,8 @@ def _at(model: Model, equations: Equations, functions: Compiled, constants: np.n
     turned = [e.name for e, before, after in zip(
         model.elements, functions.lengths_q(zero, r[:n_u], constants).reshape(-1, n),
         functions.lengths_q(pose, r[:n_u], constants).reshape(-1, n), strict=True)
-        if not before @ after > 0.0]
+        if np.any(before) and not before @ after > 0.0]  # a length no coordinate moves
+    # at the described pose (an element between two roads, a horizontal one) cannot turn
     if turned:
         raise BadInput(f"nonlinear: {model.name}: at the equilibrium of the given free lengths "
                        f"{', '.join(turned)} turned over (a body pushed through a spring: "

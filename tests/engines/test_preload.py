@@ -72,3 +72,26 @@ def _length_jacobian(model, springs) -> np.ndarray:
     n, n_u = len(equations.q), len(equations.u)
     full = functions.lengths_q(np.zeros(n), np.zeros(n_u), exact.constants)
     return full.reshape(len(model.elements), n)[springs]
+
+
+def _least_norm(jacobian, stiffness, force):
+    """The rule the engines took before: the least-norm forces that hold the pose."""
+    solved, *_ = np.linalg.lstsq(jacobian.T, force, rcond=None)
+    return solved
+
+
+@pytest.mark.parametrize("module, read", [("harness.engines.mujoco.compiler",
+                                           _mujoco_free_lengths),
+                                          ("harness.engines.drake.build", _drake_free_lengths)],
+                         ids=["mujoco", "drake"])
+def test_control_an_engine_with_the_least_norm_rule_fails(three_axle, module, read,
+                                                          monkeypatch):
+    import importlib
+
+    # the module itself: ``harness.engines.drake.build`` is also the package's function
+    monkeypatch.setattr(importlib.import_module(module), "structure_tensions", _least_norm)
+    model, exact = three_axle
+    engine = read(model)
+    gaps = [abs(engine[e.name] - exact.free_lengths[k])
+            for k, e in enumerate(model.elements) if e.stiffness]
+    assert max(gaps) > 1e6 * FREE_LENGTH_ATOL, max(gaps)

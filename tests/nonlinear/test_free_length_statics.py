@@ -87,7 +87,7 @@ def test_a_spring_too_short_to_hold_is_refused():
     soft = _quarter_car({**described, "suspension": 1e-3})  # the body falls through the wheel
     with pytest.raises(BadInput) as info:
         _held(soft)
-    assert "\n" not in str(info.value) and "given free lengths" in str(info.value)
+    assert "\n" not in str(info.value) and "suspension turned over" in str(info.value)
 
 
 def test_the_linearisation_at_the_described_pose_is_the_symbolic_one():

@@ -222,7 +222,9 @@ class Equilibrium:
 
 
 def equilibrium(model: Model, *, route: Route | str = Route.AUTODIFF) -> Equilibrium:
-    """The reference pose is the equilibrium; gravity leaves the linearisation alone."""
+    """The reference pose is the equilibrium; gravity leaves the linearisation alone (a
+    description without free lengths: with them the vehicle settles elsewhere without
+    gravity, and this diagnostic does not apply)."""
     route = parse_enum(Route, route, "drake: --route")
     loaded = build(model, gravity=Gravity.ON)
     derivatives = loaded.plant.AllocateTimeDerivatives()

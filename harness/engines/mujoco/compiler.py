@@ -5,12 +5,12 @@
 from MuJoCo's own statics: at the reference pose, with the springs switched off, the tendon
 forces ``f`` that balance gravity solve ``J^T f = qfrc_bias - qfrc_passive`` on the vehicle's
 degrees of freedom, and each spring length becomes ``length + f / stiffness``. A vehicle with
-more springs than degrees of freedom (``three_axle``) has many such ``f``; the description's is
-the structure's own, the forces springs of stiffness ``C`` take when loaded from unstressed at
-the pose, ``f = C J (J^T C J)^-1 Q`` (``harness.engines.preload``; the exact reference's and
-Exudyn's static solve take the same): the least-norm ``f`` would be another vehicle, whose
-other free lengths show at large amplitude (``three_axle`` on kerb-150: 1.2e-5 of the peak, 33
-times RK4's bound).
+more springs than degrees of freedom (``three_axle``, the tractor) has many such ``f``; the
+description's is the structure's own, the forces springs of stiffness ``C`` take when loaded
+from unstressed at the pose, ``f = C J (J^T C J)^-1 Q`` (``harness.engines.preload``; the exact
+reference's and Exudyn's static solve take the same): the least-norm ``f`` would be another
+vehicle, whose other free lengths show at large amplitude (``three_axle`` on kerb-150: 1.2e-5
+of the peak, 33 times RK4's bound).
 
 A description that gives its free lengths is built with each tendon's ``springlength`` equal
 to its element's free length instead; its static equilibrium is MuJoCo's own

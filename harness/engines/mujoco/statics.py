@@ -62,7 +62,8 @@ def equilibrium(m: mujoco.MjModel, cmap: CoordinateMap, origin: str) -> np.ndarr
     ------
     BadInput
         One line, if Newton does not reach ``EQUILIBRIUM_RTOL`` of the weight, or reaches a
-        pose whose stiffness (the Jacobian's negative) is not positive definite.
+        pose whose stiffness (the Jacobian of the holding force, d(qfrc_inverse)/dq) is not
+        positive definite.
     """
     d = mujoco.MjData(m)
     qpos = np.array(m.qpos0)
