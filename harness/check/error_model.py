@@ -8,8 +8,12 @@ An engine's peak-normalised error against the exact linear response has two sour
   wrong assembler cannot widen its own bound), ``omega_in = sqrt(max|u''| / max|u|)`` the
   input's own rate (a 5 cm cleat edge is faster than any mode of the vehicle);
 - **the geometry**: the engines rotate and stretch, the reference is linear; their difference,
-  peak-normalised, grows as the square of the road amplitude, measured as ``G theta^2`` with
-  ``theta`` the peak pitch of the exact response (which is proportional to the amplitude).
+  peak-normalised, is the exact motion's distance from the linear one, computed per road
+  (``harness.check.geometry``: by perturbation on the pitch axes, where it grows as the square
+  of the road amplitude, from the exact motion off them). Where no computed floor is given
+  (the line road's ride check, the multisine drive's lines and the predictions of
+  ``harness.check.reach``), the fitted ``G theta^2`` stands for it, ``theta`` the peak pitch
+  of the exact response (which is proportional to the amplitude).
 
 The orders and constants were measured and fitted once, by ``crosscheck tolerances --fit``
 (``harness.check.calibration``), on the default vehicle; ``crosscheck tolerances`` prints
@@ -116,19 +120,22 @@ class InputScale:
         Peak rotation of the exact response [rad] (0 for a model without rotations).
     geometry : float or None
         The computed geometric floor [-]: the exact nonlinear response's peak-normalised
-        distance from the linear one, for a vehicle whose points leave the pitch axes (there
-        the geometric error grows as the amplitude, not its square, and the fitted
-        ``G theta^2`` does not hold); None: the fitted floor.
+        distance from the linear one (``harness.check.geometry``); None: the fitted
+        ``G theta^2``.
+    geometry_method : str
+        How ``geometry`` was computed (``geometry.FloorMethod``'s value; "" for none).
     """
 
     smoothness: Smoothness
     frequency: float
     pitch: float
     geometry: float | None = None
+    geometry_method: str = ""
 
     def to_json(self) -> dict:
         return {"smoothness": self.smoothness.name, "frequency_rad_s": self.frequency,
-                "pitch_rad": self.pitch, "geometry": self.geometry}
+                "pitch_rad": self.pitch, "geometry": self.geometry,
+                "geometry_method": self.geometry_method}
 
 
 def input_scale(model: Model, excitation: Excitation, exact: Response,
@@ -181,8 +188,8 @@ def response_tolerance(source: str, integrator: str, dt: float, smoothness,
     model = step.error(omega_max, omega_input, dt)
     floor = GEOMETRIC_COEFFICIENT * pitch ** 2 if geometry is None else geometry
     shape = (f"geometry {GEOMETRIC_COEFFICIENT:.3g} theta^2 at theta = {pitch:.2e} rad"
-             if geometry is None else f"the computed geometry {geometry:.3g} (exact nonlinear "
-             "against linear)")
+             if geometry is None else f"the computed geometric floor {geometry:.3g} (the exact "
+             "motion's distance from the linear one)")
     reason = (f"{SAFETY_FACTOR:g} x (order-{step.order:g} step error on "
               f"{Smoothness(smoothness).name}: {step.c_vehicle:.3g} (omega_max dt)^p + "
               f"{step.c_input:.3g} (omega_in dt)^p with omega_max = {omega_max:.1f}, omega_in "

@@ -17,22 +17,16 @@ from harness.analysis.linear import exact_response
 from harness.analysis.response import Response
 from harness.check.compare import ResponseComparison, compare_responses
 from harness.check.error_model import InputScale, input_scale, response_tolerance
+from harness.check.geometry import GEOMETRY_TARGET, geometric_floor
 from harness.check.reference import FIRST_SUBSTEPS, REFERENCE_MARGIN, Reference, reference
 from harness.check.tolerances import Tolerance
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
-from harness.sources import on_pitch_axes
 
 __all__ = ["GEOMETRY_TARGET", "Judgement", "ScenarioReference", "judge_responses",
            "scenario_reference"]
-
-#: How finely the linear reference is refined for a computed geometric floor [-, of the peak]:
-#: a floor is 1e-4 .. 1e-2 of the peak, so 1e-7 leaves it three digits, and its own estimate
-#: is added to the floor.
-GEOMETRY_TARGET = 1e-7
-
 
 @dataclasses.dataclass(frozen=True)
 class Judgement:
@@ -93,18 +87,6 @@ def _bound(source: str, integrator: str, dt: float, scale: InputScale,
                               geometry=scale.geometry)
 
 
-def _computed_geometry(model: Model, excitation: Excitation, *, t_end: float, dt: float,
-                       kinks: tuple[float, ...], linear: Reference) -> float:
-    """The exact nonlinear response's peak-normalised distance from the linear one [-], by
-    DOP853 alone: a floor needs a percent of itself, DOP853 at rtol 1e-12 gives eleven digits,
-    and its Radau check costs minutes on a random road."""
-    from harness.nonlinear.integrate import exact_motion
-
-    exact = exact_motion(model, excitation, linear.response.t, kinks=kinks)
-    return compare_responses("geometry", linear.response, exact, None).worst + \
-        linear.error_estimate
-
-
 def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation, *,
                        smoothness: Smoothness, t_end: float, dt: float,
                        bounds: Iterable[tuple[str, str, float]],
@@ -120,16 +102,17 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
         (``dt``, or ``dt / k`` of ``harness.check.substeps``) and its highest natural
         frequency [rad/s].
     kinks : tuple of float
-        Times [s] where the road or a derivative jumps (for the nonlinear reference of a
-        vehicle whose points leave the pitch axes).
+        Times [s] where the road or a derivative jumps (for the exact motion of a vehicle
+        whose points leave the pitch axes).
+
+    The geometric floor is computed (``harness.check.geometry``): by perturbation on the
+    pitch axes, from the exact motion off them.
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
-    scale = input_scale(model, excitation, coarse, smoothness)
-    if not on_pitch_axes(model):
-        floor = reference(matrices, excitation, t_end=t_end, dt=dt, target=GEOMETRY_TARGET,
-                          coarse=coarse)
-        scale = dataclasses.replace(scale, geometry=_computed_geometry(
-            model, excitation, t_end=t_end, dt=dt, kinks=kinks, linear=floor))
+    floor = geometric_floor(model, matrices, excitation, t_end=t_end, dt=dt, kinks=kinks,
+                            coarse=coarse)
+    scale = dataclasses.replace(input_scale(model, excitation, coarse, smoothness),
+                                geometry=floor.value, geometry_method=floor.method.value)
     values = [_bound(source, integrator, step, scale, omega).value
               for source, integrator, step, omega in bounds]
     target = min((v for v in values if math.isfinite(v)), default=math.inf) / REFERENCE_MARGIN
