@@ -141,7 +141,6 @@ def main(argv: list[str]) -> None:
     every shipped scenario but the convergence one)."""
     from harness.inputs.scenarios import CONVERGENCE_SCENARIO, scenario_names
     from harness.model.zoo import load_vehicle
-
     from harness.nonlinear.equations import derive
     from harness.nonlinear.perturbation import derivatives
 

@@ -11,10 +11,12 @@ order the response of the same linear system, from rest, to a forcing made of th
     M q3'' + K q3' + S q3 = -D2R[x1, x2] - 1/6 D3R[x1, x1, x1],
 
 with ``x_k = (q_k, q_k', q_k'', r_k)``, ``r_2 = r_3 = 0`` and ``DkR`` the k-th derivative of
-``R`` at rest. On the pitch axes ``D2R[x1, x1]`` vanishes identically: a point moves
-horizontally by ``a (1 - cos theta)``, second order, which enters an element's length only at
-fourth order, and its moment arm's ``-a theta^2 / 2`` times the static tensions sums to
-``theta^2 / 2`` times each body's static moment, zero. So ``q2 = 0`` there, and the leading
+``R`` at rest. On the pitch axes ``D2R[x1, x1]`` vanishes: a point moves horizontally by
+``a (1 - cos theta)``, second order, which enters an element's length only at fourth order,
+and every vertical force's arm shrinks as ``cos theta``, so the ``theta^2`` term of a pitch
+equation is ``-theta^2 / 2`` times that equation's residual at rest, which the statics' free
+lengths make zero (with every free length 1 mm off, ``q2`` is 5e-8 of the peak instead of
+4e-18: ``tests/nonlinear/test_perturbation.py``). So ``q2 = 0`` there, and the leading
 departure is ``q3``: cubic in the road, its peak-normalised size the ``theta^2`` that the fitted
 floor ``G theta^2`` described. The distance of the exact motion from the linear one is
 ``q2 + q3`` to leading order, with a remainder of relative order ``theta`` (measured:

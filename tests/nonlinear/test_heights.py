@@ -91,8 +91,16 @@ def _judged(model, engines, monkeypatch=None, fitted=False):
     from harness.inputs.scenarios import get_scenario
     from harness.nonlinear.kinks import kink_times
 
-    if fitted:
-        monkeypatch.setattr(judgement, "on_pitch_axes", lambda model: True)
+    if fitted:  # the fitted G theta^2 in place of the computed floor
+        from types import SimpleNamespace
+
+        from harness.check.error_model import GEOMETRIC_COEFFICIENT, input_scale
+
+        def fitted_floor(model, matrices, excitation, *, coarse, **_):
+            pitch = input_scale(model, excitation, coarse, scenario.smoothness).pitch
+            return SimpleNamespace(value=GEOMETRIC_COEFFICIENT * pitch ** 2,
+                                   method=SimpleNamespace(value="fitted"))
+        monkeypatch.setattr(judgement, "geometric_floor", fitted_floor)
     import dataclasses
 
     # the bump's crossing and the swings it sets off (the scenario runs 3 s), for its cost
