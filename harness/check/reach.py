@@ -25,10 +25,12 @@ from collections.abc import Iterable, Mapping
 from harness.analysis.linear import exact_response, modes
 from harness.check.compare import compare_responses
 from harness.check.error_model import SAFETY_FACTOR, InputScale, input_scale, response_tolerance
+from harness.check.geometry import geometric_floor
 from harness.equations.deformation import assemble
 from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.description import Model
+from harness.sources import on_pitch_axes
 
 __all__ = ["DETECTION_FRACTION", "EFFECT_SUBSTEPS", "RESPONSE_TARGET", "Effects", "Reach",
            "ScenarioEffects", "scenario_effects"]
@@ -128,7 +130,21 @@ def scenario_effects(model: Model, scenario: Scenario) -> ScenarioEffects:
         {p: model.values[p] * (1 + RESPONSE_TARGET)})), excitation, **kw), ref, None).worst
         for p in model.parameters}
     return ScenarioEffects(scenario.name, scenario.dt, scenario.smoothness,
-                           input_scale(model, excitation, ref, scenario.smoothness), effects)
+                           _scale(model, true, excitation, ref, scenario), effects)
+
+
+def _scale(model: Model, matrices, excitation, ref, scenario: Scenario) -> InputScale:
+    """The input's scale with the geometric floor the judged bound will have: on the pitch
+    axes the perturbation's (``harness.check.geometry``: a fraction of a second); off them
+    the fitted ``G theta^2`` stands in for the exact motion's floor, which would cost DOP853
+    per scenario here (the judged bound still computes it)."""
+    scale = input_scale(model, excitation, ref, scenario.smoothness)
+    if not on_pitch_axes(model):
+        return scale
+    floor = geometric_floor(model, matrices, excitation, t_end=scenario.duration,
+                            dt=scenario.dt, kinks=(), coarse=ref)
+    return dataclasses.replace(scale, geometry=floor.value,
+                               geometry_method=floor.method.value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -182,7 +198,8 @@ class Effects:
             step = s.dt / substeps
             predicted = response_tolerance(
                 source, integrator, step, s.smoothness, self.omega_max,
-                omega_input=s.scale.frequency, pitch=s.scale.pitch).value / SAFETY_FACTOR
+                omega_input=s.scale.frequency, pitch=s.scale.pitch,
+                geometry=s.scale.geometry).value / SAFETY_FACTOR
             effect = s.effects[parameter]
             ratio = predicted / effect if effect > 0 and math.isfinite(predicted) else math.inf
             rows.append((ratio, Reach(parameter, source, integrator, step, s.scenario,
