@@ -33,6 +33,7 @@ from harness.check.error_model import GEOMETRIC_COEFFICIENT, input_scale
 from harness.check.reference import FIRST_SUBSTEPS, reference
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
+from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 from harness.sources import on_pitch_axes
 
@@ -112,11 +113,20 @@ def geometric_floor(model: Model, matrices: Matrices, excitation: Excitation, *,
     return Floor(value, FloorMethod.EXACT_MOTION, time.process_time() - start)
 
 
+#: Input samples per step of the linear response the validation measures the exact motion's
+#: departure from, per smoothness class of the road: its hold error (first order in the
+#: sampling step where u' jumps, second elsewhere) must be a few percent of the remainder
+#: beyond ``q2 + q3`` at most (on the C0 bump it is 3.6e-6 of the peak at 128 samples, as
+#: large as the remainder; 2.2e-7 at 2048).
+VALIDATION_SUBSTEPS = {Smoothness.C0: 2048, Smoothness.C1: 256, Smoothness.C2: 64}
+
+
 def _row(model: Model, name: str) -> str:
     """One scenario's line of the validation table."""
     from harness.analysis.linear import exact_response
     from harness.equations.deformation import assemble
     from harness.inputs.scenarios import get_scenario
+    from harness.nonlinear.integrate import exact_motion
     from harness.nonlinear.kinks import kink_times
     from harness.nonlinear.perturbation import perturbation
 
@@ -127,13 +137,18 @@ def _row(model: Model, name: str) -> str:
     start = time.process_time()
     found = perturbation(model, matrices, excitation, coarse)
     middle = time.process_time()
-    exact = exact_floor(model, matrices, excitation, kinks=kink_times(scenario, model),
-                        coarse=coarse, **kw)
+    kinks = kink_times(scenario, model)
+    off_axis = exact_floor(model, matrices, excitation, kinks=kinks, coarse=coarse, **kw)
     end = time.process_time()
+    fine = exact_response(matrices, excitation, substeps=VALIDATION_SUBSTEPS[
+        scenario.smoothness], **kw)
+    exact = compare_responses(name, fine, exact_motion(model, excitation, fine.t,
+                                                       kinks=kinks), None).worst
     pitch = input_scale(model, excitation, coarse, scenario.smoothness).pitch
     return (f"| {name} | {found.departure:.3e} | {found.floor:.3e} | {exact:.3e} | "
-            f"{found.floor / exact:.3f} | {GEOMETRIC_COEFFICIENT * pitch ** 2:.2e} | "
-            f"{middle - start:.2f} | {end - middle:.1f} |")
+            f"{found.floor / exact:.3f} | {off_axis:.3e} | "
+            f"{GEOMETRIC_COEFFICIENT * pitch ** 2:.2e} | {middle - start:.2f} | "
+            f"{end - middle:.1f} |")
 
 
 def main(argv: list[str]) -> None:
@@ -150,10 +165,14 @@ def main(argv: list[str]) -> None:
     derivatives(derive(model))
     print(f"{model.name}: deriving and compiling the equations and their derivatives "
           f"{time.process_time() - start:.1f} CPU s (once per process)")
-    print(f"{model.name}: q2 + q3 | perturbation floor | exact floor | floor / exact | "
-          "fitted G theta^2 | perturbation CPU s | exact CPU s")
-    print("| scenario | departure | floor | exact | floor / exact | fitted | CPU s | CPU s |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("columns: q2 + q3; the perturbation floor; the exact motion's departure from the "
+          "linear response at VALIDATION_SUBSTEPS; their ratio; the floor as computed off the "
+          "pitch axes (``exact_floor``: its linear response refined to GEOMETRY_TARGET, whose "
+          "hold error it includes); the fitted G theta^2; CPU s of the perturbation and of "
+          "``exact_floor``")
+    print("| scenario | q2 + q3 | floor | exact | floor / exact | exact_floor | G theta^2 "
+          "| perturbation CPU s | exact_floor CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name in names:
         print(_row(model, name), flush=True)
 

@@ -43,6 +43,7 @@ import sympy
 from harness.analysis.linear import StateSpace, state_space
 from harness.analysis.response import Response
 from harness.analysis.transition import output_step
+from harness.arrays import frozen
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
@@ -183,7 +184,7 @@ class Perturbation:
     Parameters
     ----------
     t : ndarray, shape (nt,)
-        The linear response's grid [s].
+        The linear response's grid [s] (read-only, as the arrays below).
     second, third : ndarray, shape (nt, n)
         ``q2`` and ``q3`` [m, rad].
     departure : float
@@ -288,6 +289,6 @@ def perturbation(model: Model, matrices: Matrices, excitation: Excitation,
     rotations = [j for j, c in enumerate(model.coordinates) if c.unit == "rad"]
     pitch = float(np.max(np.abs(linear.q[:, rotations]), initial=0.0))
     departure = _normalised(second + third, exact)
-    return Perturbation(linear.t, second, third, departure,
+    return Perturbation(frozen(linear.t), frozen(second), frozen(third), departure,
                         _normalised((second + third)[::2] - coarse, exact),
                         REMAINDER_COEFFICIENT * pitch * departure)
