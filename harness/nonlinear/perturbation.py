@@ -22,9 +22,10 @@ floor ``G theta^2`` described. The distance of the exact motion from the linear 
 ``q2 + q3`` to leading order, with a remainder of relative order ``theta`` (measured:
 ``REMAINDER_COEFFICIENT``).
 
-``DkR`` along a direction is ``d^k/de^k R(e d)`` at ``e = 0``, derived once per derivation in
-symbols (kept like the other caches, ``cache.CheckedCache``, checked on first reuse against
-central differences of the compiled equations) and evaluated along the linear motion at every
+``DkR`` along a direction is ``d^k/de^k R(e d)`` at ``e = 0``, ``k!`` times the Taylor
+coefficient of ``R(e d)`` (``taylor``), derived once per derivation in symbols (kept like the
+other caches, ``cache.CheckedCache``, checked on first reuse against central differences of
+the compiled equations) and evaluated along the linear motion at every
 sample of its grid. Each forcing is held first-order between those samples; the hold errs by
 O(dt^2) on a smooth road and by up to one step's share of a jump where the road's rate jumps
 (a C0 road), so its error is estimated by doing it all again on every other sample:
@@ -52,6 +53,7 @@ from harness.nonlinear.compiled import Compiled, _plain, compiled, evaluation_po
 from harness.nonlinear.equations import Equations, derive
 from harness.nonlinear.integrate import STANDARD_GRAVITY
 from harness.nonlinear.statics import statics
+from harness.nonlinear.taylor import coefficients
 
 __all__ = ["DERIVATIVE_FD_RTOL", "REMAINDER_COEFFICIENT", "Derivatives", "Perturbation",
            "derivatives", "perturbation"]
@@ -60,11 +62,12 @@ __all__ = ["DERIVATIVE_FD_RTOL", "REMAINDER_COEFFICIENT", "Derivatives", "Pertur
 #: compiled ``R`` along the same direction, relative to the first derivative along it (the
 #: linear force the direction makes, against which the perturbation's forces count; the second
 #: derivative vanishes on the pitch axes, so its own size is no scale) [-]. The fourth-order
-#: stencils at a step of ``_FD_STEP`` agree with them to 3e-12 .. 6e-12 (half car, half car
-#: with driver), 1.1e-8 (the tractor's third; truncation ``h^4`` above the step, round-off
-#: ``eps / h^k`` below it); 1e-7 is ten times the worst of them, while a derivative of other
-#: equations, or one term of it dropped (the half car's second and third derivatives are 1e-5
-#: and 3e-4 of the first at the test state), is off by more.
+#: stencils at a step of ``_FD_STEP`` agree with them to 6e-12 (the half car with and without
+#: driver, the quarter car), 3e-10 (three_axle) and 1.1e-8 (the tractor's third; truncation
+#: ``h^4`` above the step, round-off ``eps / h^k`` below it); 1e-7 is nine times the worst,
+#: while a derivative of other equations, or one term of it dropped, is off by more (at the
+#: test state the half car's second and third derivatives are 1.2e-5 and 2.9e-4 of the first,
+#: the tractor's 8.7e-5 and 3e-3).
 DERIVATIVE_FD_RTOL = 1e-7
 #: The differences' step, relative to the direction's largest entry [-] (see above).
 _FD_STEP = 3e-2
@@ -121,16 +124,11 @@ def _vectorised(args: list, expressions: list, n: int) -> Callable[..., np.ndarr
 
 def _derivatives(equations: Equations) -> Derivatives:
     residual, x = _residual(equations)
-    e = sympy.Dummy("e")
     d = [sympy.Dummy(f"d{j}") for j in range(len(x))]
-    along = residual.xreplace({xi: e * di for xi, di in zip(x, d, strict=True)})
-    first = along.diff(e)
-    second = first.diff(e)
-    third = second.diff(e)
-    rest, n = {e: 0}, len(equations.q)
-    args = [d, equations.constants]
-    return Derivatives(len(x), _vectorised(args, list(second.xreplace(rest)), n),
-                       _vectorised(args, list(third.xreplace(rest)), n))
+    series = coefficients(list(residual), dict(zip(x, d, strict=True)), 3)
+    args, n = [d, equations.constants], len(equations.q)
+    return Derivatives(len(x), _vectorised(args, [2 * t[2] for t in series], n),
+                       _vectorised(args, [6 * t[3] for t in series], n))
 
 
 def _residual_at(functions: Compiled, x: np.ndarray, n: int, p: np.ndarray) -> np.ndarray:
