@@ -1,8 +1,8 @@
 """Which parameter errors a response check against the exact nonlinear motion catches.
 
 Against the linear reference a rough road can hide every parameter: the geometric floor that
-covers the engines' rotations there (``G theta^2``) can exceed every parameter's effect at 1e-3
-(``iso-d-10``'s does, README). Against the exact nonlinear
+covers the engines' rotations there (``harness.check.geometry``) can exceed every
+parameter's effect at 1e-3 (``iso-d-10``'s does, README). Against the exact nonlinear
 motion of the same geometry (``harness.nonlinear``) there is no such floor: each engine is held
 by the error model's integrator terms alone (``large_roads.integrator_bound``), so a parameter
 error is caught once its effect exceeds that bound beside the engine's own error.

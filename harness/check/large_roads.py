@@ -1,12 +1,12 @@
 """Engines on roads of the size a vehicle really meets, judged against the nonlinear reference.
 
 The linear reference serves small roads only: against it an engine's error carries its
-geometric nonlinearity, which the error model covers with a fitted floor ``G theta^2``. Against
-the exact nonlinear equations of the same geometry (``harness.nonlinear``) there is no such
-floor: an engine is judged by the error model's integrator terms alone
-(``response_tolerance(..., pitch=0)``), on bumps, a pothole and a kerb of 100-150 mm and ISO
-classes D and E at their real amplitude. The linear reference's own distance from the
-nonlinear one is reported beside it: the geometric part, computed rather than fitted.
+geometric nonlinearity, which the error model covers with a floor
+(``harness.check.geometry``). Against the exact nonlinear equations of the same geometry
+(``harness.nonlinear``) there is no such floor: an engine is judged by the error model's
+integrator terms alone (``response_tolerance(..., pitch=0)``), on bumps, a pothole and a kerb
+of 100-150 mm and ISO classes D and E at their real amplitude. The linear reference's own
+distance from the nonlinear one is reported beside it.
 """
 
 from __future__ import annotations
