@@ -11,9 +11,9 @@ An engine's peak-normalised error against the exact linear response has two sour
   peak-normalised, is the exact motion's distance from the linear one, computed per road
   (``harness.check.geometry``: by perturbation on the pitch axes, where it grows as the square
   of the road amplitude, from the exact motion off them). Where no computed floor is given
-  (the line road's ride check, the multisine drive's lines and the predictions of
-  ``harness.check.reach``), the fitted ``G theta^2`` stands for it, ``theta`` the peak pitch
-  of the exact response (which is proportional to the amplitude).
+  (the line road's ride check, the multisine drive's lines and ``harness.check.reach``'s
+  predictions for a vehicle off the pitch axes), the fitted ``G theta^2`` stands for it,
+  ``theta`` the peak pitch of the exact response (which is proportional to the amplitude).
 
 The orders and constants were measured and fitted once, by ``crosscheck tolerances --fit``
 (``harness.check.calibration``), on the default vehicle; ``crosscheck tolerances`` prints
@@ -100,6 +100,8 @@ ORDERS: dict[tuple[str, str], dict[Smoothness, StepCoefficients]] = {
 #: smooth-bump-10, pothole-15, iso-b-20, iso-d-10 and both Exudyn integrators on iso-d-10);
 #: they lie within 0.67 .. 0.92, so theta^2 (the amplitude squared) is the right law. Fitted by
 #: ``crosscheck tolerances --fit``. Drake's own fit gives 0.71, below it: the largest is kept.
+#: The judged bounds against the linear reference compute their floor instead
+#: (``harness.check.geometry``); this stands in only where none is computed (the module).
 GEOMETRIC_COEFFICIENT = 0.918
 #: The bound is this factor above the model, which is itself at or above every error measured
 #: (a tight envelope): the factor covers other seeds of the random roads and other library
