@@ -5,19 +5,19 @@ engine's distance from the linear response therefore holds, besides its own step
 exact motion's distance from the linear one: the geometric floor. It is computed per road:
 
 - **on the pitch axes** by perturbation (``harness.nonlinear.perturbation``): the exact
-  equations' second- and third-order responses along the linear one, ``q2 + q3`` (``q2``
+  equations' second- to fourth-order responses along the linear one, ``q2 + q3 + q4`` (``q2``
   vanishes there, ``q3`` is cubic in the road), peak-normalised, plus the forcings' hold
-  error and an allowance for the higher orders (``REMAINDER_COEFFICIENT``). It costs one
-  evaluation of the symbolic derivatives along the linear motion and two linear responses,
-  where the exact motion costs DOP853 a minute on a random road;
+  error and an allowance for the higher orders (``REMAINDER_FACTOR`` times ``q4``). It costs
+  a few evaluations of the symbolic derivatives along the motion and linear responses to
+  them, hundredths of a second, where the exact motion costs DOP853 8-14 s on a random road;
 - **off the pitch axes** by the exact motion itself (DOP853 alone: a floor needs a percent of
   itself, DOP853 at rtol 1e-12 gives eleven digits), whose distance from the linear one is
   first order in the road there (the preloads' geometric stiffness), which no perturbation
   about the deformation method's matrices describes.
 
 ``python -m harness.check.geometry [vehicle] [scenario ...]`` prints, per scenario, the floor
-by perturbation, by the exact motion and the old fitted ``G theta^2``, with what each cost (the
-README's table).
+by perturbation against the exact motion's departure, the off-axis method's floor and the old
+fitted ``G theta^2``, with what each cost (the README's table).
 """
 
 from __future__ import annotations
@@ -27,13 +27,14 @@ import enum
 import sys
 import time
 
+import numpy as np
+
 from harness.analysis.response import Response
 from harness.check.compare import compare_responses
 from harness.check.error_model import GEOMETRIC_COEFFICIENT, input_scale
 from harness.check.reference import FIRST_SUBSTEPS, reference
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
-from harness.inputs.profiles import Smoothness
 from harness.model.description import Model
 from harness.sources import on_pitch_axes
 
@@ -114,11 +115,12 @@ def geometric_floor(model: Model, matrices: Matrices, excitation: Excitation, *,
 
 
 #: Input samples per step of the linear response the validation measures the exact motion's
-#: departure from, per smoothness class of the road: its hold error (first order in the
-#: sampling step where u' jumps, second elsewhere) must be a few percent of the remainder
-#: beyond ``q2 + q3`` at most (on the C0 bump it is 3.6e-6 of the peak at 128 samples, as
-#: large as the remainder; 2.2e-7 at 2048).
-VALIDATION_SUBSTEPS = {Smoothness.C0: 2048, Smoothness.C1: 256, Smoothness.C2: 64}
+#: departure from: its hold error must stay below what the departure leaves beyond
+#: ``q2 + q3 + q4``, so 2048 on the profiles (cheap to sample; on the C0 bump the error is
+#: 3.6e-6 of the peak at the usual 128 samples, as large as ``q4``, and 2.2e-7 at 2048) and 64
+#: on the random roads (thousands of cosines per sample; smooth at their 1 ms step, their hold
+#: error 1e-8 of the peak at 16).
+VALIDATION_SUBSTEPS = {"profile": 2048, "random road": 64}
 
 
 def _row(model: Model, name: str) -> str:
@@ -141,12 +143,20 @@ def _row(model: Model, name: str) -> str:
     off_axis = exact_floor(model, matrices, excitation, kinks=kinks, coarse=coarse, **kw)
     end = time.process_time()
     fine = exact_response(matrices, excitation, substeps=VALIDATION_SUBSTEPS[
-        scenario.smoothness], **kw)
-    exact = compare_responses(name, fine, exact_motion(model, excitation, fine.t,
-                                                       kinks=kinks), None).worst
+        "random road" if scenario.seed is not None else "profile"], **kw)
+    motion = exact_motion(model, excitation, fine.t, kinks=kinks).q
+    peak = np.max(np.abs(motion), axis=0)
+
+    def normalised(gap: np.ndarray) -> float:
+        return float(np.max(np.max(np.abs(gap), axis=0) / peak))
+    exact = normalised(motion - fine.q)
+    beyond = normalised(motion - fine.q - perturbation(model, matrices, excitation,
+                                                         fine).difference)
+    fourth = normalised(found.fourth)
     pitch = input_scale(model, excitation, coarse, scenario.smoothness).pitch
-    return (f"| {name} | {found.departure:.3e} | {found.floor:.3e} | {exact:.3e} | "
-            f"{found.floor / exact:.3f} | {off_axis:.3e} | "
+    return (f"| {name} | {normalised(found.second + found.third):.3e} | {fourth:.2e} | "
+            f"{found.floor:.3e} | {exact:.3e} | {found.floor / exact:.3f} | "
+            f"{beyond / fourth if fourth else 0.0:.2f} | {off_axis:.3e} | "
             f"{GEOMETRIC_COEFFICIENT * pitch ** 2:.2e} | {middle - start:.2f} | "
             f"{end - middle:.1f} |")
 
@@ -165,14 +175,15 @@ def main(argv: list[str]) -> None:
     derivatives(derive(model))
     print(f"{model.name}: deriving and compiling the equations and their derivatives "
           f"{time.process_time() - start:.1f} CPU s (once per process)")
-    print("columns: q2 + q3; the perturbation floor; the exact motion's departure from the "
-          "linear response at VALIDATION_SUBSTEPS; their ratio; the floor as computed off the "
-          "pitch axes (``exact_floor``: its linear response refined to GEOMETRY_TARGET, whose "
+    print("columns (peak-normalised): q2 + q3; q4; the perturbation floor; the exact "
+          "motion's departure from the linear response at VALIDATION_SUBSTEPS; their ratio; "
+          "what that departure leaves beyond q2 + q3 + q4, over q4; the floor as computed off "
+          "the pitch axes (exact_floor: its linear response refined to GEOMETRY_TARGET, whose "
           "hold error it includes); the fitted G theta^2; CPU s of the perturbation and of "
-          "``exact_floor``")
-    print("| scenario | q2 + q3 | floor | exact | floor / exact | exact_floor | G theta^2 "
-          "| perturbation CPU s | exact_floor CPU s |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "exact_floor")
+    print("| scenario | q2 + q3 | q4 | floor | exact | floor / exact | beyond / q4 | "
+          "exact_floor | G theta^2 | perturbation CPU s | exact_floor CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         print(_row(model, name), flush=True)
 

@@ -1,42 +1,48 @@
-"""The exact motion's leading departure from the linear one, by perturbation.
+"""The exact motion's departure from the linear one, by perturbation to fourth order.
 
 Write the exact equations (``equations``) as ``R(x) = M(q) q'' - F(q, q', r) = 0`` with
 ``x = (q, q', q'', r)`` and ``r = (u, u', w)``. At the reference pose ``R(0) = 0`` (the free
 lengths of ``statics``), and on the pitch axes its Jacobian there is the deformation method's
 ``M q'' + K q' + S q - G u' - H u - F w`` exactly (``linearise``). A road ``e r1`` drives
-``q = e q1 + e^2 q2 + e^3 q3 + O(e^4)``: ``q1`` is the linear response, and each further
-order the response of the same linear system, from rest, to a forcing made of the lower ones,
+``q = e q1 + e^2 q2 + e^3 q3 + e^4 q4 + O(e^5)``: ``q1`` is the linear response, and each
+further order the response of the same linear system, from rest, to a forcing made of the
+lower ones (the coefficient of ``e^k`` in ``R``'s Taylor series along ``sum e^j x_j``),
 
     M q2'' + K q2' + S q2 = -1/2 D2R[x1, x1],
     M q3'' + K q3' + S q3 = -D2R[x1, x2] - 1/6 D3R[x1, x1, x1],
+    M q4'' + K q4' + S q4 = -D2R[x1, x3] - 1/2 D2R[x2, x2] - 1/2 D3R[x1, x1, x2]
+                            - 1/24 D4R[x1, x1, x1, x1],
 
-with ``x_k = (q_k, q_k', q_k'', r_k)``, ``r_2 = r_3 = 0`` and ``DkR`` the k-th derivative of
-``R`` at rest. On the pitch axes ``D2R[x1, x1]`` vanishes: a point moves horizontally by
-``a (1 - cos theta)``, second order, which enters an element's length only at fourth order,
-and every vertical force's arm shrinks as ``cos theta``, so the ``theta^2`` term of a pitch
-equation is ``-theta^2 / 2`` times that equation's residual at rest, which the statics' free
-lengths make zero (with every free length 1 mm off, ``q2`` is 5e-8 of the peak instead of
-4e-18: ``tests/nonlinear/test_perturbation.py``). So ``q2 = 0`` there, and the leading
-departure is ``q3``: cubic in the road, its peak-normalised size the ``theta^2`` that the fitted
-floor ``G theta^2`` described. The distance of the exact motion from the linear one is
-``q2 + q3`` to leading order, with a remainder of relative order ``theta`` (measured:
-``REMAINDER_COEFFICIENT``).
+with ``x_k = (q_k, q_k', q_k'', r_k)``, ``r_k = 0`` beyond the first and ``DkR`` the k-th
+derivative of ``R`` at rest. On the pitch axes ``D2R`` vanishes: a point moves horizontally
+by ``a (1 - cos theta)``, second order, which enters an element's length only at fourth
+order, and every vertical force's arm shrinks as ``cos theta``, so the ``theta^2`` term of a
+pitch equation is ``-theta^2 / 2`` times that equation's residual at rest, which the statics'
+free lengths make zero (with every free length 1 mm off, ``q2`` is 5e-8 of the peak instead
+of 4e-18: ``tests/nonlinear/test_perturbation.py``). So ``q2 = 0`` there: the leading
+departure is ``q3``, cubic in the road, its peak-normalised size the ``theta^2`` that the
+fitted floor ``G theta^2`` described, and ``q4`` its first correction, of relative order
+``theta`` (1.6 % of ``q3`` on the half car's bump-10, 11 % on the tractor's: the series is
+carried to the fourth order because the third alone left the tractor's pothole 3 % below the
+exact departure). The orders beyond are allowed for by ``REMAINDER_FACTOR`` times ``q4``.
 
 ``DkR`` along a direction is ``d^k/de^k R(e d)`` at ``e = 0``, ``k!`` times the Taylor
 coefficient of ``R(e d)`` (``taylor``), derived once per derivation in symbols (kept like the
 other caches, ``cache.CheckedCache``, checked on first reuse against central differences of
-the compiled equations) and evaluated along the linear motion at every
-sample of its grid. Each forcing is held first-order between those samples; the hold errs by
-O(dt^2) on a smooth road and by up to one step's share of a jump where the road's rate jumps
-(a C0 road), so its error is estimated by doing it all again on every other sample:
-``|q(dt) - q(2 dt)|`` bounds the error of ``q(dt)`` for any order of at least one
-(Richardson with p = 1).
+the compiled equations) and evaluated along the motion at every sample of its grid; a mixed
+derivative by polarisation (``D2R[a, b] = (D2R[a+b] - D2R[a-b]) / 4``, ``D3R[a, a, b] =
+(D3R[a+b] - D3R[a-b] - 2 D3R[b]) / 6``). Each forcing is held first-order between those
+samples; the hold errs by O(dt^2) on a smooth road and by up to one step's share of a jump
+where the road's rate jumps (a C0 road), so its error is estimated by doing it all again on
+every other sample: ``|q(dt) - q(2 dt)|`` bounds the error of ``q(dt)`` for any order of at
+least one (Richardson with p = 1).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from math import factorial
 
 import numpy as np
 import sympy
@@ -55,49 +61,50 @@ from harness.nonlinear.integrate import STANDARD_GRAVITY
 from harness.nonlinear.statics import statics
 from harness.nonlinear.taylor import coefficients
 
-__all__ = ["DERIVATIVE_FD_RTOL", "REMAINDER_COEFFICIENT", "Derivatives", "Perturbation",
+__all__ = ["DERIVATIVE_FD_RTOL", "REMAINDER_FACTOR", "Derivatives", "Perturbation",
            "derivatives", "perturbation"]
 
 #: How far the compiled directional derivatives may be from central differences of the
 #: compiled ``R`` along the same direction, relative to the first derivative along it (the
 #: linear force the direction makes, against which the perturbation's forces count; the second
 #: derivative vanishes on the pitch axes, so its own size is no scale) [-]. The fourth-order
-#: stencils at a step of ``_FD_STEP`` agree with them to 6e-12 (the half car with and without
-#: driver, the quarter car), 3e-10 (three_axle) and 1.1e-8 (the tractor's third; truncation
-#: ``h^4`` above the step, round-off ``eps / h^k`` below it); 1e-7 is nine times the worst,
-#: while a derivative of other equations, or one term of it dropped, is off by more (at the
-#: test state the half car's second and third derivatives are 1.2e-5 and 2.9e-4 of the first,
-#: the tractor's 8.7e-5 and 3e-3).
+#: stencils at a step of ``_FD_STEP`` agree with them to 6e-12 .. 7e-10 (the half car with
+#: and without driver, the quarter car), 1.1e-9 (three_axle) and 2.3e-8 (the tractor's fourth;
+#: truncation ``h^4`` above the step, round-off ``eps / h^k`` below it); 1e-7 is four times
+#: the worst, while a derivative of other equations, or one term of it dropped, is off by more
+#: (at the test state the half car's second, third and fourth derivatives are 1.2e-5, 2.9e-4
+#: and 1.6e-4 of the first, the tractor's 8.7e-5, 3e-3 and 2.1e-4).
 DERIVATIVE_FD_RTOL = 1e-7
 #: The differences' step, relative to the direction's largest entry [-] (see above).
 _FD_STEP = 3e-2
-#: The allowance for the higher orders [1/rad]: the remainder ``(q_nl - q_lin) - (q2 + q3)``,
-#: peak-normalised, is at most this times the peak pitch times the departure ``q2 + q3``. On
-#: the half car it is relative order ``theta`` (a ladder of amplitudes keeps the ratio
-#: remainder / (departure theta) within 1.36 .. 1.90: bump-10 1.47 .. 1.61 at 1x .. 8x,
-#: smooth-bump-10 1.63 .. 1.66 at 0.5x .. 4x, pothole-15 1.36 .. 1.38 at 1x .. 4x, cleat-10
-#: 1.88 .. 1.90 at 1x and 4x, iso-b-20 1.51, iso-d-10 0.52; the exact motion by DOP853, the
-#: linear one at 2048 input samples per step on the C0 roads, 256 and 64 on the C1 and C2 ones,
-#: so that its own hold error stays below 2 % of the remainder). The largest, 1.90, rounded up.
-REMAINDER_COEFFICIENT = 2.0
+#: The allowance for the orders beyond the fourth, per unit of ``q4`` (both peak-normalised
+#: over the whole history) [-]: the last term computed bounds the rest. Measured over the zoo
+#: (``python -m harness.check.geometry VEHICLE``; the README's table): what the exact motion's
+#: departure leaves beyond ``q2 + q3 + q4`` is 0.02 .. 0.25 of ``q4`` on the bumps and the
+#: pothole at twice their amplitude (where the linear response's own hold error no longer
+#: poses as a remainder), at most 0.86 of it on the random roads (iso-b-20 on the half car:
+#: 3.7e-8 of the peak, at the references' own errors); so 1.
+REMAINDER_FACTOR = 1.0
 
 
 @dataclasses.dataclass(frozen=True)
 class Derivatives:
-    """``D2R[d, d]`` and ``D3R[d, d, d]`` at rest, compiled.
+    """``DkR[d, ..., d]`` at rest for k = 2, 3, 4, compiled.
 
     Parameters
     ----------
     size : int
         ``N = 3 n + nr``: the entries of a direction ``d = (q, q', q'', u, u', w)``.
-    second, third : callable
+    second, third, fourth : callable
         ``(d, p) -> ndarray (nt, n)`` for ``d`` of shape (nt, N) [SI of ``x``] and ``p`` the
-        constants (``Statics.constants``) [SI]: the generalised forces [N, N m].
+        constants (``Statics.constants``) [SI]: ``DkR[d, ..., d]``, generalised forces
+        [N, N m].
     """
 
     size: int
     second: Callable[[np.ndarray, np.ndarray], np.ndarray]
     third: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    fourth: Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 def _residual(equations: Equations) -> tuple[sympy.Matrix, tuple]:
@@ -125,10 +132,10 @@ def _vectorised(args: list, expressions: list, n: int) -> Callable[..., np.ndarr
 def _derivatives(equations: Equations) -> Derivatives:
     residual, x = _residual(equations)
     d = [sympy.Dummy(f"d{j}") for j in range(len(x))]
-    series = coefficients(list(residual), dict(zip(x, d, strict=True)), 3)
+    series = coefficients(list(residual), dict(zip(x, d, strict=True)), 4)
     args, n = [d, equations.constants], len(equations.q)
-    return Derivatives(len(x), _vectorised(args, [2 * t[2] for t in series], n),
-                       _vectorised(args, [6 * t[3] for t in series], n))
+    return Derivatives(len(x), *(_vectorised(args, [factorial(k) * t[k] for t in series], n)
+                                 for k in (2, 3, 4)))
 
 
 def _residual_at(functions: Compiled, x: np.ndarray, n: int, p: np.ndarray) -> np.ndarray:
@@ -137,15 +144,17 @@ def _residual_at(functions: Compiled, x: np.ndarray, n: int, p: np.ndarray) -> n
 
 
 def central_differences(functions: Compiled, direction: np.ndarray, n: int,
-                        p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``DkR`` along ``d`` (shape (N,)) for k = 1, 2, 3 by central differences of the compiled
+                        p: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``DkR`` along ``d`` (shape (N,)) for k = 1 .. 4 by central differences of the compiled
     ``R``, fourth-order stencils at a step of ``_FD_STEP`` over its largest entry."""
     h = _FD_STEP / float(np.max(np.abs(direction)))
     at = {k: _residual_at(functions, k * h * direction, n, p) for k in range(-3, 4)}
     first = (-at[2] + 8 * at[1] - 8 * at[-1] + at[-2]) / (12 * h)
     second = (-at[2] + 16 * at[1] - 30 * at[0] + 16 * at[-1] - at[-2]) / (12 * h ** 2)
     third = (-at[3] + 8 * at[2] - 13 * at[1] + 13 * at[-1] - 8 * at[-2] + at[-3]) / (8 * h ** 3)
-    return first, second, third
+    fourth = (-(at[3] + at[-3]) + 12 * (at[2] + at[-2]) - 39 * (at[1] + at[-1])
+              + 56 * at[0]) / (6 * h ** 4)
+    return first, second, third, fourth
 
 
 def _same_derivatives(kept: Derivatives, equations: Equations) -> str:
@@ -155,8 +164,8 @@ def _same_derivatives(kept: Derivatives, equations: Equations) -> str:
     n = len(equations.q)
     direction = np.concatenate([at["q"], at["qd"], at["qd"][::-1], at["r"]])
     first, *want = central_differences(compiled(equations), direction, n, at["p"])
-    for name, function, plain in (("second", kept.second, want[0]),
-                                  ("third", kept.third, want[1])):
+    for name, function, plain in zip(("second", "third", "fourth"),
+                                     (kept.second, kept.third, kept.fourth), want, strict=True):
         got = function(direction[None], at["p"])[0]
         gap = float(np.max(np.abs(got - plain))) / max(float(np.max(np.abs(first))), 1e-300)
         if not gap <= DERIVATIVE_FD_RTOL:
@@ -170,44 +179,44 @@ _DERIVATIVES: CheckedCache[Derivatives] = CheckedCache("perturbation", _derivati
 
 
 def derivatives(equations: Equations) -> Derivatives:
-    """The second and third directional derivatives at rest of ``equations``, once per
+    """The second to fourth directional derivatives at rest of ``equations``, once per
     derivation (checked on first reuse: ``cache.CheckedCache``)."""
     return _DERIVATIVES.get(equations, equations, owner=equations.model)
 
 
 @dataclasses.dataclass(frozen=True)
 class Perturbation:
-    """The second- and third-order responses to one road and the geometric floor they give.
+    """The second- to fourth-order responses to one road and the geometric floor they give.
 
     Parameters
     ----------
     t : ndarray, shape (nt,)
         The linear response's grid [s] (read-only, as the arrays below).
-    second, third : ndarray, shape (nt, n)
-        ``q2`` and ``q3`` [m, rad].
+    second, third, fourth : ndarray, shape (nt, n)
+        ``q2``, ``q3`` and ``q4`` [m, rad].
     departure : float
-        ``max_j max_t |q2_j + q3_j| / max_t |q1_j + q2_j + q3_j|`` [-]: the exact motion's
-        distance from the linear one to leading order, normalised as ``compare_responses``
-        normalises the linear response against the exact motion (``q1 + q2 + q3`` standing
-        for it).
+        ``max_j max_t |q2_j + q3_j + q4_j| / max_t |q1_j + q2_j + q3_j + q4_j|`` [-]: the exact
+        motion's distance from the linear one, normalised as ``compare_responses`` normalises
+        the linear response against the exact motion (the sum standing for it).
     error_estimate : float
         The hold error of the forcings, normalised alike [-] (see the module).
     remainder : float
-        The allowance for the higher orders [-]: ``REMAINDER_COEFFICIENT`` times the peak pitch
-        times ``departure``.
+        The allowance for the higher orders [-]: ``REMAINDER_FACTOR`` times ``q4``, normalised
+        alike.
     """
 
     t: np.ndarray
     second: np.ndarray
     third: np.ndarray
+    fourth: np.ndarray
     departure: float
     error_estimate: float
     remainder: float
 
     @property
     def difference(self) -> np.ndarray:
-        """``q2 + q3`` [m, rad], shape (nt, n): the exact motion less the linear one."""
-        return self.second + self.third
+        """``q2 + q3 + q4`` [m, rad], shape (nt, n): the exact motion less the linear one."""
+        return self.second + self.third + self.fourth
 
     @property
     def floor(self) -> float:
@@ -243,13 +252,21 @@ class _Forced:
 
 
 def _orders(forced: _Forced, found: Derivatives, x1: np.ndarray, p: np.ndarray,
-            dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """``q2`` and ``q3`` along the linear motion ``x1`` sampled ``dt`` [s] apart."""
+            dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``q2``, ``q3`` and ``q4`` along the linear motion ``x1`` sampled ``dt`` [s] apart; the
+    mixed derivatives by polarisation of ``DkR[d, ..., d]``."""
     n_inputs, n = found.size - 3 * forced.n, forced.n
+
+    def second(a, b):  # D2R[a, b]
+        return (found.second(a + b, p) - found.second(a - b, p)) / 4
+
+    def third(a, b):  # D3R[a, a, b]
+        return (found.third(a + b, p) - found.third(a - b, p) - 2 * found.third(b, p)) / 6
     x2 = forced.motion(-0.5 * found.second(x1, p), dt, n_inputs)
-    mixed = (found.second(x1 + x2, p) - found.second(x1 - x2, p)) / 4  # D2R[x1, x2]
-    x3 = forced.motion(-mixed - found.third(x1, p) / 6, dt, n_inputs)
-    return x2[:, :n], x3[:, :n]
+    x3 = forced.motion(-second(x1, x2) - found.third(x1, p) / 6, dt, n_inputs)
+    x4 = forced.motion(-second(x1, x3) - found.second(x2, p) / 2 - third(x1, x2) / 2
+                       - found.fourth(x1, p) / 24, dt, n_inputs)
+    return x2[:, :n], x3[:, :n], x4[:, :n]
 
 
 def _normalised(gap: np.ndarray, motion: np.ndarray) -> float:
@@ -261,7 +278,7 @@ def _normalised(gap: np.ndarray, motion: np.ndarray) -> float:
 
 def perturbation(model: Model, matrices: Matrices, excitation: Excitation,
                  linear: Response, *, gravity: float = STANDARD_GRAVITY) -> Perturbation:
-    """``q2`` and ``q3`` of ``model`` driven by ``excitation``, and the floor they give.
+    """``q2``, ``q3`` and ``q4`` of ``model`` driven by ``excitation``, and their floor.
 
     Parameters
     ----------
@@ -281,12 +298,11 @@ def perturbation(model: Model, matrices: Matrices, excitation: Excitation,
     found, forced = derivatives(equations), _Forced(matrices)
     x1 = _linear_motion(model, linear, excitation)
     dt = float(linear.t[1] - linear.t[0])
-    second, third = _orders(forced, found, x1, p, dt)
+    orders = _orders(forced, found, x1, p, dt)
     coarse = sum(_orders(forced, found, x1[::2], p, 2 * dt))
-    exact = linear.q + second + third
-    rotations = [j for j, c in enumerate(model.coordinates) if c.unit == "rad"]
-    pitch = float(np.max(np.abs(linear.q[:, rotations]), initial=0.0))
-    departure = _normalised(second + third, exact)
-    return Perturbation(frozen(linear.t), frozen(second), frozen(third), departure,
-                        _normalised((second + third)[::2] - coarse, exact),
-                        REMAINDER_COEFFICIENT * pitch * departure)
+    difference = sum(orders)
+    exact = linear.q + difference
+    return Perturbation(frozen(linear.t), *(frozen(q) for q in orders),
+                        _normalised(difference, exact),
+                        _normalised(difference[::2] - coarse, exact),
+                        REMAINDER_FACTOR * _normalised(orders[2], exact))
