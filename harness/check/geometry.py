@@ -10,10 +10,12 @@ exact motion's distance from the linear one: the geometric floor. It is computed
   error and an allowance for the higher orders (``REMAINDER_FACTOR`` times ``q4``). It costs
   a few evaluations of the symbolic derivatives along the motion and linear responses to
   them, hundredths of a second, where the exact motion costs DOP853 8-14 s on a random road;
-- **off the pitch axes** by the exact motion itself (DOP853 alone: a floor needs a percent of
-  itself, DOP853 at rtol 1e-12 gives eleven digits), whose distance from the linear one is
-  first order in the road there (the preloads' geometric stiffness), which no perturbation
-  about the deformation method's matrices describes.
+- **off the pitch axes, or with given free lengths** (where the deformation method's matrices
+  are not the exact linearisation, ``sources.paper_exact``) by the exact motion itself (DOP853
+  alone: a floor needs a percent of itself, DOP853 at rtol 1e-12 gives eleven digits), whose
+  distance from the linear one is first order in the road there (the preloads' geometric
+  stiffness), which no perturbation about the deformation method's matrices and the described
+  pose describes.
 
 ``python -m harness.check.geometry [vehicle] [scenario ...]`` prints, per scenario, the floor
 by perturbation against the exact motion's departure, the off-axis method's floor and the old
@@ -36,7 +38,7 @@ from harness.check.reference import FIRST_SUBSTEPS, reference
 from harness.equations.matrices import Matrices
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
-from harness.sources import on_pitch_axes
+from harness.sources import paper_exact
 
 __all__ = ["GEOMETRY_TARGET", "Floor", "FloorMethod", "exact_floor", "geometric_floor"]
 
@@ -104,7 +106,7 @@ def geometric_floor(model: Model, matrices: Matrices, excitation: Excitation, *,
         error, 5e-5 at most: below 2e-4 of the floor).
     """
     start = time.process_time()
-    if on_pitch_axes(model):
+    if paper_exact(model):
         from harness.nonlinear.perturbation import perturbation
 
         value = perturbation(model, matrices, excitation, coarse).floor

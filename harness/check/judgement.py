@@ -105,8 +105,9 @@ def scenario_reference(model: Model, matrices: Matrices, excitation: Excitation,
         Times [s] where the road or a derivative jumps (for the exact motion of a vehicle
         whose points leave the pitch axes).
 
-    The geometric floor is computed (``harness.check.geometry``): by perturbation on the
-    pitch axes, from the exact motion off them.
+    The geometric floor is computed (``harness.check.geometry``): by perturbation where the
+    deformation method's matrices are exact (``sources.paper_exact``), from the exact motion
+    elsewhere.
     """
     coarse = exact_response(matrices, excitation, t_end=t_end, dt=dt, substeps=FIRST_SUBSTEPS)
     floor = geometric_floor(model, matrices, excitation, t_end=t_end, dt=dt, kinks=kinks,

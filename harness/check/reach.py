@@ -30,7 +30,7 @@ from harness.equations.deformation import assemble
 from harness.inputs.profiles import Smoothness
 from harness.inputs.scenarios import Scenario, get_scenario, scenario_names
 from harness.model.description import Model
-from harness.sources import on_pitch_axes
+from harness.sources import paper_exact
 
 __all__ = ["DETECTION_FRACTION", "EFFECT_SUBSTEPS", "RESPONSE_TARGET", "Effects", "Reach",
            "ScenarioEffects", "scenario_effects"]
@@ -135,11 +135,12 @@ def scenario_effects(model: Model, scenario: Scenario) -> ScenarioEffects:
 
 def _scale(model: Model, matrices, excitation, ref, scenario: Scenario) -> InputScale:
     """The input's scale with the geometric floor the judged bound will have: on the pitch
-    axes the perturbation's (``harness.check.geometry``: a fraction of a second); off them
-    the fitted ``G theta^2`` stands in for the exact motion's floor, which would cost DOP853
-    per scenario here (the judged bound still computes it)."""
+    axes the perturbation's (``harness.check.geometry``: a fraction of a second); where the
+    deformation method is not exact (``sources.paper_exact``) the fitted ``G theta^2`` stands in
+    for the exact motion's floor, which would cost DOP853 per scenario here (the judged bound
+    still computes it)."""
     scale = input_scale(model, excitation, ref, scenario.smoothness)
-    if not on_pitch_axes(model):
+    if not paper_exact(model):
         return scale
     floor = geometric_floor(model, matrices, excitation, t_end=scenario.duration,
                             dt=scenario.dt, kinks=(), coarse=ref)

@@ -52,6 +52,7 @@ from harness.analysis.response import Response
 from harness.analysis.transition import output_step
 from harness.arrays import frozen
 from harness.equations.matrices import Matrices
+from harness.errors import BadInput
 from harness.inputs.excitation import Excitation
 from harness.model.description import Model
 from harness.nonlinear.cache import CheckedCache
@@ -283,7 +284,8 @@ def perturbation(model: Model, matrices: Matrices, excitation: Excitation,
     Parameters
     ----------
     model : Model
-        A vehicle on the pitch axes (where the exact equations' linearisation is ``matrices``).
+        A vehicle on the pitch axes, its described pose the equilibrium (``sources.paper_exact``:
+        there the exact equations' linearisation is ``matrices``).
     matrices : Matrices
         The deformation method's, at ``model``'s values.
     excitation : Excitation
@@ -292,9 +294,18 @@ def perturbation(model: Model, matrices: Matrices, excitation: Excitation,
         (``analysis.linear.exact_response``), as accurate as the floor needs (a percent of it).
     gravity : float
         [m/s^2]; the free lengths hold the described pose against it.
+
+    Raises
+    ------
+    BadInput
+        One line, for a vehicle of given free lengths (it settles elsewhere).
     """
     equations = derive(model)
-    p = statics(model, equations, compiled(equations), gravity).constants
+    held = statics(model, equations, compiled(equations), gravity)
+    if np.any(held.pose):
+        raise BadInput(f"perturbation: {model.name}: its free lengths are given and it settles "
+                       "away from the described pose, about which the expansion is made")
+    p = held.constants
     found, forced = derivatives(equations), _Forced(matrices)
     x1 = _linear_motion(model, linear, excitation)
     dt = float(linear.t[1] - linear.t[0])
