@@ -163,3 +163,19 @@ def test_the_differences_agree_with_the_symbolic_derivatives_to_their_tolerance(
         assert gap <= tolerance.value, f"{name}: {gap:.1e} > {tolerance.value:g}"
     assert_close("the third derivative", found.third(direction[None], at["p"])[0], third,
                  Tolerance("THIRD_FD", 1e-6, "the stencil's truncation, measured 2e-8"))
+
+
+def test_a_vehicle_of_given_free_lengths_is_refused():
+    """It settles away from the described pose (``tests/nonlinear/free.toml``), about which the
+    expansion is made: its floor is the exact motion's (``sources.paper_exact``)."""
+    from pathlib import Path
+
+    from harness.errors import BadInput
+    from harness.model.toml import load_model
+
+    model = load_model(Path(__file__).with_name("free.toml"))
+    scenario, matrices = get_scenario("cleat-10"), assemble(model)
+    excitation = scenario.excitation(model)
+    linear = exact_response(matrices, excitation, t_end=scenario.duration, dt=scenario.dt)
+    with pytest.raises(BadInput, match="free lengths are given"):
+        perturbation(model, matrices, excitation, linear)
