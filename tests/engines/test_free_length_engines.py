@@ -25,6 +25,16 @@ ENGINES = ("mujoco", "exudyn", "drake")
 AT_REST_ATOL = 1e-10
 #: The negative control's error in one spring's free length [m].
 FREE_LENGTH_FAULT = 1e-3
+#: How much closer than its tolerance an engine's equilibrium must come [-]: measured 2.4e-16
+#: .. 3.2e-16 m, seven decades inside EQUILIBRIUM_ATOL; 1e-3 of it still tells a solver that
+#: stopped early (at 1e-9 of the weight) from one that converged.
+EQUILIBRIUM_MARGIN = 1e-3
+#: The test vehicle's equilibrium is this far from its described pose at least [m]: 41 mm of
+#: body heave (tests/nonlinear/free.toml), so a solver that stayed put cannot pass.
+SAG_AT_LEAST = 0.04
+#: How far beyond its tolerance the control's equilibrium must be [-]: 1 mm of free length
+#: moves it by 8e-4 m (measured), 8e5 times EQUILIBRIUM_ATOL; 1e4 leaves margin.
+FAULT_BEYOND = 1e4
 
 
 @pytest.fixture(scope="module")
@@ -49,8 +59,8 @@ def test_each_engine_finds_the_references_equilibrium(name, model, reference):
     mat = engine(name).matrices(model)
     check = compare_equilibrium(mat, reference)
     assert check.verdict is Verdict.PASS, check
-    assert check.errors["q0"] <= 1e-3 * EQUILIBRIUM_TOLERANCE.value  # measured 3e-16
-    assert np.max(np.abs(mat.pose)) > 0.04  # and it is far from the described pose
+    assert check.errors["q0"] <= EQUILIBRIUM_MARGIN * EQUILIBRIUM_TOLERANCE.value
+    assert np.max(np.abs(mat.pose)) > SAG_AT_LEAST  # and it is far from the described pose
     matrices = compare_matrices(mat, reference)
     assert matrices.verdict is Verdict.PASS, matrices
 
@@ -64,7 +74,7 @@ def test_one_free_length_a_millimetre_off_fails(name, model, reference, monkeypa
         _off(m, "suspension_front", FREE_LENGTH_FAULT)))
     check = compare_equilibrium(adapter.matrices(model), reference)
     assert check.verdict is Verdict.FAIL
-    assert check.errors["q0"] > 1e4 * EQUILIBRIUM_TOLERANCE.value  # measured 8e-4 m
+    assert check.errors["q0"] > FAULT_BEYOND * EQUILIBRIUM_TOLERANCE.value
     assert "q" in check.message
 
 

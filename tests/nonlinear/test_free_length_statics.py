@@ -22,6 +22,31 @@ from harness.sources import paper_exact, reference_matrices
 FREE = Path(__file__).with_name("free.toml")
 #: The closed-form sag against Newton's: both exact, so round-off of 0.3 m lengths [m].
 SAG_ATOL = 1e-14
+#: Static tensions against their closed forms [-]: sums of weights, exact up to round-off.
+TENSION_RTOL = 1e-12
+#: The test vehicle settles visibly off its described pose [m, rad]: 41 mm of body heave and
+#: 7.76 mrad of pitch (measured); these bounds hold a solver that stayed put for a failure.
+SAG_AT_LEAST, PITCH_AT_LEAST = 0.03, 5e-3
+#: The front suspension's tension against its share of the body's weight by moments [-]:
+#: the pitched body tilts its lines and shifts its arms by cos(7.76 mrad), 3e-5; 1e-4 holds it.
+SHARE_RTOL = 1e-4
+#: The numeric linearisation at the described pose against sympy's symbolic one, relative to
+#: each matrix's largest entry [-]: the same derivatives compiled, round-off (measured 1e-15).
+LINEARISATION_RTOL = 1e-14
+#: The paper's matrices are this close to the linearisation at the equilibrium at most [-]:
+#: a pitch of 7.76 mrad changes K44 by sin^2, 6e-5, and the lines' tilt S by less; 1e-3 tells
+#: a gap of the pose from a linearisation of another vehicle.
+PAPER_GAP_AT_MOST = 1e-3
+#: At rest in the equilibrium on a still road the motion stays put [m, m/s]: the residual
+#: force EQUILIBRIUM_RTOL of the weight over 0.2 s moves it by about 2e-13 m (estimated); a
+#: start at the described pose would fall by centimetres.
+STILL_ATOL, STILL_RATE_ATOL = 1e-12, 1e-10
+#: The hand formula of K44's gap, relative [-]: it leaves out the lines' tilt, 4e-7 of K44.
+HAND_RTOL = 1e-2
+#: The potential's gradient at the equilibrium, relative to the weight [-]: central
+#: differences at 1e-6 m of a 6.4 kN weight's potential, round-off eps W L / h, about 1e-9
+#: of W (estimated).
+GRADIENT_RTOL = 1e-6
 
 
 def _held(model):
@@ -49,7 +74,7 @@ def test_the_quarter_car_sags_by_m_g_over_c():
     assert held.iterations > 0
     np.testing.assert_allclose(held.pose, [wheel, body], rtol=0, atol=SAG_ATOL)
     np.testing.assert_allclose(held.tensions, [-(v["mw"] + v["mb"]) * g, -v["mb"] * g],
-                               rtol=1e-12)
+                               rtol=TENSION_RTOL)
 
 
 def test_the_half_car_settles_off_its_described_pose():
@@ -59,12 +84,12 @@ def test_the_half_car_settles_off_its_described_pose():
     residual = functions.forcing(held.pose, np.zeros(4), np.zeros(4), held.constants).ravel()
     weight = sum(model.values[m] for m in ("m1", "m2", "m3")) * STANDARD_GRAVITY
     assert np.max(np.abs(residual)) <= EQUILIBRIUM_RTOL * weight
-    assert held.pose[2] < -0.03 and abs(held.pose[3]) > 5e-3  # centimetres of sag, pitched
+    assert held.pose[2] < -SAG_AT_LEAST and abs(held.pose[3]) > PITCH_AT_LEAST
     np.testing.assert_array_equal(held.free_lengths, [0.31, 0.31, 0.72, 0.69])
     # each suspension holds its share of the body's weight, by moments about the other axle
     v = model.values
     front = v["m3"] * STANDARD_GRAVITY * v["b2"] / (v["b1"] + v["b2"])
-    assert held.tensions[2] == pytest.approx(-front, rel=1e-4)  # the pitch tilts it a little
+    assert held.tensions[2] == pytest.approx(-front, rel=SHARE_RTOL)
 
 
 def test_the_described_pose_needs_no_solve():
@@ -95,7 +120,8 @@ def test_the_linearisation_at_the_described_pose_is_the_symbolic_one():
     symbolic, numeric = linearise(model), linearise_at(model, _held(model))
     for letter in "MKSGH":
         scale = np.max(np.abs(symbolic.matrix(letter)))
-        assert np.max(np.abs(numeric.matrix(letter) - symbolic.matrix(letter))) <= 1e-14 * scale
+        assert (np.max(np.abs(numeric.matrix(letter) - symbolic.matrix(letter)))
+                <= LINEARISATION_RTOL * scale)
 
 
 def test_the_reference_is_the_linearisation_at_the_equilibrium():
@@ -107,7 +133,7 @@ def test_the_reference_is_the_linearisation_at_the_equilibrium():
     gaps = paper_gap_entries(model, reference)
     assert {g.matrix for g in gaps} >= {"S"}  # the paper linearises at the described pose
     assert all("numeric" in g.term for g in gaps)
-    assert max(g.relative for g in gaps) < 1e-3
+    assert max(g.relative for g in gaps) < PAPER_GAP_AT_MOST
     assert assemble(model).pose is None
 
 
@@ -115,7 +141,7 @@ def test_the_motion_starts_at_rest_in_the_equilibrium():
     model = load_model(FREE)
     t = np.arange(201) * 1e-3
     still = exact_motion(model, Excitation.zero(model.input_names), t)
-    assert np.max(np.abs(still.q)) < 1e-12 and np.max(np.abs(still.qd)) < 1e-10
+    assert np.max(np.abs(still.q)) < STILL_ATOL and np.max(np.abs(still.qd)) < STILL_RATE_ATOL
 
 
 def test_the_papers_pitch_damping_misses_cos_squared_of_the_sag_pitch():
@@ -127,7 +153,7 @@ def test_the_papers_pitch_damping_misses_cos_squared_of_the_sag_pitch():
     v, theta = model.values, reference.pose[3]
     paper = v["k3"] * v["b1"] ** 2 + v["k4"] * v["b2"] ** 2
     assert assemble(model).K[3, 3] == pytest.approx(paper, rel=1e-15)
-    assert reference.K[3, 3] - paper == pytest.approx(-paper * np.sin(theta) ** 2, rel=1e-2)
+    assert reference.K[3, 3] - paper == pytest.approx(-paper * np.sin(theta) ** 2, rel=HAND_RTOL)
 
 
 def test_energy_and_tensions_are_measured_from_the_equilibrium():
@@ -143,6 +169,7 @@ def test_energy_and_tensions_are_measured_from_the_equilibrium():
     gradient = [(energy(zero + h * e, zero, u)[0] - energy(zero - h * e, zero, u)[0]) / (2 * h)
                 for e in np.eye(4)[:, None, :]]
     weight = sum(model.values[m] for m in ("m1", "m2", "m3")) * STANDARD_GRAVITY
-    assert np.max(np.abs(gradient)) < 1e-6 * weight  # central differences' round-off
+    assert np.max(np.abs(gradient)) < GRADIENT_RTOL * weight
     still = exact_motion(model, Excitation.zero(model.input_names), np.arange(3) * 1e-3)
-    np.testing.assert_allclose(tensions(model, still, held)[0], held.tensions, rtol=1e-12)
+    np.testing.assert_allclose(tensions(model, still, held)[0], held.tensions,
+                               rtol=TENSION_RTOL)
