@@ -20,6 +20,11 @@ from harness.nonlinear.statics import statics
 #: 1e-16 x 0.1 m); 1e-12 m leaves margin. The least-norm forces the engines took before give
 #: free lengths 1.1e-3 m off on ``three_axle`` (measured with the old rule; the control).
 FREE_LENGTH_ATOL = 1e-12
+#: The rule on the reference's own Jacobian gives back the reference's tensions [-]: the same
+#: formula, round-off of a solve whose condition is below 1e5 (1e-16 x 1e5); 1e-9 leaves
+#: margin, while the least-norm tensions differ by hundreds of newtons (1.1 mm of free length,
+#: the control).
+TENSION_RTOL = 1e-9
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +64,7 @@ def test_control_the_least_norm_forces_are_another_vehicle(three_axle):
     jacobian = _length_jacobian(model, springs)
     force = jacobian.T @ tensions
     np.testing.assert_allclose(structure_tensions(jacobian, c, force), tensions,
-                               rtol=1e-9, atol=1e-6)
+                               rtol=TENSION_RTOL)
     least_norm, *_ = np.linalg.lstsq(jacobian.T, force, rcond=None)
     gap = np.max(np.abs((least_norm - tensions) / c))
     assert gap > 1e3 * FREE_LENGTH_ATOL, gap

@@ -173,3 +173,23 @@ def test_energy_and_tensions_are_measured_from_the_equilibrium():
     still = exact_motion(model, Excitation.zero(model.input_names), np.arange(3) * 1e-3)
     np.testing.assert_allclose(tensions(model, still, held)[0], held.tensions,
                                rtol=TENSION_RTOL)
+
+
+def test_an_unstable_equilibrium_is_refused_and_a_stable_one_is_not():
+    """The stability guard on its own: the test vehicle's equilibrium with its stiffness
+    turned over (forcing_q negated, S negative definite) is refused in one line; the honest
+    one, the control, is kept."""
+    import dataclasses
+
+    from harness.nonlinear import statics as module
+
+    model = load_model(FREE)
+    equations = derive(model)
+    functions = compiled(equations)
+    held = _held(model)
+    kept = module._at(model, equations, functions, held.constants, held.pose, 0)
+    np.testing.assert_array_equal(kept.pose, held.pose)
+    flipped = dataclasses.replace(functions, forcing_q=lambda *a: -functions.forcing_q(*a))
+    with pytest.raises(BadInput) as info:
+        module._at(model, equations, flipped, held.constants, held.pose, 0)
+    assert "\n" not in str(info.value) and "is not stable" in str(info.value)
